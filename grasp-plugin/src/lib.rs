@@ -1,0 +1,1 @@
+//! Robotic grasping plugin for the steer2grasp engine (robots, scenes, rewards, priors).
