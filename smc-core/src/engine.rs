@@ -1,0 +1,343 @@
+//! The twisted-SMC loop.
+//!
+//! The model (a [`Prior`] and a [`Potential`]) is kept apart from the algorithm: the engine owns
+//! the loop, the weights, the resampling and the bookkeeping, and calls the model only for whole
+//! populations. One run:
+//!
+//! 1. draw `N` states at level `T`;
+//! 2. for each level `t = T − 1, …, 0`: take one prior reverse step to `x_t`; at a steering event,
+//!    score `x̂_0(x_t)`, multiply each weight by its incremental potential (paper Eqs. 5–7),
+//!    accumulate the normalising-constant estimate, and resample (then rejuvenate duplicates)
+//!    when the schedule says so;
+//! 3. return the particles, their weights, the rewards of the last event, the genealogy and
+//!    per-level diagnostics.
+//!
+//! Buffers are allocated once per run and reused; nothing in the loop allocates per particle.
+
+use rand::Rng;
+
+use crate::potential::{Potential, PotentialForm, RewardHistory};
+use crate::prior::Prior;
+use crate::rejuvenate::{MoveContext, NoRejuvenation, Rejuvenator};
+use crate::resample::{Resampler, Scheme};
+use crate::schedule::Schedule;
+use crate::weights::LogWeights;
+
+/// Everything that configures a run, apart from the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SmcConfig {
+    /// Number of particles `N`.
+    pub n_particles: usize,
+    /// Temperature `τ` of the tilt `exp(r/τ)`.
+    pub temperature: f64,
+    /// How rewards become potentials.
+    pub potential: PotentialForm,
+    /// When to reweight and resample.
+    pub schedule: Schedule,
+    /// The resampling scheme (overridable by [`Smc::with_resampler`]).
+    pub scheme: Scheme,
+}
+
+impl SmcConfig {
+    /// `n` particles, `τ = temperature`, the difference potential, systematic resampling and the
+    /// given schedule.
+    pub fn new(n_particles: usize, temperature: f64, schedule: Schedule) -> Self {
+        SmcConfig { n_particles, temperature, potential: PotentialForm::Difference, schedule, scheme: Scheme::Systematic }
+    }
+}
+
+/// Why a run could not start or went wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SmcError {
+    /// `n_particles` was 0.
+    #[error("n_particles must be at least 1, got 0")]
+    NoParticles,
+    /// The temperature was not a positive finite number.
+    #[error("temperature must be positive and finite, got {0}")]
+    BadTemperature(f64),
+    /// The ESS threshold was outside `(0, 1]`.
+    #[error("schedule.ess_threshold must lie in (0, 1], got {0}")]
+    BadEssThreshold(f64),
+    /// A listed level does not exist for this prior.
+    #[error("schedule lists level {level}, but the prior only has levels 0..{num_steps}")]
+    LevelOutOfRange {
+        /// The offending level.
+        level: usize,
+        /// The prior's `T`.
+        num_steps: usize,
+    },
+    /// The prior has no steps.
+    #[error("the prior has 0 steps")]
+    NoSteps,
+    /// The prior or the potential returned a population of the wrong size.
+    #[error("{what} returned {got} values for {expected} particles")]
+    WrongLength {
+        /// Which call.
+        what: &'static str,
+        /// What came back.
+        got: usize,
+        /// What was expected.
+        expected: usize,
+    },
+}
+
+/// One resampling event of the genealogy.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResampleEvent {
+    /// The level at which it happened.
+    pub level: usize,
+    /// `ancestors[i]` is the index, in the population before resampling, of particle `i`'s parent.
+    pub ancestors: Vec<usize>,
+}
+
+/// What happened at one level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepDiagnostics {
+    /// The level reached by this step.
+    pub level: usize,
+    /// Whether this level was a steering event.
+    pub event: bool,
+    /// ESS of the weights after this level's reweighting (before any resampling).
+    pub ess: f64,
+    /// Whether the population was resampled here.
+    pub resampled: bool,
+    /// Distinct ancestors among the offspring when resampled, else `N`.
+    pub unique_ancestors: usize,
+    /// Running estimate of `log Z`, the log normalising constant of the tilt.
+    pub log_normalizer: f64,
+    /// Mean reward over the population at this event, if it was one (`None` when all were NaN).
+    pub mean_reward: Option<f64>,
+    /// Rewards that came back NaN here (each particle was given weight zero).
+    pub nan_rewards: usize,
+    /// Whether every weight was zero and uniform weights were used instead.
+    pub fell_back_to_uniform: bool,
+}
+
+/// The result of a run.
+#[derive(Debug, Clone)]
+pub struct SmcOutput<S> {
+    /// The final particles `x_0`.
+    pub particles: Vec<S>,
+    /// Their normalised log-weights (uniform if the run ended with resampling).
+    pub log_weights: LogWeights,
+    /// Each particle's reward at the last event, or `None` if the run had no event.
+    pub rewards: Option<Vec<f64>>,
+    /// Every resampling event, in order.
+    pub genealogy: Vec<ResampleEvent>,
+    /// One entry per level, from `T − 1` down to `0`.
+    pub diagnostics: Vec<StepDiagnostics>,
+    /// Estimate of `log Z = log E_prior[exp(r_last/τ)]`; 0 with no event.
+    pub log_normalizer: f64,
+}
+
+impl<S> SmcOutput<S> {
+    /// Number of resampling events.
+    pub fn resample_count(&self) -> usize {
+        self.genealogy.len()
+    }
+
+    /// For every final particle, the index of its ancestor in the initial population.
+    pub fn founders(&self) -> Vec<usize> {
+        let mut lineage: Vec<usize> = (0..self.particles.len()).collect();
+        for event in self.genealogy.iter().rev() {
+            for l in lineage.iter_mut() {
+                *l = event.ancestors[*l];
+            }
+        }
+        lineage
+    }
+}
+
+/// A steering run: a prior, a reward, a configuration, and optionally a resampler and a move.
+pub struct Smc<'a, P: Prior, V> {
+    prior: &'a P,
+    potential: &'a V,
+    config: SmcConfig,
+    resampler: Box<dyn Resampler + 'a>,
+    rejuvenator: Box<dyn Rejuvenator<P::State> + 'a>,
+}
+
+impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
+    /// A run of `prior` steered by `potential` under `config`, with the configured resampling
+    /// scheme and no rejuvenation.
+    pub fn new(prior: &'a P, potential: &'a V, config: SmcConfig) -> Self {
+        let resampler = Box::new(config.scheme);
+        Smc { prior, potential, config, resampler, rejuvenator: Box::new(NoRejuvenation) }
+    }
+
+    /// Uses `resampler` instead of the configured scheme.
+    pub fn with_resampler(mut self, resampler: impl Resampler + 'a) -> Self {
+        self.resampler = Box::new(resampler);
+        self
+    }
+
+    /// Applies `rejuvenator` after every resampling.
+    pub fn with_rejuvenator(mut self, rejuvenator: impl Rejuvenator<P::State> + 'a) -> Self {
+        self.rejuvenator = Box::new(rejuvenator);
+        self
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SmcConfig {
+        &self.config
+    }
+
+    fn validate(&self) -> Result<(), SmcError> {
+        let c = &self.config;
+        let num_steps = self.prior.num_steps();
+        if c.n_particles == 0 {
+            return Err(SmcError::NoParticles);
+        }
+        if !(c.temperature.is_finite() && c.temperature > 0.0) {
+            return Err(SmcError::BadTemperature(c.temperature));
+        }
+        if let Some(thr) = c.schedule.ess_threshold
+            && !(thr > 0.0 && thr <= 1.0)
+        {
+            return Err(SmcError::BadEssThreshold(thr));
+        }
+        if num_steps == 0 {
+            return Err(SmcError::NoSteps);
+        }
+        for levels in [&c.schedule.events, &c.schedule.resample_at] {
+            if let Some(level) = levels.max_listed().filter(|&l| l >= num_steps) {
+                return Err(SmcError::LevelOutOfRange { level, num_steps });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs the sampler with the explicitly seeded `rng`; the same seed gives the same output.
+    pub fn run(&self, rng: &mut dyn Rng) -> Result<SmcOutput<P::State>, SmcError> {
+        self.validate()?;
+        let n = self.config.n_particles;
+        let tau = self.config.temperature;
+        let form = self.config.potential;
+        let schedule = &self.config.schedule;
+        let num_steps = self.prior.num_steps();
+        let last_event = schedule.last_event(num_steps);
+
+        let mut states = self.prior.init(n, rng);
+        check_len("Prior::init", states.len(), n)?;
+        let mut histories = vec![RewardHistory::default(); n];
+        let mut weights = LogWeights::uniform(n);
+        let mut spare_weights = LogWeights::uniform(n);
+        let mut log_z = 0.0;
+
+        // Work buffers, reused at every level.
+        let mut denoised: Vec<P::State> = Vec::with_capacity(n);
+        let mut rewards = vec![0.0; n];
+        let mut log_target = vec![0.0; n];
+        let mut ancestors: Vec<usize> = Vec::with_capacity(n);
+        let mut reordered_states: Vec<P::State> = Vec::with_capacity(n);
+        let mut reordered_histories: Vec<RewardHistory> = Vec::with_capacity(n);
+        let mut reordered_rewards: Vec<f64> = Vec::with_capacity(n);
+        let mut seen = vec![false; n];
+        let mut duplicate = vec![false; n];
+
+        let mut genealogy = Vec::new();
+        let mut diagnostics = Vec::with_capacity(num_steps);
+        let mut scored = false;
+
+        for t in (0..num_steps).rev() {
+            self.prior.step(t + 1, &mut states, rng);
+            check_len("Prior::step", states.len(), n)?;
+            let mut diag = StepDiagnostics {
+                level: t,
+                event: false,
+                ess: weights.ess(),
+                resampled: false,
+                unique_ancestors: n,
+                log_normalizer: log_z,
+                mean_reward: None,
+                nan_rewards: 0,
+                fell_back_to_uniform: false,
+            };
+            if !schedule.is_event(t) {
+                diagnostics.push(diag);
+                continue;
+            }
+            let is_last = Some(t) == last_event;
+            self.prior.denoise(t, &states, &mut denoised);
+            check_len("Prior::denoise", denoised.len(), n)?;
+            self.potential.reward(&denoised, &mut rewards);
+            scored = true;
+
+            let (mut reward_sum, mut finite) = (0.0, 0usize);
+            for i in 0..n {
+                let r = rewards[i];
+                let log_g = if r.is_nan() {
+                    diag.nan_rewards += 1;
+                    f64::NEG_INFINITY
+                } else {
+                    reward_sum += r;
+                    finite += 1;
+                    if is_last {
+                        form.log_final(r, &mut histories[i], tau)
+                    } else {
+                        form.log_increment(r, &mut histories[i], tau)
+                    }
+                };
+                log_target[i] = weights.log_normalized()[i] + log_g;
+            }
+            let updated = LogWeights::from_log_unnormalized_in(&log_target, spare_weights);
+            spare_weights = std::mem::replace(&mut weights, updated);
+            // The previous weights were normalised, so log Σ W_prev·G is this event's factor of Ẑ.
+            log_z += weights.log_sum();
+            diag.event = true;
+            diag.ess = weights.ess();
+            diag.log_normalizer = log_z;
+            diag.mean_reward = (finite > 0).then(|| reward_sum / finite as f64);
+            diag.fell_back_to_uniform = weights.fell_back_to_uniform();
+
+            if schedule.should_resample(t, is_last, diag.ess / n as f64) {
+                self.resampler.resample(&weights, n, rng, &mut ancestors);
+                check_len("Resampler::resample", ancestors.len(), n)?;
+                reordered_states.clear();
+                reordered_states.extend(ancestors.iter().map(|&a| states[a].clone()));
+                std::mem::swap(&mut states, &mut reordered_states);
+                reordered_histories.clear();
+                reordered_histories.extend(ancestors.iter().map(|&a| histories[a]));
+                std::mem::swap(&mut histories, &mut reordered_histories);
+                reordered_rewards.clear();
+                reordered_rewards.extend(ancestors.iter().map(|&a| rewards[a]));
+                std::mem::swap(&mut rewards, &mut reordered_rewards);
+
+                seen.iter_mut().for_each(|s| *s = false);
+                let mut unique = 0;
+                for (d, &a) in duplicate.iter_mut().zip(&ancestors) {
+                    *d = seen[a];
+                    if !seen[a] {
+                        seen[a] = true;
+                        unique += 1;
+                    }
+                }
+                diag.resampled = true;
+                diag.unique_ancestors = unique;
+                genealogy.push(ResampleEvent { level: t, ancestors: ancestors.clone() });
+                let uniform = LogWeights::uniform_in(n, spare_weights);
+                spare_weights = std::mem::replace(&mut weights, uniform);
+                // The final samples are the exact-reward ones: moving them after the final event
+                // would break what was just weighed.
+                if !(is_last && t == 0) {
+                    let ctx = MoveContext { level: t, noise_scale: self.prior.noise_scale(t), is_last };
+                    self.rejuvenator.rejuvenate(&ctx, &mut states, &duplicate, rng);
+                }
+            }
+            diagnostics.push(diag);
+        }
+
+        Ok(SmcOutput {
+            particles: states,
+            log_weights: weights,
+            rewards: scored.then_some(rewards),
+            genealogy,
+            diagnostics,
+            log_normalizer: log_z,
+        })
+    }
+}
+
+fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), SmcError> {
+    if got == expected { Ok(()) } else { Err(SmcError::WrongLength { what, got, expected }) }
+}
