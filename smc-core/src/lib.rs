@@ -40,6 +40,8 @@
 //! assert!(out.log_normalizer.is_finite());
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod engine;
 pub mod exact;
 pub mod manifold;

@@ -113,11 +113,30 @@ pub fn stratified(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
 }
 
 /// Systematic resampling: `u_i = (i + V) / n` with one `V ~ U[0, 1)`.
+///
+/// Written per particle rather than per point: particle `j` receives the points in
+/// `[n C_{j−1}, n C_j)` (with `C` the cumulative weights), which is
+/// `⌈n C_j − V⌉ − ⌈n C_{j−1} − V⌉` of them, so one pass over the weights suffices.
 pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
-    let inv = 1.0 / n as f64;
+    let w = weights.normalized();
     let v: f64 = rng.random();
-    invert_increasing(weights.normalized(), n, |i| (i as f64 + v) * inv, ancestors);
+    let nf = n as f64;
+    let mut cumulative = 0.0;
+    let mut assigned = 0usize;
+    for (j, &wj) in w.iter().enumerate() {
+        cumulative += wj;
+        let upto = ((nf * cumulative - v).ceil().max(0.0) as usize).min(n);
+        if upto > assigned && wj > 0.0 {
+            ancestors.extend(std::iter::repeat_n(j, upto - assigned));
+            assigned = upto;
+        }
+    }
+    // Round-off can leave the cumulative sum a hair below one: the last positive-weight particle
+    // takes the points past it.
+    if let Some(last) = w.iter().rposition(|&x| x > 0.0) {
+        ancestors.extend(std::iter::repeat_n(last, n - assigned));
+    }
 }
 
 /// Residual resampling: `⌊n W_i⌋` copies of each particle, then `n − Σ⌊n W_i⌋` multinomial draws

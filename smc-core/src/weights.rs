@@ -46,20 +46,11 @@ impl LogWeights {
         let LogWeights { mut log_normalized, mut normalized, .. } = recycled;
         log_normalized.clear();
         normalized.clear();
-        let mut nan_count = 0;
-        let mut max = f64::NEG_INFINITY;
-        for &l in log_w {
-            let l = if l.is_nan() {
-                nan_count += 1;
-                f64::NEG_INFINITY
-            } else {
-                l
-            };
-            if l > max {
-                max = l;
-            }
-            log_normalized.push(l);
-        }
+        // Separate simple passes: each one auto-vectorises, which a fused loop with branches
+        // does not, and the exp pass dominates anyway.
+        let nan_count = log_w.iter().filter(|l| l.is_nan()).count();
+        log_normalized.extend(log_w.iter().map(|&l| if l.is_nan() { f64::NEG_INFINITY } else { l }));
+        let max = log_normalized.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         if max == f64::NEG_INFINITY || log_w.is_empty() {
             let mut w = Self::uniform_from_buffers(log_w.len(), log_normalized, normalized);
             w.nan_count = nan_count;
@@ -76,20 +67,15 @@ impl LogWeights {
             }
             return Self { log_normalized, normalized, log_sum: f64::INFINITY, nan_count, fell_back: false };
         }
-        let mut sum = 0.0;
-        for &l in &log_normalized {
-            let e = (l - max).exp();
-            sum += e;
-            normalized.push(e);
-        }
-        let log_sum = max + sum.ln();
-        let inv = 1.0 / sum;
+        normalized.extend(log_normalized.iter().map(|&l| (l - max).exp()));
+        let sum: f64 = normalized.iter().sum();
         let log_sum_shift = sum.ln();
-        for (l, w) in log_normalized.iter_mut().zip(normalized.iter_mut()) {
-            *l = *l - max - log_sum_shift;
-            *w *= inv;
-        }
-        Self { log_normalized, normalized, log_sum, nan_count, fell_back: false }
+        let inv = 1.0 / sum;
+        // Subtract max and log-sum separately: their sum can be large, and l − (max + ls)
+        // would lose the digits that l − max keeps.
+        log_normalized.iter_mut().for_each(|l| *l = (*l - max) - log_sum_shift);
+        normalized.iter_mut().for_each(|w| *w *= inv);
+        Self { log_normalized, normalized, log_sum: max + log_sum_shift, nan_count, fell_back: false }
     }
 
     fn uniform_from_buffers(n: usize, mut log_normalized: Vec<f64>, mut normalized: Vec<f64>) -> Self {
