@@ -300,13 +300,17 @@ struct RawScene<V> {
 }
 
 /// A raw section value that can be deserialized into a typed section.
-trait RawValue {
+trait RawValue: Clone {
     fn into_typed<T: DeserializeOwned>(self) -> Result<T, String>;
+    fn field(&self, key: &str) -> Option<Self>;
 }
 
 impl RawValue for toml::Value {
     fn into_typed<T: DeserializeOwned>(self) -> Result<T, String> {
         self.try_into().map_err(|e: toml::de::Error| e.message().to_string())
+    }
+    fn field(&self, key: &str) -> Option<Self> {
+        self.get(key).cloned()
     }
 }
 
@@ -314,30 +318,54 @@ impl RawValue for serde_json::Value {
     fn into_typed<T: DeserializeOwned>(self) -> Result<T, String> {
         serde_json::from_value(self).map_err(|e| e.to_string())
     }
+    fn field(&self, key: &str) -> Option<Self> {
+        self.get(key).cloned()
+    }
+}
+
+/// Deserializes one section; on failure, re-tries its nested pose/shape sub-sections on their
+/// own so that the error can name the deeper path (`robots[0].base` rather than `robots[0]`).
+fn section<V: RawValue, T: DeserializeOwned>(
+    value: V,
+    path: &str,
+    file: &str,
+    nested: &[(&str, fn(V) -> Result<(), String>)],
+) -> Result<T, SceneError> {
+    value.clone().into_typed().map_err(|message| {
+        for (key, check) in nested {
+            if let Some(sub) = value.field(key) {
+                if let Err(m) = check(sub) {
+                    return SceneError::Schema { file: file.to_string(), path: format!("{path}.{key}"), message: m };
+                }
+            }
+        }
+        SceneError::Schema { file: file.to_string(), path: path.to_string(), message }
+    })
+}
+
+fn check_as<V: RawValue, T: DeserializeOwned>(v: V) -> Result<(), String> {
+    v.into_typed::<T>().map(|_| ())
 }
 
 fn typed_sections<V: RawValue>(raw: RawScene<V>, file: &str) -> Result<SceneFile, SceneError> {
-    let schema = |path: String, message: String| SceneError::Schema {
-        file: file.to_string(),
-        path,
-        message,
-    };
+    let pose = check_as::<V, PoseSpec>;
+    let shape = check_as::<V, ShapeSpec>;
     let robots = raw
         .robots
         .into_iter()
         .enumerate()
-        .map(|(i, r)| r.into_typed().map_err(|m| schema(format!("robots[{i}]"), m)))
+        .map(|(i, r)| section(r, &format!("robots[{i}]"), file, &[("base", pose)]))
         .collect::<Result<_, _>>()?;
     let obstacles = raw
         .obstacles
         .into_iter()
         .enumerate()
-        .map(|(i, o)| o.into_typed().map_err(|m| schema(format!("obstacles[{i}]"), m)))
+        .map(|(i, o)| section(o, &format!("obstacles[{i}]"), file, &[("pose", pose), ("shape", shape)]))
         .collect::<Result<_, _>>()?;
-    let object = raw.object.into_typed().map_err(|m| schema("object".into(), m))?;
+    let object = section(raw.object, "object", file, &[("pose", pose), ("shape", shape)])?;
     let point_cloud = raw
         .point_cloud
-        .map(|c| c.into_typed().map_err(|m| schema("point_cloud".into(), m)))
+        .map(|c| section(c, "point_cloud", file, &[("pose", pose)]))
         .transpose()?;
     Ok(SceneFile {
         name: raw.name,
@@ -510,7 +538,7 @@ pose = { xyz = [0.5, 0, 0.1] }
     fn unknown_key_inside_tagged_shape_is_rejected() {
         let text = MINIMAL.replace("radius = 0.03", "radius = 0.03, colour = 1");
         let e = SceneFile::from_toml_str(&text, "m.toml").unwrap_err().to_string();
-        assert!(e.starts_with("m.toml: object: ") && e.contains("colour"), "{e}");
+        assert!(e.starts_with("m.toml: object.shape: ") && e.contains("colour"), "{e}");
     }
 
     #[test]
