@@ -52,7 +52,10 @@ shape = { type = "cylinder", radius = 0.04, height = 0.1 }
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -62,7 +65,11 @@ fn spheres(rng: &mut Lcg) -> (Vec<Point3<f64>>, Vec<f64>) {
     let centers = (0..60)
         .map(|i| {
             let t = i as f64 / 59.0;
-            Point3::new(0.6 * t + 0.02 * rng.next(), 0.1 * (t * 6.0).sin() + 0.02 * rng.next(), 0.3 + 0.4 * t * (1.0 - t) + 0.15)
+            Point3::new(
+                0.6 * t + 0.02 * rng.next(),
+                0.1 * (t * 6.0).sin() + 0.02 * rng.next(),
+                0.3 + 0.4 * t * (1.0 - t) + 0.15,
+            )
         })
         .collect();
     let radii = (0..60).map(|_| 0.02 + 0.04 * rng.next()).collect();
@@ -82,29 +89,42 @@ fn bench(c: &mut Criterion) {
             let z = 2.0 * rng.next() - 1.0;
             let phi = std::f64::consts::TAU * rng.next();
             let s = (1.0 - z * z).sqrt();
-            Point3::new(0.6 + 0.04 * s * phi.cos(), 0.04 * s * phi.sin(), 0.45 + 0.05 * z)
+            Point3::new(
+                0.6 + 0.04 * s * phi.cos(),
+                0.04 * s * phi.sin(),
+                0.45 + 0.05 * z,
+            )
         })
         .collect();
     let cloud = PointCloud::new(pts.clone(), None).expect("finite cloud");
     let index = CloudIndex::new(&cloud);
     // Spheres near the object, as in the final grasp approach.
-    let near: Vec<_> = centers.iter().map(|p| Point3::new(0.45 + 0.25 * (p.x / 0.6), p.y, p.z)).collect();
+    let near: Vec<_> = centers
+        .iter()
+        .map(|p| Point3::new(0.45 + 0.25 * (p.x / 0.6), p.y, p.z))
+        .collect();
     for k in [1, 32] {
-        c.bench_function(&format!("bottom_k_mean/60_spheres_2048_points_k{k}/kdtree"), |b| {
-            b.iter(|| index.bottom_k_mean(black_box(&near), black_box(&radii), k))
-        });
+        c.bench_function(
+            &format!("bottom_k_mean/60_spheres_2048_points_k{k}/kdtree"),
+            |b| b.iter(|| index.bottom_k_mean(black_box(&near), black_box(&radii), k)),
+        );
     }
-    c.bench_function("bottom_k_mean/60_spheres_2048_points_k32/brute_force", |b| {
-        b.iter(|| {
-            let mut v: Vec<f64> = Vec::with_capacity(60 * 2048);
-            for (c, r) in near.iter().zip(&radii) {
-                v.extend(pts.iter().map(|p| (p - c).norm() - r));
-            }
-            v.select_nth_unstable_by(31, f64::total_cmp);
-            v[..32].iter().sum::<f64>() / 32.0
-        })
+    c.bench_function(
+        "bottom_k_mean/60_spheres_2048_points_k32/brute_force",
+        |b| {
+            b.iter(|| {
+                let mut v: Vec<f64> = Vec::with_capacity(60 * 2048);
+                for (c, r) in near.iter().zip(&radii) {
+                    v.extend(pts.iter().map(|p| (p - c).norm() - r));
+                }
+                v.select_nth_unstable_by(31, f64::total_cmp);
+                v[..32].iter().sum::<f64>() / 32.0
+            })
+        },
+    );
+    c.bench_function("cloud_index/build_2048", |b| {
+        b.iter(|| CloudIndex::new(black_box(&cloud)))
     });
-    c.bench_function("cloud_index/build_2048", |b| b.iter(|| CloudIndex::new(black_box(&cloud))));
 }
 
 criterion_group!(benches, bench);

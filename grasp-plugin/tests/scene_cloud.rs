@@ -7,7 +7,10 @@ use nalgebra::Point3;
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -31,7 +34,11 @@ fn object_cloud(rng: &mut Lcg, n: usize) -> Vec<Point3<f64>> {
             let z = 2.0 * rng.next() - 1.0;
             let phi = std::f64::consts::TAU * rng.next();
             let s = (1.0 - z * z).sqrt();
-            Point3::new(0.6 + 0.1 * s * phi.cos(), 0.1 * s * phi.sin(), 0.5 + 0.1 * z)
+            Point3::new(
+                0.6 + 0.1 * s * phi.cos(),
+                0.1 * s * phi.sin(),
+                0.5 + 0.1 * z,
+            )
         })
         .collect()
 }
@@ -47,13 +54,22 @@ fn bottom_k_mean_matches_brute_force() {
         // Spheres of a gripper approaching the object: some far, some overlapping the cloud.
         let spread = 0.05 + 0.02 * trial as f64;
         let centers: Vec<_> = (0..60)
-            .map(|_| Point3::new(0.6 + spread * (2.0 * rng.next() - 1.0), spread * (2.0 * rng.next() - 1.0), 0.5 + spread * (2.0 * rng.next() - 1.0)))
+            .map(|_| {
+                Point3::new(
+                    0.6 + spread * (2.0 * rng.next() - 1.0),
+                    spread * (2.0 * rng.next() - 1.0),
+                    0.5 + spread * (2.0 * rng.next() - 1.0),
+                )
+            })
             .collect();
         let radii: Vec<_> = (0..60).map(|_| 0.005 + 0.03 * rng.next()).collect();
         for k in [1, 5, 16, 64, 500] {
             let got = index.bottom_k_mean(&centers, &radii, k).unwrap();
             let want = brute(&pts, &centers, &radii, k);
-            assert!((got - want).abs() < 1e-12, "trial {trial} k {k}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 1e-12,
+                "trial {trial} k {k}: {got} vs {want}"
+            );
         }
     }
     let c = [Point3::new(0.0, 0.0, 0.0)];
@@ -65,7 +81,11 @@ fn bottom_k_mean_matches_brute_force() {
 
 #[test]
 fn bottom_k_mean_edge_cases() {
-    let cloud = PointCloud::new(vec![Point3::new(1.0, 0.0, 0.0), Point3::new(3.0, 0.0, 0.0)], None).unwrap();
+    let cloud = PointCloud::new(
+        vec![Point3::new(1.0, 0.0, 0.0), Point3::new(3.0, 0.0, 0.0)],
+        None,
+    )
+    .unwrap();
     let index = CloudIndex::new(&cloud);
     let c = [Point3::origin()];
     // k clamps to the number of pairs: mean of (1 - 0.5, 3 - 0.5).
@@ -73,8 +93,19 @@ fn bottom_k_mean_edge_cases() {
     assert_eq!(index.bottom_k_mean(&c, &[0.5], 1).unwrap(), 0.5);
     // A sphere swallowing points gives negative clearance.
     assert_eq!(index.bottom_k_mean(&c, &[2.0], 1).unwrap(), -1.0);
-    assert_eq!(index.bottom_k_mean(&c, &[0.5], 0), Err(ClearanceError::ZeroK));
-    assert!(matches!(index.bottom_k_mean(&c, &[0.5, 0.1], 1), Err(ClearanceError::LengthMismatch { .. })));
+    assert_eq!(
+        index.bottom_k_mean(&c, &[0.5], 0),
+        Err(ClearanceError::ZeroK)
+    );
+    assert!(matches!(
+        index.bottom_k_mean(&c, &[0.5, 0.1], 1),
+        Err(ClearanceError::LengthMismatch { .. })
+    ));
     assert_eq!(index.bottom_k_mean(&[], &[], 1).unwrap(), f64::INFINITY);
-    assert!(index.bottom_k_mean(&[Point3::new(f64::NAN, 0.0, 0.0)], &[0.1], 1).unwrap().is_nan());
+    assert!(
+        index
+            .bottom_k_mean(&[Point3::new(f64::NAN, 0.0, 0.0)], &[0.1], 1)
+            .unwrap()
+            .is_nan()
+    );
 }

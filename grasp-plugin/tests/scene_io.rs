@@ -25,7 +25,10 @@ fn awkward_mesh() -> TriangleMesh {
 
 /// Triangle soup as STL stores it: the vertex positions of each triangle, in order.
 fn soup(m: &TriangleMesh) -> Vec<[Point3<f64>; 3]> {
-    m.triangles.iter().map(|t| t.map(|i| m.vertices[i as usize])).collect()
+    m.triangles
+        .iter()
+        .map(|t| t.map(|i| m.vertices[i as usize]))
+        .collect()
 }
 
 #[test]
@@ -83,7 +86,10 @@ fn mesh_errors_name_the_file() {
     let p = tmp("nope.obj");
     let e = mesh_io::load_mesh(&p).unwrap_err();
     assert!(matches!(e, MeshError::Io { .. }) && e.to_string().contains("nope.obj"));
-    assert!(matches!(mesh_io::load_mesh(&tmp("x.ply")), Err(MeshError::UnsupportedFormat { .. })));
+    assert!(matches!(
+        mesh_io::load_mesh(&tmp("x.ply")),
+        Err(MeshError::UnsupportedFormat { .. })
+    ));
 }
 
 fn cloud(with_normals: bool) -> PointCloud {
@@ -100,11 +106,18 @@ fn cloud(with_normals: bool) -> PointCloud {
 #[test]
 fn ply_round_trips_are_exact() {
     for normals in [false, true] {
-        for (enc, name) in [(PlyEncoding::Ascii, "a"), (PlyEncoding::BinaryLittleEndian, "b")] {
+        for (enc, name) in [
+            (PlyEncoding::Ascii, "a"),
+            (PlyEncoding::BinaryLittleEndian, "b"),
+        ] {
             let c = cloud(normals);
             let p = tmp(&format!("c_{name}_{normals}.ply"));
             cloud_io::save_ply(&c, &p, enc).unwrap();
-            assert_eq!(cloud_io::load_ply(&p).unwrap(), c, "{enc:?} normals={normals}");
+            assert_eq!(
+                cloud_io::load_ply(&p).unwrap(),
+                c,
+                "{enc:?} normals={normals}"
+            );
             assert_eq!(cloud_io::load_cloud(&p).unwrap(), c);
         }
     }
@@ -129,7 +142,10 @@ element vertex 2\nproperty float x\nproperty float y\nproperty float z\nproperty
         b.push(red);
     }
     let c = cloud_io::parse_ply(&b, std::path::Path::new("hand.ply")).unwrap();
-    assert_eq!(c.points(), &[Point3::new(1.5, -2.0, 0.25), Point3::new(3.0, 4.0, 5.0)]);
+    assert_eq!(
+        c.points(),
+        &[Point3::new(1.5, -2.0, 0.25), Point3::new(3.0, 4.0, 5.0)]
+    );
 }
 
 #[test]
@@ -141,13 +157,20 @@ fn npy_round_trip_is_exact_and_aligned() {
     assert_eq!(cloud_io::load_cloud(&p).unwrap(), c);
     let bytes = std::fs::read(&p).unwrap();
     let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    assert_eq!((10 + header_len) % 64, 0, "numpy expects 64-byte aligned data");
+    assert_eq!(
+        (10 + header_len) % 64,
+        0,
+        "numpy expects 64-byte aligned data"
+    );
     assert_eq!(bytes.len(), 10 + header_len + 257 * 24);
 }
 
 #[test]
 fn cloud_constructor_rejects_bad_data() {
-    assert!(matches!(PointCloud::new(vec![], None), Err(CloudError::Empty { .. })));
+    assert!(matches!(
+        PointCloud::new(vec![], None),
+        Err(CloudError::Empty { .. })
+    ));
     assert!(matches!(
         PointCloud::new(vec![Point3::new(0.0, f64::INFINITY, 0.0)], None),
         Err(CloudError::NonFinite { index: 0, .. })
@@ -157,7 +180,10 @@ fn cloud_constructor_rejects_bad_data() {
         Err(CloudError::NormalCount { .. })
     ));
     assert!(matches!(
-        PointCloud::new(vec![Point3::origin()], Some(vec![Vector3::new(f64::NAN, 0.0, 0.0)])),
+        PointCloud::new(
+            vec![Point3::origin()],
+            Some(vec![Vector3::new(f64::NAN, 0.0, 0.0)])
+        ),
         Err(CloudError::NonFinite { .. })
     ));
 }

@@ -10,11 +10,18 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
     fn point(&mut self, scale: f64) -> Point3<f64> {
-        Point3::new(self.next() * scale, self.next() * scale, self.next() * scale)
+        Point3::new(
+            self.next() * scale,
+            self.next() * scale,
+            self.next() * scale,
+        )
     }
 }
 
@@ -46,7 +53,13 @@ fn cylinder_sdf(r: f64, hh: f64, p: Point3<f64>) -> f64 {
 
 /// Checks `o` against `analytic` (in the local frame) on random points around the obstacle,
 /// and that both signs occur so that inside and outside are really exercised.
-fn check(o: &Obstacle, pose: &Isometry3<f64>, analytic: impl Fn(Point3<f64>) -> f64, scale: f64, tol: f64) {
+fn check(
+    o: &Obstacle,
+    pose: &Isometry3<f64>,
+    analytic: impl Fn(Point3<f64>) -> f64,
+    scale: f64,
+    tol: f64,
+) {
     let mut rng = Lcg(42);
     let (mut inside, mut outside) = (0, 0);
     for _ in 0..4000 {
@@ -54,14 +67,21 @@ fn check(o: &Obstacle, pose: &Isometry3<f64>, analytic: impl Fn(Point3<f64>) -> 
         let world = pose * local;
         let want = analytic(local);
         let got = o.signed_distance(&world);
-        assert!((got - want).abs() < tol, "{}: at local {local:?}: got {got}, want {want}", o.name());
+        assert!(
+            (got - want).abs() < tol,
+            "{}: at local {local:?}: got {got}, want {want}",
+            o.name()
+        );
         if want < -1e-3 {
             inside += 1;
         } else if want > 1e-3 {
             outside += 1;
         }
     }
-    assert!(inside > 100 && outside > 100, "inside {inside}, outside {outside}");
+    assert!(
+        inside > 100 && outside > 100,
+        "inside {inside}, outside {outside}"
+    );
 }
 
 #[test]
@@ -156,7 +176,10 @@ shape = { type = "mesh", file = "open.obj" }
     let err = Scene::from_toml_str(text, "open.toml", Some(&dir)).unwrap_err();
     assert!(matches!(err, SceneError::NotWatertight { .. }), "{err}");
     let msg = err.to_string();
-    assert!(msg.starts_with("open.toml: obstacles[0].shape.file: mesh "), "{msg}");
+    assert!(
+        msg.starts_with("open.toml: obstacles[0].shape.file: mesh "),
+        "{msg}"
+    );
     assert!(msg.contains("not watertight"), "{msg}");
 }
 
@@ -172,8 +195,20 @@ fn octahedron_mesh_vertex_and_edge_regions_have_the_right_sign() {
         Point3::new(0.0, 0.0, 1.0),
         Point3::new(0.0, 0.0, -1.0),
     ];
-    let t = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
-    let mesh = TriangleMesh { vertices: v, triangles: t };
+    let t = vec![
+        [0, 2, 4],
+        [2, 1, 4],
+        [1, 3, 4],
+        [3, 0, 4],
+        [2, 0, 5],
+        [1, 2, 5],
+        [3, 1, 5],
+        [0, 3, 5],
+    ];
+    let mesh = TriangleMesh {
+        vertices: v,
+        triangles: t,
+    };
     let o = Obstacle::new_mesh("oct", &mesh, pose()).unwrap();
     let mut rng = Lcg(7);
     for _ in 0..4000 {

@@ -6,8 +6,14 @@ use super::model::Scene;
 
 /// `(name, TOML text)` of every built-in scene.
 const SCENES: &[(&str, &str)] = &[
-    ("single_arm_shelf", include_str!("../../scenes/single_arm_shelf.toml")),
-    ("dual_arm_box", include_str!("../../scenes/dual_arm_box.toml")),
+    (
+        "single_arm_shelf",
+        include_str!("../../scenes/single_arm_shelf.toml"),
+    ),
+    (
+        "dual_arm_box",
+        include_str!("../../scenes/dual_arm_box.toml"),
+    ),
 ];
 
 /// Names of the built-in scenes.
@@ -41,6 +47,9 @@ mod tests {
             let s = load(n).unwrap_or_else(|e| panic!("{n}: {e}"));
             assert!(!s.obstacles().is_empty());
         }
-        assert!(matches!(load("nope"), Err(SceneError::UnknownBuiltin { .. })));
+        assert!(matches!(
+            load("nope"),
+            Err(SceneError::UnknownBuiltin { .. })
+        ));
     }
 }

@@ -32,8 +32,8 @@ impl Node {
     #[inline]
     fn box_dist2(&self, c: &[f64; 3]) -> f64 {
         let mut d2 = 0.0;
-        for a in 0..3 {
-            let d = (self.min[a] - c[a]).max(c[a] - self.max[a]).max(0.0);
+        for ((lo, hi), x) in self.min.iter().zip(&self.max).zip(c) {
+            let d = (lo - x).max(x - hi).max(0.0);
             d2 += d * d;
         }
         d2
@@ -66,7 +66,10 @@ impl CloudIndex {
     /// Builds the tree (O(n log n)). The cloud is non-empty and finite by construction.
     pub fn new(cloud: &PointCloud) -> Self {
         let points: Vec<[f64; 3]> = cloud.points().iter().map(|p| [p.x, p.y, p.z]).collect();
-        let mut index = CloudIndex { nodes: Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1), points };
+        let mut index = CloudIndex {
+            nodes: Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1),
+            points,
+        };
         let n = index.points.len();
         index.build(0, n);
         index
@@ -82,14 +85,22 @@ impl CloudIndex {
             }
         }
         let id = self.nodes.len() as u32;
-        self.nodes.push(Node { min, max, start: start as u32, end: end as u32, left: NO_CHILD, right: NO_CHILD });
+        self.nodes.push(Node {
+            min,
+            max,
+            start: start as u32,
+            end: end as u32,
+            left: NO_CHILD,
+            right: NO_CHILD,
+        });
         if end - start > LEAF_SIZE {
             // Split the widest axis at the median so the tree stays balanced.
             let axis = (0..3)
                 .max_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b])))
                 .unwrap_or(0);
             let mid = start + (end - start) / 2;
-            self.points[start..end].select_nth_unstable_by(mid - start, |p, q| p[axis].total_cmp(&q[axis]));
+            self.points[start..end]
+                .select_nth_unstable_by(mid - start, |p, q| p[axis].total_cmp(&q[axis]));
             let left = self.build(start, mid);
             let right = self.build(mid, end);
             let node = &mut self.nodes[id as usize];
@@ -112,9 +123,17 @@ impl CloudIndex {
     /// Mean of the `k` smallest values of `‖c_i − p_j‖ − ρ_i` over all spheres `i` and cloud
     /// points `j` (paper Eq. 11b). `k` larger than the number of pairs is clamped to it.
     /// Returns `+inf` with no spheres and NaN if a centre or radius is not finite.
-    pub fn bottom_k_mean(&self, centers: &[Point3<f64>], radii: &[f64], k: usize) -> Result<f64, ClearanceError> {
+    pub fn bottom_k_mean(
+        &self,
+        centers: &[Point3<f64>],
+        radii: &[f64],
+        k: usize,
+    ) -> Result<f64, ClearanceError> {
         if centers.len() != radii.len() {
-            return Err(ClearanceError::LengthMismatch { centers: centers.len(), radii: radii.len() });
+            return Err(ClearanceError::LengthMismatch {
+                centers: centers.len(),
+                radii: radii.len(),
+            });
         }
         if k == 0 {
             return Err(ClearanceError::ZeroK);
@@ -136,13 +155,18 @@ impl CloudIndex {
                 let node = &self.nodes[id as usize];
                 // A value enters the heap only if it is below the current worst; in distance
                 // terms the point must be closer than `worst + r`.
-                let threshold = if heap.len() < k { f64::INFINITY } else { heap.peek().map_or(f64::INFINITY, |w| w.0) + r };
+                let threshold = if heap.len() < k {
+                    f64::INFINITY
+                } else {
+                    heap.peek().map_or(f64::INFINITY, |w| w.0) + r
+                };
                 if threshold <= 0.0 || node.box_dist2(&c) >= threshold * threshold {
                     continue;
                 }
                 if node.left == NO_CHILD {
                     for p in &self.points[node.start as usize..node.end as usize] {
-                        let d2 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+                        let d2 =
+                            (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
                         if heap.len() < k {
                             heap.push(Ordered(d2.sqrt() - r));
                         } else {
@@ -209,13 +233,19 @@ mod tests {
         let mut pts: Vec<Point3<f64>> = (0..500)
             .map(|i| {
                 let t = i as f64;
-                Point3::new((t * 0.731).sin(), (t * 1.37).cos() * 0.5, (t * 0.113).sin() * 0.2)
+                Point3::new(
+                    (t * 0.731).sin(),
+                    (t * 1.37).cos() * 0.5,
+                    (t * 0.113).sin() * 0.2,
+                )
             })
             .collect();
         pts.extend(std::iter::repeat_n(Point3::new(0.1, 0.1, 0.1), 30)); // duplicate points
         let cloud = PointCloud::new(pts.clone(), None).unwrap();
         let idx = CloudIndex::new(&cloud);
-        let centers: Vec<_> = (0..20).map(|i| Point3::new(i as f64 * 0.1 - 1.0, 0.3, 0.05 * i as f64)).collect();
+        let centers: Vec<_> = (0..20)
+            .map(|i| Point3::new(i as f64 * 0.1 - 1.0, 0.3, 0.05 * i as f64))
+            .collect();
         let radii: Vec<_> = (0..20).map(|i| 0.02 + 0.01 * (i % 5) as f64).collect();
         for k in [1, 2, 7, 32, 100, 10_000, 1_000_000] {
             let got = idx.bottom_k_mean(&centers, &radii, k).unwrap();

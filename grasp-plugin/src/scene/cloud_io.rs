@@ -93,13 +93,19 @@ impl PointCloud {
         path: &Path,
     ) -> Result<Self, CloudError> {
         if points.is_empty() {
-            return Err(CloudError::Empty { path: path.to_path_buf() });
+            return Err(CloudError::Empty {
+                path: path.to_path_buf(),
+            });
         }
         let finite = |v: [f64; 3]| v.iter().all(|x| x.is_finite());
         for (index, p) in points.iter().enumerate() {
             let value = [p.x, p.y, p.z];
             if !finite(value) {
-                return Err(CloudError::NonFinite { path: path.to_path_buf(), index, value });
+                return Err(CloudError::NonFinite {
+                    path: path.to_path_buf(),
+                    index,
+                    value,
+                });
             }
         }
         if let Some(n) = &normals {
@@ -113,7 +119,11 @@ impl PointCloud {
             for (index, v) in n.iter().enumerate() {
                 let value = [v.x, v.y, v.z];
                 if !finite(value) {
-                    return Err(CloudError::NonFinite { path: path.to_path_buf(), index, value });
+                    return Err(CloudError::NonFinite {
+                        path: path.to_path_buf(),
+                        index,
+                        value,
+                    });
                 }
             }
         }
@@ -144,17 +154,26 @@ impl PointCloud {
     pub fn transformed(&self, pose: &Isometry3<f64>) -> PointCloud {
         PointCloud {
             points: self.points.iter().map(|p| pose * p).collect(),
-            normals: self.normals.as_ref().map(|n| n.iter().map(|v| pose * v).collect()),
+            normals: self
+                .normals
+                .as_ref()
+                .map(|n| n.iter().map(|v| pose * v).collect()),
         }
     }
 }
 
 fn perr(path: &Path, message: impl Into<String>) -> CloudError {
-    CloudError::Parse { path: path.to_path_buf(), message: message.into() }
+    CloudError::Parse {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
 }
 
 fn io_err(path: &Path, source: std::io::Error) -> CloudError {
-    CloudError::Io { path: path.to_path_buf(), source }
+    CloudError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Loads a PLY or NPY cloud, chosen by the file extension.
@@ -167,7 +186,9 @@ pub fn load_cloud(path: &Path) -> Result<PointCloud, CloudError> {
     match ext.as_str() {
         "ply" => load_ply(path),
         "npy" => load_npy(path),
-        _ => Err(CloudError::UnsupportedFormat { path: path.to_path_buf() }),
+        _ => Err(CloudError::UnsupportedFormat {
+            path: path.to_path_buf(),
+        }),
     }
 }
 
@@ -267,7 +288,8 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
             break;
         }
     }
-    let header = std::str::from_utf8(&bytes[..end]).map_err(|_| perr(path, "header is not ASCII"))?;
+    let header =
+        std::str::from_utf8(&bytes[..end]).map_err(|_| perr(path, "header is not ASCII"))?;
     let mut lines = header.lines();
     if lines.next().map(str::trim) != Some("ply") {
         return Err(perr(path, "missing `ply` magic line"));
@@ -286,7 +308,11 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
                 let count = count
                     .parse()
                     .map_err(|_| perr(path, format!("bad element count `{count}`")))?;
-                elements.push(Element { name: (*name).to_string(), count, props: Vec::new() });
+                elements.push(Element {
+                    name: (*name).to_string(),
+                    count,
+                    props: Vec::new(),
+                });
             }
             ["property", "list", count, item, _name] => {
                 let (Some(count), Some(item)) = (Scalar::parse(count), Scalar::parse(item)) else {
@@ -303,7 +329,10 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
                 let el = elements
                     .last_mut()
                     .ok_or_else(|| perr(path, "property before any element"))?;
-                el.props.push(Property::Scalar { name: (*name).to_string(), ty });
+                el.props.push(Property::Scalar {
+                    name: (*name).to_string(),
+                    ty,
+                });
             }
             ["comment", ..] | ["obj_info", ..] | [] => {}
             _ => return Err(perr(path, format!("unrecognised header line `{line}`"))),
@@ -329,8 +358,15 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
         (None, None, None) => None,
         _ => return Err(perr(path, "vertex element has only some of nx, ny, nz")),
     };
-    if vertex.props.iter().any(|p| matches!(p, Property::List { .. })) {
-        return Err(perr(path, "list properties in the vertex element are not supported"));
+    if vertex
+        .props
+        .iter()
+        .any(|p| matches!(p, Property::List { .. }))
+    {
+        return Err(perr(
+            path,
+            "list properties in the vertex element are not supported",
+        ));
     }
     let body = &bytes[body_start.min(bytes.len())..];
     // Bound allocations by what the body could possibly hold, so a lying header cannot
@@ -347,19 +383,25 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
     };
     match format {
         PlyFormat::Ascii => {
-            let text = std::str::from_utf8(body).map_err(|_| perr(path, "ASCII body is not UTF-8"))?;
+            let text =
+                std::str::from_utf8(body).map_err(|_| perr(path, "ASCII body is not UTF-8"))?;
             let mut lines = text.lines().filter(|l| !l.trim().is_empty());
             // In ASCII PLY each element instance is one line, so earlier elements are skipped
             // line by line.
             for el in &elements[..vidx] {
                 for _ in 0..el.count {
-                    lines.next().ok_or_else(|| perr(path, format!("truncated `{}` element", el.name)))?;
+                    lines
+                        .next()
+                        .ok_or_else(|| perr(path, format!("truncated `{}` element", el.name)))?;
                 }
             }
             for i in 0..vertex.count {
-                let line = lines
-                    .next()
-                    .ok_or_else(|| perr(path, format!("expected {} vertices, found {i}", vertex.count)))?;
+                let line = lines.next().ok_or_else(|| {
+                    perr(
+                        path,
+                        format!("expected {} vertices, found {i}", vertex.count),
+                    )
+                })?;
                 let mut tok = line.split_whitespace();
                 for slot in row.iter_mut() {
                     let t = tok
@@ -380,7 +422,9 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
                         match p {
                             Property::Scalar { ty, .. } => off += ty.size(),
                             Property::List { count, item } => {
-                                let n = count.read_le(body.get(off..).ok_or_else(short)?).ok_or_else(short)?;
+                                let n = count
+                                    .read_le(body.get(off..).ok_or_else(short)?)
+                                    .ok_or_else(short)?;
                                 if !(0.0..=1e9).contains(&n) {
                                     return Err(perr(path, "bad list length"));
                                 }
@@ -395,8 +439,12 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
             }
             for _ in 0..vertex.count {
                 for (slot, p) in row.iter_mut().zip(&vertex.props) {
-                    let Property::Scalar { ty, .. } = p else { return Err(short()) };
-                    *slot = ty.read_le(body.get(off..).ok_or_else(short)?).ok_or_else(short)?;
+                    let Property::Scalar { ty, .. } = p else {
+                        return Err(short());
+                    };
+                    *slot = ty
+                        .read_le(body.get(off..).ok_or_else(short)?)
+                        .ok_or_else(short)?;
                     off += ty.size();
                 }
                 push_row(&row);
@@ -475,14 +523,20 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
     if bytes.get(..6) != Some(b"\x93NUMPY".as_slice()) {
         return Err(perr(path, "missing NPY magic"));
     }
-    let major = *bytes.get(6).ok_or_else(|| perr(path, "truncated NPY preamble"))?;
+    let major = *bytes
+        .get(6)
+        .ok_or_else(|| perr(path, "truncated NPY preamble"))?;
     let (header_len, header_start) = match major {
         1 => {
-            let b = bytes.get(8..10).ok_or_else(|| perr(path, "truncated NPY preamble"))?;
+            let b = bytes
+                .get(8..10)
+                .ok_or_else(|| perr(path, "truncated NPY preamble"))?;
             (u16::from_le_bytes([b[0], b[1]]) as usize, 10)
         }
         2 | 3 => {
-            let b = bytes.get(8..12).ok_or_else(|| perr(path, "truncated NPY preamble"))?;
+            let b = bytes
+                .get(8..12)
+                .ok_or_else(|| perr(path, "truncated NPY preamble"))?;
             (u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize, 12)
         }
         v => return Err(perr(path, format!("unsupported NPY version {v}"))),
@@ -491,7 +545,8 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
         .get(header_start..header_start + header_len)
         .ok_or_else(|| perr(path, "truncated NPY header"))?;
     let header = std::str::from_utf8(header).map_err(|_| perr(path, "NPY header is not text"))?;
-    let descr = dict_value(header, "descr").ok_or_else(|| perr(path, "NPY header lacks 'descr'"))?;
+    let descr =
+        dict_value(header, "descr").ok_or_else(|| perr(path, "NPY header lacks 'descr'"))?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"');
     let width = match descr {
         "<f8" | "float64" => 8,
@@ -506,9 +561,13 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
     let fortran = dict_value(header, "fortran_order")
         .ok_or_else(|| perr(path, "NPY header lacks 'fortran_order'"))?;
     if fortran != "False" {
-        return Err(perr(path, "Fortran-ordered arrays are not supported (save with C order)"));
+        return Err(perr(
+            path,
+            "Fortran-ordered arrays are not supported (save with C order)",
+        ));
     }
-    let shape_text = dict_value(header, "shape").ok_or_else(|| perr(path, "NPY header lacks 'shape'"))?;
+    let shape_text =
+        dict_value(header, "shape").ok_or_else(|| perr(path, "NPY header lacks 'shape'"))?;
     let dims: Vec<usize> = shape_text
         .trim_start_matches('(')
         .trim_end_matches(')')
@@ -520,12 +579,22 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
         .map_err(|_| perr(path, format!("bad shape `{shape_text}`")))?;
     let n = match dims.as_slice() {
         [n, 3] => *n,
-        _ => return Err(CloudError::WrongShape { path: path.to_path_buf(), shape: shape_text.to_string() }),
+        _ => {
+            return Err(CloudError::WrongShape {
+                path: path.to_path_buf(),
+                shape: shape_text.to_string(),
+            });
+        }
     };
     let data = &bytes[(header_start + header_len).min(bytes.len())..];
-    let needed = n.checked_mul(3 * width).ok_or_else(|| perr(path, "shape too large"))?;
+    let needed = n
+        .checked_mul(3 * width)
+        .ok_or_else(|| perr(path, "shape too large"))?;
     if data.len() < needed {
-        return Err(perr(path, format!("data has {} bytes, shape needs {needed}", data.len())));
+        return Err(perr(
+            path,
+            format!("data has {} bytes, shape needs {needed}", data.len()),
+        ));
     }
     let read = |i: usize| -> f64 {
         let b = &data[i * width..(i + 1) * width];
@@ -535,7 +604,9 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
             f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
         }
     };
-    let points = (0..n).map(|i| Point3::new(read(3 * i), read(3 * i + 1), read(3 * i + 2))).collect();
+    let points = (0..n)
+        .map(|i| Point3::new(read(3 * i), read(3 * i + 1), read(3 * i + 2)))
+        .collect();
     PointCloud::new_labelled(points, None, path)
 }
 
@@ -543,8 +614,13 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
 fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
     let pat_single = format!("'{key}'");
     let pat_double = format!("\"{key}\"");
-    let at = header.find(&pat_single).or_else(|| header.find(&pat_double))?;
-    let rest = header[at + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
+    let at = header
+        .find(&pat_single)
+        .or_else(|| header.find(&pat_double))?;
+    let rest = header[at + key.len() + 2..]
+        .trim_start()
+        .strip_prefix(':')?
+        .trim_start();
     let end = if rest.starts_with('(') {
         rest.find(')')? + 1
     } else if let Some(stripped) = rest.strip_prefix('\'') {
@@ -592,7 +668,10 @@ mod tests {
 
     #[test]
     fn npy_float32_is_read() {
-        let data: Vec<u8> = [1.0f32, 2.0, 3.0, -4.5, 0.25, 8.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let data: Vec<u8> = [1.0f32, 2.0, 3.0, -4.5, 0.25, 8.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
         let c = parse_npy(&npy("<f4", "False", "(2, 3)", &data), Path::new("a.npy")).unwrap();
         assert_eq!(c.points()[1], Point3::new(-4.5, 0.25, 8.0));
     }
@@ -601,15 +680,27 @@ mod tests {
     fn npy_bad_inputs_are_rejected() {
         let p = Path::new("a.npy");
         let d = vec![0u8; 48];
-        assert!(matches!(parse_npy(&npy("<f8", "False", "(2, 2)", &d), p), Err(CloudError::WrongShape { .. })));
-        assert!(matches!(parse_npy(&npy("<f8", "False", "(6,)", &d), p), Err(CloudError::WrongShape { .. })));
-        assert!(matches!(parse_npy(&npy("<f8", "False", "(0, 3)", &d), p), Err(CloudError::Empty { .. })));
+        assert!(matches!(
+            parse_npy(&npy("<f8", "False", "(2, 2)", &d), p),
+            Err(CloudError::WrongShape { .. })
+        ));
+        assert!(matches!(
+            parse_npy(&npy("<f8", "False", "(6,)", &d), p),
+            Err(CloudError::WrongShape { .. })
+        ));
+        assert!(matches!(
+            parse_npy(&npy("<f8", "False", "(0, 3)", &d), p),
+            Err(CloudError::Empty { .. })
+        ));
         assert!(parse_npy(&npy(">f8", "False", "(2, 3)", &d), p).is_err());
         assert!(parse_npy(&npy("<i8", "False", "(2, 3)", &d), p).is_err());
         assert!(parse_npy(&npy("<f8", "True", "(2, 3)", &d), p).is_err());
         assert!(parse_npy(&npy("<f8", "False", "(3, 3)", &d), p).is_err()); // truncated data
         assert!(parse_npy(b"\x93NUMPY", p).is_err());
-        let nan: Vec<u8> = [0.0f64, f64::NAN, 0.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let nan: Vec<u8> = [0.0f64, f64::NAN, 0.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
         assert!(matches!(
             parse_npy(&npy("<f8", "False", "(1, 3)", &nan), p),
             Err(CloudError::NonFinite { index: 0, .. })
@@ -623,7 +714,10 @@ mod tests {
                     element face 0\nproperty list uchar int vertex_indices\nend_header\n\
                     500\n1 2 3 255\n4 5 6 0\n";
         let c = parse_ply(text.as_bytes(), Path::new("a.ply")).unwrap();
-        assert_eq!(c.points(), &[Point3::new(1.0, 2.0, 3.0), Point3::new(4.0, 5.0, 6.0)]);
+        assert_eq!(
+            c.points(),
+            &[Point3::new(1.0, 2.0, 3.0), Point3::new(4.0, 5.0, 6.0)]
+        );
         assert!(c.normals().is_none());
     }
 
@@ -632,10 +726,16 @@ mod tests {
         let p = Path::new("a.ply");
         let head = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
         assert!(parse_ply(format!("{head}1 2\n").as_bytes(), p).is_err());
-        assert!(parse_ply(format!("{head}").as_bytes(), p).is_err());
-        assert!(matches!(parse_ply(format!("{head}1 nan 2\n").as_bytes(), p), Err(CloudError::NonFinite { .. })));
+        assert!(parse_ply(head.as_bytes(), p).is_err());
+        assert!(matches!(
+            parse_ply(format!("{head}1 nan 2\n").as_bytes(), p),
+            Err(CloudError::NonFinite { .. })
+        ));
         let empty = head.replace("vertex 1", "vertex 0");
-        assert!(matches!(parse_ply(empty.as_bytes(), p), Err(CloudError::Empty { .. })));
+        assert!(matches!(
+            parse_ply(empty.as_bytes(), p),
+            Err(CloudError::Empty { .. })
+        ));
         let be = head.replace("ascii", "binary_big_endian");
         assert!(parse_ply(be.as_bytes(), p).is_err());
         let bin = head.replace("ascii", "binary_little_endian");

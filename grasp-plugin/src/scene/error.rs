@@ -123,9 +123,7 @@ pub enum SceneError {
         source: CloudError,
     },
     /// The object overlaps an obstacle (its centre is inside it, or it penetrates it).
-    #[error(
-        "{file}: object: lies inside obstacles[{index}] (`{name}`): {detail}"
-    )]
+    #[error("{file}: object: lies inside obstacles[{index}] (`{name}`): {detail}")]
     ObjectInsideObstacle {
         /// The scene file.
         file: String,

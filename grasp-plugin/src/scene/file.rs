@@ -73,7 +73,10 @@ pub struct PoseSpec {
 impl PoseSpec {
     /// A pose with only a translation.
     pub fn from_xyz(xyz: [f64; 3]) -> Self {
-        Self { xyz, ..Self::default() }
+        Self {
+            xyz,
+            ..Self::default()
+        }
     }
 
     /// Converts to an isometry. Call after validation: an invalid spec (both rotations, zero
@@ -197,10 +200,14 @@ impl ShapeSpec {
     /// Box half extents, if this is a (validated) box.
     pub fn box_half_extents(&self) -> Option<Vector3<f64>> {
         match self {
-            ShapeSpec::Box { size: Some(s), half_extents: None } => {
-                Some(Vector3::new(s[0], s[1], s[2]) * 0.5)
-            }
-            ShapeSpec::Box { size: None, half_extents: Some(h) } => Some(Vector3::new(h[0], h[1], h[2])),
+            ShapeSpec::Box {
+                size: Some(s),
+                half_extents: None,
+            } => Some(Vector3::new(s[0], s[1], s[2]) * 0.5),
+            ShapeSpec::Box {
+                size: None,
+                half_extents: Some(h),
+            } => Some(Vector3::new(h[0], h[1], h[2])),
             _ => None,
         }
     }
@@ -210,9 +217,10 @@ impl ShapeSpec {
             ShapeSpec::Box { size, half_extents } => match (size, half_extents) {
                 (Some(s), None) => v.positive_slice(&format!("{path}.size"), s),
                 (None, Some(h)) => v.positive_slice(&format!("{path}.half_extents"), h),
-                (Some(_), Some(_)) => {
-                    Err(v.invalid(path, "give either `size` or `half_extents`, not both".into()))
-                }
+                (Some(_), Some(_)) => Err(v.invalid(
+                    path,
+                    "give either `size` or `half_extents`, not both".into(),
+                )),
                 (None, None) => Err(v.invalid(path, "a box needs `size` or `half_extents`".into())),
             },
             ShapeSpec::Plane { normal } => {
@@ -307,7 +315,8 @@ trait RawValue: Clone {
 
 impl RawValue for toml::Value {
     fn into_typed<T: DeserializeOwned>(self) -> Result<T, String> {
-        self.try_into().map_err(|e: toml::de::Error| e.message().to_string())
+        self.try_into()
+            .map_err(|e: toml::de::Error| e.message().to_string())
     }
     fn field(&self, key: &str) -> Option<Self> {
         self.get(key).cloned()
@@ -325,21 +334,32 @@ impl RawValue for serde_json::Value {
 
 /// Deserializes one section; on failure, re-tries its nested pose/shape sub-sections on their
 /// own so that the error can name the deeper path (`robots[0].base` rather than `robots[0]`).
+/// Checks that a raw sub-section deserializes into its typed form.
+type SubCheck<V> = fn(V) -> Result<(), String>;
+
 fn section<V: RawValue, T: DeserializeOwned>(
     value: V,
     path: &str,
     file: &str,
-    nested: &[(&str, fn(V) -> Result<(), String>)],
+    nested: &[(&str, SubCheck<V>)],
 ) -> Result<T, SceneError> {
     value.clone().into_typed().map_err(|message| {
         for (key, check) in nested {
-            if let Some(sub) = value.field(key) {
-                if let Err(m) = check(sub) {
-                    return SceneError::Schema { file: file.to_string(), path: format!("{path}.{key}"), message: m };
-                }
+            if let Some(sub) = value.field(key)
+                && let Err(m) = check(sub)
+            {
+                return SceneError::Schema {
+                    file: file.to_string(),
+                    path: format!("{path}.{key}"),
+                    message: m,
+                };
             }
         }
-        SceneError::Schema { file: file.to_string(), path: path.to_string(), message }
+        SceneError::Schema {
+            file: file.to_string(),
+            path: path.to_string(),
+            message,
+        }
     })
 }
 
@@ -360,9 +380,21 @@ fn typed_sections<V: RawValue>(raw: RawScene<V>, file: &str) -> Result<SceneFile
         .obstacles
         .into_iter()
         .enumerate()
-        .map(|(i, o)| section(o, &format!("obstacles[{i}]"), file, &[("pose", pose), ("shape", shape)]))
+        .map(|(i, o)| {
+            section(
+                o,
+                &format!("obstacles[{i}]"),
+                file,
+                &[("pose", pose), ("shape", shape)],
+            )
+        })
         .collect::<Result<_, _>>()?;
-    let object = section(raw.object, "object", file, &[("pose", pose), ("shape", shape)])?;
+    let object = section(
+        raw.object,
+        "object",
+        file,
+        &[("pose", pose), ("shape", shape)],
+    )?;
     let point_cloud = raw
         .point_cloud
         .map(|c| section(c, "point_cloud", file, &[("pose", pose)]))
@@ -404,9 +436,15 @@ impl SceneFile {
     /// Reads, parses and validates a `.toml` or `.json` file (chosen by extension).
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         let file = path.display().to_string();
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         let text = |file: &str| {
-            std::fs::read_to_string(path).map_err(|source| SceneError::Io { file: file.to_string(), source })
+            std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+                file: file.to_string(),
+                source,
+            })
         };
         match ext.as_deref() {
             Some("toml") => Self::from_toml_str(&text(&file)?, &file),
@@ -431,7 +469,10 @@ impl SceneFile {
     pub fn validate(&self, file: &str) -> Result<(), SceneError> {
         let mut v = Validator { file };
         if self.robots.is_empty() || self.robots.len() > 2 {
-            return Err(v.invalid("robots", format!("expected one or two robots, got {}", self.robots.len())));
+            return Err(v.invalid(
+                "robots",
+                format!("expected one or two robots, got {}", self.robots.len()),
+            ));
         }
         for (i, r) in self.robots.iter().enumerate() {
             let p = format!("robots[{i}]");
@@ -439,7 +480,10 @@ impl SceneFile {
                 return Err(v.invalid(&format!("{p}.name"), "must not be empty".into()));
             }
             if self.robots[..i].iter().any(|o| o.name == r.name) {
-                return Err(v.invalid(&format!("{p}.name"), format!("duplicate robot name `{}`", r.name)));
+                return Err(v.invalid(
+                    &format!("{p}.name"),
+                    format!("duplicate robot name `{}`", r.name),
+                ));
             }
             match (&r.model, &r.urdf) {
                 (Some(m), None) if !m.trim().is_empty() => {}
@@ -457,7 +501,10 @@ impl SceneFile {
                 return Err(v.invalid(&format!("{p}.name"), "must not be empty".into()));
             }
             if self.obstacles[..i].iter().any(|q| q.name == o.name) {
-                return Err(v.invalid(&format!("{p}.name"), format!("duplicate obstacle name `{}`", o.name)));
+                return Err(v.invalid(
+                    &format!("{p}.name"),
+                    format!("duplicate obstacle name `{}`", o.name),
+                ));
             }
             o.pose.validate(&mut v, &format!("{p}.pose"))?;
             o.shape.validate(&mut v, &format!("{p}.shape"))?;
@@ -484,19 +531,30 @@ struct Validator<'a> {
 
 impl Validator<'_> {
     fn invalid(&self, path: &str, message: String) -> SceneError {
-        SceneError::Invalid { file: self.file.to_string(), path: path.to_string(), message }
+        SceneError::Invalid {
+            file: self.file.to_string(),
+            path: path.to_string(),
+            message,
+        }
     }
 
     fn finite(&self, path: &str, value: f64) -> Result<(), SceneError> {
         if value.is_finite() {
             Ok(())
         } else {
-            Err(SceneError::NonFinite { file: self.file.to_string(), path: path.to_string(), value })
+            Err(SceneError::NonFinite {
+                file: self.file.to_string(),
+                path: path.to_string(),
+                value,
+            })
         }
     }
 
     fn finite_slice(&self, path: &str, values: &[f64]) -> Result<(), SceneError> {
-        values.iter().enumerate().try_for_each(|(i, &x)| self.finite(&format!("{path}[{i}]"), x))
+        values
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, &x)| self.finite(&format!("{path}[{i}]"), x))
     }
 
     fn positive(&self, path: &str, value: f64) -> Result<(), SceneError> {
@@ -504,12 +562,19 @@ impl Validator<'_> {
         if value > 0.0 {
             Ok(())
         } else {
-            Err(SceneError::NotPositive { file: self.file.to_string(), path: path.to_string(), value })
+            Err(SceneError::NotPositive {
+                file: self.file.to_string(),
+                path: path.to_string(),
+                value,
+            })
         }
     }
 
     fn positive_slice(&self, path: &str, values: &[f64]) -> Result<(), SceneError> {
-        values.iter().enumerate().try_for_each(|(i, &x)| self.positive(&format!("{path}[{i}]"), x))
+        values
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, &x)| self.positive(&format!("{path}[{i}]"), x))
     }
 }
 
@@ -537,14 +602,24 @@ pose = { xyz = [0.5, 0, 0.1] }
     #[test]
     fn unknown_key_inside_tagged_shape_is_rejected() {
         let text = MINIMAL.replace("radius = 0.03", "radius = 0.03, colour = 1");
-        let e = SceneFile::from_toml_str(&text, "m.toml").unwrap_err().to_string();
-        assert!(e.starts_with("m.toml: object.shape: ") && e.contains("colour"), "{e}");
+        let e = SceneFile::from_toml_str(&text, "m.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("m.toml: object.shape: ") && e.contains("colour"),
+            "{e}"
+        );
     }
 
     #[test]
     fn rpy_follows_ros_convention() {
         let (r, p, y) = (0.3, -0.7, 1.9);
-        let pose = PoseSpec { xyz: [0.0; 3], rpy: Some([r, p, y]), quat_xyzw: None }.to_isometry();
+        let pose = PoseSpec {
+            xyz: [0.0; 3],
+            rpy: Some([r, p, y]),
+            quat_xyzw: None,
+        }
+        .to_isometry();
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), y);
         let ry = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), p);
         let rx = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r);
@@ -555,7 +630,12 @@ pose = { xyz = [0.5, 0, 0.1] }
     fn quaternion_is_xyzw_and_normalized() {
         // 90 degrees about Z, scaled by 2.
         let h = std::f64::consts::FRAC_1_SQRT_2 * 2.0;
-        let pose = PoseSpec { xyz: [0.0; 3], rpy: None, quat_xyzw: Some([0.0, 0.0, h, h]) }.to_isometry();
+        let pose = PoseSpec {
+            xyz: [0.0; 3],
+            rpy: None,
+            quat_xyzw: Some([0.0, 0.0, h, h]),
+        }
+        .to_isometry();
         let v = pose * nalgebra::Point3::new(1.0, 0.0, 0.0);
         assert!((v - nalgebra::Point3::new(0.0, 1.0, 0.0)).norm() < 1e-12);
     }

@@ -86,7 +86,10 @@ impl std::fmt::Display for WatertightDefect {
         match self {
             Self::Empty => write!(f, "no triangles"),
             Self::OpenEdge { a, b, uses } => {
-                write!(f, "edge ({a}, {b}) is used by {uses} triangle(s), expected 2")
+                write!(
+                    f,
+                    "edge ({a}, {b}) is used by {uses} triangle(s), expected 2"
+                )
             }
             Self::Inconsistent { a, b } => write!(
                 f,
@@ -126,7 +129,10 @@ impl TriangleMesh {
                 (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]).then_some(t)
             })
             .collect();
-        TriangleMesh { vertices, triangles }
+        TriangleMesh {
+            vertices,
+            triangles,
+        }
     }
 
     /// Checks that every edge is shared by exactly two triangles traversing it in opposite
@@ -192,12 +198,18 @@ impl TriangleMesh {
     /// Checks that indices are in range and coordinates finite; `path` only labels the error.
     pub fn check(&self, path: &Path) -> Result<(), MeshError> {
         if self.triangles.is_empty() {
-            return Err(MeshError::Empty { path: path.to_path_buf() });
+            return Err(MeshError::Empty {
+                path: path.to_path_buf(),
+            });
         }
         let n = self.vertices.len();
         for (i, v) in self.vertices.iter().enumerate() {
             if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
-                return Err(parse_err(path, None, format!("vertex {i} is not finite: {v:?}")));
+                return Err(parse_err(
+                    path,
+                    None,
+                    format!("vertex {i} is not finite: {v:?}"),
+                ));
             }
         }
         for (i, t) in self.triangles.iter().enumerate() {
@@ -222,7 +234,10 @@ fn parse_err(path: &Path, line: Option<usize>, message: String) -> MeshError {
 }
 
 fn io_err(path: &Path, source: std::io::Error) -> MeshError {
-    MeshError::Io { path: path.to_path_buf(), source }
+    MeshError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn extension(path: &Path) -> String {
@@ -237,7 +252,9 @@ pub fn load_mesh(path: &Path) -> Result<TriangleMesh, MeshError> {
     match extension(path).as_str() {
         "stl" => load_stl(path),
         "obj" => load_obj(path),
-        _ => Err(MeshError::UnsupportedFormat { path: path.to_path_buf() }),
+        _ => Err(MeshError::UnsupportedFormat {
+            path: path.to_path_buf(),
+        }),
     }
 }
 
@@ -268,17 +285,28 @@ pub fn parse_stl(bytes: &[u8], path: &Path) -> Result<TriangleMesh, MeshError> {
 }
 
 fn parse_stl_binary(bytes: &[u8], path: &Path) -> Result<TriangleMesh, MeshError> {
-    let count_bytes = bytes
-        .get(80..84)
-        .ok_or_else(|| parse_err(path, None, "binary STL shorter than its 84-byte header".into()))?;
-    let count = u32::from_le_bytes([count_bytes[0], count_bytes[1], count_bytes[2], count_bytes[3]])
-        as usize;
+    let count_bytes = bytes.get(80..84).ok_or_else(|| {
+        parse_err(
+            path,
+            None,
+            "binary STL shorter than its 84-byte header".into(),
+        )
+    })?;
+    let count = u32::from_le_bytes([
+        count_bytes[0],
+        count_bytes[1],
+        count_bytes[2],
+        count_bytes[3],
+    ]) as usize;
     let needed = 84 + 50 * count as u64;
     if (bytes.len() as u64) < needed {
         return Err(parse_err(
             path,
             None,
-            format!("binary STL declares {count} triangles ({needed} bytes) but has {} bytes", bytes.len()),
+            format!(
+                "binary STL declares {count} triangles ({needed} bytes) but has {} bytes",
+                bytes.len()
+            ),
         ));
     }
     let mut mesh = TriangleMesh {
@@ -286,7 +314,14 @@ fn parse_stl_binary(bytes: &[u8], path: &Path) -> Result<TriangleMesh, MeshError
         triangles: Vec::with_capacity(count),
     };
     for rec in bytes[84..84 + 50 * count].chunks_exact(50) {
-        let f = |o: usize| f64::from(f32::from_le_bytes([rec[o], rec[o + 1], rec[o + 2], rec[o + 3]]));
+        let f = |o: usize| {
+            f64::from(f32::from_le_bytes([
+                rec[o],
+                rec[o + 1],
+                rec[o + 2],
+                rec[o + 3],
+            ]))
+        };
         let base = mesh.vertices.len() as u32;
         for k in 0..3 {
             let o = 12 + 12 * k; // skip the stored facet normal
@@ -304,8 +339,9 @@ fn parse_stl_ascii(text: &str, path: &Path) -> Result<TriangleMesh, MeshError> {
         let mut tok = line.split_whitespace();
         match tok.next() {
             Some("vertex") => {
-                let p = parse_xyz(&mut tok)
-                    .ok_or_else(|| parse_err(path, Some(lineno + 1), "expected `vertex x y z`".into()))?;
+                let p = parse_xyz(&mut tok).ok_or_else(|| {
+                    parse_err(path, Some(lineno + 1), "expected `vertex x y z`".into())
+                })?;
                 pending.push(p);
             }
             Some("endloop") => {
@@ -324,7 +360,11 @@ fn parse_stl_ascii(text: &str, path: &Path) -> Result<TriangleMesh, MeshError> {
         }
     }
     if !pending.is_empty() {
-        return Err(parse_err(path, None, "unterminated facet at end of file".into()));
+        return Err(parse_err(
+            path,
+            None,
+            "unterminated facet at end of file".into(),
+        ));
     }
     Ok(mesh)
 }
@@ -346,7 +386,10 @@ pub fn save_stl_binary(mesh: &TriangleMesh, path: &Path) -> Result<(), MeshError
     out.extend_from_slice(&(mesh.triangles.len() as u32).to_le_bytes());
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
-        let n = (b - a).cross(&(c - a)).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
+        let n = (b - a)
+            .cross(&(c - a))
+            .try_normalize(0.0)
+            .unwrap_or_else(Vector3::zeros);
         for v in [n.x, n.y, n.z, a.x, a.y, a.z, b.x, b.y, b.z, c.x, c.y, c.z] {
             out.extend_from_slice(&(v as f32).to_le_bytes());
         }
@@ -361,8 +404,15 @@ pub fn save_stl_ascii(mesh: &TriangleMesh, path: &Path) -> Result<(), MeshError>
     let mut s = String::from("solid steer2grasp\n");
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
-        let n = (b - a).cross(&(c - a)).try_normalize(0.0).unwrap_or_else(Vector3::zeros);
-        let _ = writeln!(s, "  facet normal {:?} {:?} {:?}\n    outer loop", n.x, n.y, n.z);
+        let n = (b - a)
+            .cross(&(c - a))
+            .try_normalize(0.0)
+            .unwrap_or_else(Vector3::zeros);
+        let _ = writeln!(
+            s,
+            "  facet normal {:?} {:?} {:?}\n    outer loop",
+            n.x, n.y, n.z
+        );
         for v in [a, b, c] {
             let _ = writeln!(s, "      vertex {:?} {:?} {:?}", v.x, v.y, v.z);
         }
@@ -386,8 +436,9 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<TriangleMesh, MeshError> {
         let mut tok = line.split_whitespace();
         match tok.next() {
             Some("v") => {
-                let p = parse_xyz(&mut tok)
-                    .ok_or_else(|| parse_err(path, Some(lineno + 1), "expected `v x y z`".into()))?;
+                let p = parse_xyz(&mut tok).ok_or_else(|| {
+                    parse_err(path, Some(lineno + 1), "expected `v x y z`".into())
+                })?;
                 mesh.vertices.push(p);
             }
             Some("f") => {
@@ -411,7 +462,11 @@ pub fn parse_obj(text: &str, path: &Path) -> Result<TriangleMesh, MeshError> {
                     idx.push(resolved as u32);
                 }
                 if idx.len() < 3 {
-                    return Err(parse_err(path, Some(lineno + 1), "face with fewer than 3 vertices".into()));
+                    return Err(parse_err(
+                        path,
+                        Some(lineno + 1),
+                        "face with fewer than 3 vertices".into(),
+                    ));
                 }
                 for k in 1..idx.len() - 1 {
                     mesh.triangles.push([idx[0], idx[k], idx[k + 1]]);
@@ -464,7 +519,10 @@ pub fn box_mesh(half_extents: Vector3<f64>) -> TriangleMesh {
         .iter()
         .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
         .collect();
-    TriangleMesh { vertices, triangles }
+    TriangleMesh {
+        vertices,
+        triangles,
+    }
 }
 
 #[cfg(test)]
@@ -482,7 +540,10 @@ mod tests {
     fn open_and_inconsistent_meshes_are_detected() {
         let mut m = box_mesh(Vector3::new(1.0, 1.0, 1.0));
         m.triangles.pop();
-        assert!(matches!(m.watertight_defect(), Some(WatertightDefect::OpenEdge { .. })));
+        assert!(matches!(
+            m.watertight_defect(),
+            Some(WatertightDefect::OpenEdge { .. })
+        ));
         let mut m = box_mesh(Vector3::new(1.0, 1.0, 1.0));
         m.triangles[0].swap(1, 2);
         assert!(m.watertight_defect().is_some());
@@ -493,8 +554,14 @@ mod tests {
         let m = box_mesh(Vector3::new(1.0, 1.0, 1.0));
         // Expand to STL-style soup: three private vertices per triangle.
         let soup = TriangleMesh {
-            vertices: m.triangles.iter().flat_map(|t| t.map(|i| m.vertices[i as usize])).collect(),
-            triangles: (0..m.triangles.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
+            vertices: m
+                .triangles
+                .iter()
+                .flat_map(|t| t.map(|i| m.vertices[i as usize]))
+                .collect(),
+            triangles: (0..m.triangles.len() as u32)
+                .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+                .collect(),
         };
         assert!(!soup.is_watertight());
         let w = soup.welded();
@@ -515,14 +582,23 @@ mod tests {
         assert!(parse_obj("v 0 0\n", p).is_err());
         assert!(parse_obj("v 0 0 0\nf 1 2 3\n", p).is_err());
         assert!(parse_obj("v 0 0 0\nf 0 0 0\n", p).is_err());
-        assert!(matches!(parse_obj("v 0 0 0\n", p), Err(MeshError::Empty { .. })));
+        assert!(matches!(
+            parse_obj("v 0 0 0\n", p),
+            Err(MeshError::Empty { .. })
+        ));
         assert!(parse_obj("v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", p).is_err());
         let s = Path::new("bad.stl");
         assert!(parse_stl(b"", s).is_err());
         let mut b = vec![0u8; 84];
         b[80] = 5; // claims 5 triangles, has none
         assert!(parse_stl(&b, s).is_err());
-        assert!(parse_stl(b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\n", s).is_err());
+        assert!(
+            parse_stl(
+                b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\n",
+                s
+            )
+            .is_err()
+        );
         let e = parse_obj("v 0 0 0\nf 1 2 x\n", p).unwrap_err().to_string();
         assert!(e.contains("bad.obj") && e.contains("line 2"), "{e}");
     }

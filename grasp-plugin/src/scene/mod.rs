@@ -1,6 +1,6 @@
 //! Scenes: the scene file format, obstacles, signed distances, meshes and point clouds.
 //!
-//! - [`file`]: the TOML/JSON schema ([`SceneFile`]) and its validation.
+//! - [`file`](mod@file): the TOML/JSON schema ([`SceneFile`]) and its validation.
 //! - [`model`]: the compiled [`Scene`] (robot placements, obstacles, object, cloud).
 //! - [`obstacle`]: [`Obstacle`] shapes backed by parry, with world AABBs.
 //! - [`sdf`]: signed distances and the sphere clearance of paper Eq. 10.
@@ -9,6 +9,8 @@
 //! - [`builtin`]: the example scenes, embedded.
 //!
 //! All geometry is `f64`; poses are `nalgebra::Isometry3<f64>`. See `docs/scenes.md`.
+
+#![warn(missing_docs)]
 
 pub mod builtin;
 pub mod cloud_index;
@@ -23,7 +25,9 @@ pub mod sdf;
 pub use cloud_index::CloudIndex;
 pub use cloud_io::{CloudError, PointCloud};
 pub use error::SceneError;
-pub use file::{ObjectSpec, ObstacleSpec, PointCloudSpec, PoseSpec, RobotSpec, Scale, SceneFile, ShapeSpec};
+pub use file::{
+    ObjectSpec, ObstacleSpec, PointCloudSpec, PoseSpec, RobotSpec, Scale, SceneFile, ShapeSpec,
+};
 pub use mesh_io::{MeshError, TriangleMesh};
 pub use model::{ObjectGeometry, RobotPlacement, RobotSource, Scene, SceneObject};
 pub use obstacle::{Obstacle, ObstacleError, ObstacleGeometry};

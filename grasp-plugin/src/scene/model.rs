@@ -89,7 +89,12 @@ pub struct Scene {
 }
 
 /// Resolves `rel` against the scene directory and checks that it exists.
-fn resolve(base_dir: Option<&Path>, rel: &str, file: &str, path: &str) -> Result<PathBuf, SceneError> {
+fn resolve(
+    base_dir: Option<&Path>,
+    rel: &str,
+    file: &str,
+    path: &str,
+) -> Result<PathBuf, SceneError> {
     let p = Path::new(rel);
     let full = match base_dir {
         Some(d) if p.is_relative() => d.join(p),
@@ -98,7 +103,11 @@ fn resolve(base_dir: Option<&Path>, rel: &str, file: &str, path: &str) -> Result
     if full.is_file() {
         Ok(full)
     } else {
-        Err(SceneError::MissingFile { file: file.to_string(), path: path.to_string(), target: full })
+        Err(SceneError::MissingFile {
+            file: file.to_string(),
+            path: path.to_string(),
+            target: full,
+        })
     }
 }
 
@@ -128,18 +137,30 @@ impl Scene {
 
     /// Parses TOML text; `file` labels errors and `base_dir` resolves relative file paths
     /// (`None`: relative to the working directory).
-    pub fn from_toml_str(text: &str, file: &str, base_dir: Option<&Path>) -> Result<Self, SceneError> {
+    pub fn from_toml_str(
+        text: &str,
+        file: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Self, SceneError> {
         Self::from_spec(SceneFile::from_toml_str(text, file)?, file, base_dir)
     }
 
     /// Parses JSON text; see [`Scene::from_toml_str`].
-    pub fn from_json_str(text: &str, file: &str, base_dir: Option<&Path>) -> Result<Self, SceneError> {
+    pub fn from_json_str(
+        text: &str,
+        file: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Self, SceneError> {
         Self::from_spec(SceneFile::from_json_str(text, file)?, file, base_dir)
     }
 
     /// Builds the geometry of a scene file: validates it, loads meshes and the cloud, checks
     /// that obstacle meshes are closed and that the object does not lie inside an obstacle.
-    pub fn from_spec(spec: SceneFile, file: &str, base_dir: Option<&Path>) -> Result<Self, SceneError> {
+    pub fn from_spec(
+        spec: SceneFile,
+        file: &str,
+        base_dir: Option<&Path>,
+    ) -> Result<Self, SceneError> {
         spec.validate(file)?;
         let robots = spec
             .robots
@@ -159,7 +180,11 @@ impl Scene {
                         });
                     }
                 };
-                Ok(RobotPlacement { name: r.name.clone(), source, base: r.base.to_isometry() })
+                Ok(RobotPlacement {
+                    name: r.name.clone(),
+                    source,
+                    base: r.base.to_isometry(),
+                })
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
 
@@ -182,9 +207,12 @@ impl Scene {
                     Obstacle::new_half_space(&o.name, n, pose).map_err(geometry_error)?
                 }
                 ShapeSpec::Cylinder { radius, height } => {
-                    Obstacle::new_cylinder(&o.name, *radius, *height, pose).map_err(geometry_error)?
+                    Obstacle::new_cylinder(&o.name, *radius, *height, pose)
+                        .map_err(geometry_error)?
                 }
-                ShapeSpec::Sphere { radius } => Obstacle::new_sphere(&o.name, *radius, pose).map_err(geometry_error)?,
+                ShapeSpec::Sphere { radius } => {
+                    Obstacle::new_sphere(&o.name, *radius, pose).map_err(geometry_error)?
+                }
                 ShapeSpec::Mesh { file: rel, scale } => {
                     let fpath = format!("{path}.file");
                     let s = scale.unwrap_or_default().to_vector();
@@ -205,9 +233,16 @@ impl Scene {
 
         let geometry = match &spec.object.shape {
             ShapeSpec::Box { .. } => ObjectGeometry::Box {
-                half_extents: spec.object.shape.box_half_extents().unwrap_or_else(Vector3::zeros),
+                half_extents: spec
+                    .object
+                    .shape
+                    .box_half_extents()
+                    .unwrap_or_else(Vector3::zeros),
             },
-            ShapeSpec::Cylinder { radius, height } => ObjectGeometry::Cylinder { radius: *radius, height: *height },
+            ShapeSpec::Cylinder { radius, height } => ObjectGeometry::Cylinder {
+                radius: *radius,
+                height: *height,
+            },
             ShapeSpec::Sphere { radius } => ObjectGeometry::Sphere { radius: *radius },
             ShapeSpec::Mesh { file: rel, scale } => {
                 let s = scale.unwrap_or_default().to_vector();
@@ -223,7 +258,11 @@ impl Scene {
                 });
             }
         };
-        let object = SceneObject { name: spec.object.name.clone(), pose: spec.object.pose.to_isometry(), geometry };
+        let object = SceneObject {
+            name: spec.object.name.clone(),
+            pose: spec.object.pose.to_isometry(),
+            geometry,
+        };
         check_object_clear(&object, &obstacles, file)?;
 
         let cloud = match &spec.point_cloud {
@@ -241,7 +280,13 @@ impl Scene {
             }
         };
 
-        Ok(Scene { spec, robots, obstacles, object, cloud })
+        Ok(Scene {
+            spec,
+            robots,
+            obstacles,
+            object,
+            cloud,
+        })
     }
 
     /// The scene file this scene was built from.
@@ -295,7 +340,11 @@ impl Scene {
     }
 
     /// `min_{i, j} SDF_j(c_i) − ρ_i` over collision spheres and obstacles (paper Eq. 10).
-    pub fn min_clearance(&self, centers: &[Point3<f64>], radii: &[f64]) -> Result<Clearance, ClearanceError> {
+    pub fn min_clearance(
+        &self,
+        centers: &[Point3<f64>],
+        radii: &[f64],
+    ) -> Result<Clearance, ClearanceError> {
         sdf::min_clearance(&self.obstacles, centers, radii)
     }
 
@@ -307,26 +356,43 @@ impl Scene {
         radii: &[f64],
         k: usize,
     ) -> Option<Result<f64, ClearanceError>> {
-        self.cloud_index().map(|i| i.bottom_k_mean(centers, radii, k))
+        self.cloud_index()
+            .map(|i| i.bottom_k_mean(centers, radii, k))
     }
 }
 
 /// Rejects an object whose centre is inside an obstacle, or that penetrates one by more than
 /// [`OBJECT_PENETRATION_TOLERANCE`].
-fn check_object_clear(object: &SceneObject, obstacles: &[Obstacle], file: &str) -> Result<(), SceneError> {
+fn check_object_clear(
+    object: &SceneObject,
+    obstacles: &[Obstacle],
+    file: &str,
+) -> Result<(), SceneError> {
     let centre = Point3::from(object.pose.translation.vector);
     let pose = to_pose(&object.pose);
     let cylinder_pose = to_pose(
         &(object.pose
-            * nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2)),
+            * nalgebra::UnitQuaternion::from_axis_angle(
+                &Vector3::x_axis(),
+                std::f64::consts::FRAC_PI_2,
+            )),
     );
     let trimesh;
     let (shape, shape_pose): (Box<dyn Shape>, _) = match &object.geometry {
-        ObjectGeometry::Box { half_extents: h } => (Box::new(Cuboid::new(to_dvec(&Point3::from(*h)))), pose),
-        ObjectGeometry::Cylinder { radius, height } => (Box::new(Cylinder::new(height / 2.0, *radius)), cylinder_pose),
+        ObjectGeometry::Box { half_extents: h } => {
+            (Box::new(Cuboid::new(to_dvec(&Point3::from(*h)))), pose)
+        }
+        ObjectGeometry::Cylinder { radius, height } => (
+            Box::new(Cylinder::new(height / 2.0, *radius)),
+            cylinder_pose,
+        ),
         ObjectGeometry::Sphere { radius } => (Box::new(Ball::new(*radius)), pose),
         ObjectGeometry::Mesh { mesh, .. } => {
-            trimesh = TriMesh::new(mesh.vertices.iter().map(to_dvec).collect(), mesh.triangles.clone()).ok();
+            trimesh = TriMesh::new(
+                mesh.vertices.iter().map(to_dvec).collect(),
+                mesh.triangles.clone(),
+            )
+            .ok();
             match trimesh {
                 Some(t) => (Box::new(t), pose),
                 None => return Ok(()), // an empty mesh was rejected by the loader already
@@ -342,16 +408,23 @@ fn check_object_clear(object: &SceneObject, obstacles: &[Obstacle], file: &str) 
         };
         let d = o.signed_distance(&centre);
         if d < 0.0 {
-            return Err(inside(format!("the object's origin is {:.4} m inside it", -d)));
+            return Err(inside(format!(
+                "the object's origin is {:.4} m inside it",
+                -d
+            )));
         }
         let (oshape, opose) = o.parry_shape();
         // Pairs parry cannot handle (e.g. mesh vs mesh) fall back to the centre test above.
         // The obstacle goes first: parry 0.31.1's support-map-vs-half-space branch (object
         // first, plane second) does not invert the relative pose and reports bogus depths.
-        if let Ok(Some(c)) = parry3d_f64::query::contact(opose, oshape, &shape_pose, shape.as_ref(), 0.0) {
-            if c.dist < -OBJECT_PENETRATION_TOLERANCE {
-                return Err(inside(format!("the object penetrates it by {:.4} m", -c.dist)));
-            }
+        if let Ok(Some(c)) =
+            parry3d_f64::query::contact(opose, oshape, &shape_pose, shape.as_ref(), 0.0)
+            && c.dist < -OBJECT_PENETRATION_TOLERANCE
+        {
+            return Err(inside(format!(
+                "the object penetrates it by {:.4} m",
+                -c.dist
+            )));
         }
     }
     Ok(())

@@ -21,7 +21,10 @@ pub(crate) fn to_dvec(p: &Point3<f64>) -> DVec3 {
 pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation.quaternion();
     let t = iso.translation.vector;
-    Pose::from_parts(DVec3::new(t.x, t.y, t.z), DQuat::from_xyzw(q.i, q.j, q.k, q.w))
+    Pose::from_parts(
+        DVec3::new(t.x, t.y, t.z),
+        DQuat::from_xyzw(q.i, q.j, q.k, q.w),
+    )
 }
 
 /// The geometry of an obstacle, as described to users (sizes in the obstacle's local frame).
@@ -104,12 +107,18 @@ pub enum ObstacleError {
 }
 
 impl Obstacle {
-    fn build(name: &str, pose: Isometry3<f64>, geometry: ObstacleGeometry, shape: ParryShape) -> Self {
+    fn build(
+        name: &str,
+        pose: Isometry3<f64>,
+        geometry: ObstacleGeometry,
+        shape: ParryShape,
+    ) -> Self {
         let mut shape_pose = to_pose(&pose);
         if matches!(shape, ParryShape::Cylinder(_)) {
             // parry's cylinder axis is local Y; ours (like URDF's) is local Z. Rotating +90°
             // about X maps Y onto Z.
-            let fix = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
+            let fix =
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2);
             shape_pose = to_pose(&(pose * fix));
         }
         let aabb = match &shape {
@@ -134,50 +143,108 @@ impl Obstacle {
         if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
-            Err(ObstacleError::InvalidGeometry(format!("{what} must be positive and finite, got {v}")))
+            Err(ObstacleError::InvalidGeometry(format!(
+                "{what} must be positive and finite, got {v}"
+            )))
         }
     }
 
     /// A box with the given half extents, centred at `pose`.
-    pub fn new_box(name: &str, half_extents: Vector3<f64>, pose: Isometry3<f64>) -> Result<Self, ObstacleError> {
+    pub fn new_box(
+        name: &str,
+        half_extents: Vector3<f64>,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, ObstacleError> {
         for (i, h) in half_extents.iter().enumerate() {
             Self::check_positive(&format!("half_extents[{i}]"), *h)?;
         }
-        let shape = ParryShape::Cuboid(Cuboid::new(DVec3::new(half_extents.x, half_extents.y, half_extents.z)));
-        Ok(Self::build(name, pose, ObstacleGeometry::Box { half_extents }, shape))
+        let shape = ParryShape::Cuboid(Cuboid::new(DVec3::new(
+            half_extents.x,
+            half_extents.y,
+            half_extents.z,
+        )));
+        Ok(Self::build(
+            name,
+            pose,
+            ObstacleGeometry::Box { half_extents },
+            shape,
+        ))
     }
 
     /// A half-space whose boundary plane passes through `pose`'s origin; `normal` (local frame)
     /// points into free space.
-    pub fn new_half_space(name: &str, normal: Vector3<f64>, pose: Isometry3<f64>) -> Result<Self, ObstacleError> {
+    pub fn new_half_space(
+        name: &str,
+        normal: Vector3<f64>,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, ObstacleError> {
         let normal = Unit::try_new(normal, 1e-12)
             .filter(|n| n.iter().all(|c| c.is_finite()))
-            .ok_or_else(|| ObstacleError::InvalidGeometry("plane normal must be non-zero and finite".into()))?;
+            .ok_or_else(|| {
+                ObstacleError::InvalidGeometry("plane normal must be non-zero and finite".into())
+            })?;
         let shape = ParryShape::HalfSpace(HalfSpace::new(DVec3::new(normal.x, normal.y, normal.z)));
-        Ok(Self::build(name, pose, ObstacleGeometry::HalfSpace { normal }, shape))
+        Ok(Self::build(
+            name,
+            pose,
+            ObstacleGeometry::HalfSpace { normal },
+            shape,
+        ))
     }
 
     /// A cylinder along `pose`'s local Z axis, with total length `height`.
-    pub fn new_cylinder(name: &str, radius: f64, height: f64, pose: Isometry3<f64>) -> Result<Self, ObstacleError> {
+    pub fn new_cylinder(
+        name: &str,
+        radius: f64,
+        height: f64,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, ObstacleError> {
         Self::check_positive("radius", radius)?;
         Self::check_positive("height", height)?;
         let half_height = height / 2.0;
         let shape = ParryShape::Cylinder(Cylinder::new(half_height, radius));
-        Ok(Self::build(name, pose, ObstacleGeometry::Cylinder { radius, half_height }, shape))
+        Ok(Self::build(
+            name,
+            pose,
+            ObstacleGeometry::Cylinder {
+                radius,
+                half_height,
+            },
+            shape,
+        ))
     }
 
     /// A sphere centred at `pose`'s origin.
-    pub fn new_sphere(name: &str, radius: f64, pose: Isometry3<f64>) -> Result<Self, ObstacleError> {
+    pub fn new_sphere(
+        name: &str,
+        radius: f64,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, ObstacleError> {
         Self::check_positive("radius", radius)?;
-        Ok(Self::build(name, pose, ObstacleGeometry::Sphere { radius }, ParryShape::Ball(Ball::new(radius))))
+        Ok(Self::build(
+            name,
+            pose,
+            ObstacleGeometry::Sphere { radius },
+            ParryShape::Ball(Ball::new(radius)),
+        ))
     }
 
     /// A closed triangle mesh (vertices in the local frame). The mesh is welded, checked for
     /// watertightness, and re-oriented outward if it was wound inward, because the inside test
     /// relies on outward pseudo-normals.
-    pub fn new_mesh(name: &str, mesh: &TriangleMesh, pose: Isometry3<f64>) -> Result<Self, ObstacleError> {
-        if mesh.vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
-            return Err(ObstacleError::InvalidGeometry("mesh has non-finite vertices".into()));
+    pub fn new_mesh(
+        name: &str,
+        mesh: &TriangleMesh,
+        pose: Isometry3<f64>,
+    ) -> Result<Self, ObstacleError> {
+        if mesh
+            .vertices
+            .iter()
+            .any(|v| !v.iter().all(|c| c.is_finite()))
+        {
+            return Err(ObstacleError::InvalidGeometry(
+                "mesh has non-finite vertices".into(),
+            ));
         }
         let mut m = mesh.welded();
         if let Some(d) = m.watertight_defect() {
@@ -185,18 +252,28 @@ impl Obstacle {
         }
         let volume = m.signed_volume();
         if volume.abs() < 1e-18 {
-            return Err(ObstacleError::InvalidGeometry("mesh encloses no volume".into()));
+            return Err(ObstacleError::InvalidGeometry(
+                "mesh encloses no volume".into(),
+            ));
         }
         if volume < 0.0 {
             m.flip_orientation();
         }
         let vertices: Vec<DVec3> = m.vertices.iter().map(to_dvec).collect();
-        let geometry = ObstacleGeometry::Mesh { vertices: vertices.len(), triangles: m.triangles.len() };
+        let geometry = ObstacleGeometry::Mesh {
+            vertices: vertices.len(),
+            triangles: m.triangles.len(),
+        };
         // ORIENTED computes the vertex/edge pseudo-normals that make `is_inside` correct for
         // points whose closest feature is an edge or a vertex.
         let tri = TriMesh::with_flags(vertices, m.triangles, TriMeshFlags::ORIENTED)
             .map_err(|e| ObstacleError::InvalidGeometry(format!("{e:?}")))?;
-        Ok(Self::build(name, pose, geometry, ParryShape::Mesh(Box::new(tri))))
+        Ok(Self::build(
+            name,
+            pose,
+            geometry,
+            ParryShape::Mesh(Box::new(tri)),
+        ))
     }
 
     /// The obstacle's name.
@@ -217,7 +294,10 @@ impl Obstacle {
     /// World-space bounding box `(mins, maxs)`, or `None` for an unbounded half-space.
     pub fn world_aabb(&self) -> Option<(Point3<f64>, Point3<f64>)> {
         self.aabb.map(|a| {
-            (Point3::new(a.mins.x, a.mins.y, a.mins.z), Point3::new(a.maxs.x, a.maxs.y, a.maxs.z))
+            (
+                Point3::new(a.mins.x, a.mins.y, a.mins.z),
+                Point3::new(a.maxs.x, a.maxs.y, a.maxs.z),
+            )
         })
     }
 

@@ -65,8 +65,14 @@ pub fn nearest_obstacle(obstacles: &[Obstacle], p: &Point3<f64>) -> Option<(f64,
 }
 
 /// [`nearest_obstacle`] for each point of a batch (e.g. collision-sphere centres).
-pub fn nearest_obstacle_batch(obstacles: &[Obstacle], points: &[Point3<f64>]) -> Vec<Option<(f64, usize)>> {
-    points.iter().map(|p| nearest_obstacle(obstacles, p)).collect()
+pub fn nearest_obstacle_batch(
+    obstacles: &[Obstacle],
+    points: &[Point3<f64>],
+) -> Vec<Option<(f64, usize)>> {
+    points
+        .iter()
+        .map(|p| nearest_obstacle(obstacles, p))
+        .collect()
 }
 
 /// `min_{i, j} SDF_j(c_i) - ρ_i` over spheres `i` and obstacles `j` (paper Eq. 10).
@@ -76,13 +82,24 @@ pub fn min_clearance(
     radii: &[f64],
 ) -> Result<Clearance, ClearanceError> {
     if centers.len() != radii.len() {
-        return Err(ClearanceError::LengthMismatch { centers: centers.len(), radii: radii.len() });
+        return Err(ClearanceError::LengthMismatch {
+            centers: centers.len(),
+            radii: radii.len(),
+        });
     }
-    let mut best = Clearance { distance: f64::INFINITY, obstacle: None, sphere: None };
+    let mut best = Clearance {
+        distance: f64::INFINITY,
+        obstacle: None,
+        sphere: None,
+    };
     for (i, (c, &r)) in centers.iter().zip(radii).enumerate() {
         if !(c.x.is_finite() && c.y.is_finite() && c.z.is_finite() && r.is_finite()) {
             // A NaN must not be hidden by the `<` comparisons below: report it.
-            return Ok(Clearance { distance: f64::NAN, obstacle: None, sphere: Some(i) });
+            return Ok(Clearance {
+                distance: f64::NAN,
+                obstacle: None,
+                sphere: Some(i),
+            });
         }
         for (j, o) in obstacles.iter().enumerate() {
             if o.aabb_lower_bound(c) - r >= best.distance {
@@ -90,7 +107,11 @@ pub fn min_clearance(
             }
             let v = o.signed_distance(c) - r;
             if v < best.distance {
-                best = Clearance { distance: v, obstacle: Some(j), sphere: Some(i) };
+                best = Clearance {
+                    distance: v,
+                    obstacle: Some(j),
+                    sphere: Some(i),
+                };
             }
         }
     }
@@ -104,7 +125,12 @@ mod tests {
 
     fn table() -> Vec<Obstacle> {
         vec![
-            Obstacle::new_box("table", Vector3::new(0.5, 0.5, 0.05), Isometry3::translation(0.0, 0.0, 0.4)).unwrap(),
+            Obstacle::new_box(
+                "table",
+                Vector3::new(0.5, 0.5, 0.05),
+                Isometry3::translation(0.0, 0.0, 0.4),
+            )
+            .unwrap(),
             Obstacle::new_half_space("floor", Vector3::z(), Isometry3::identity()).unwrap(),
         ]
     }
@@ -115,7 +141,11 @@ mod tests {
         let centers: Vec<_> = (0..50)
             .map(|i| {
                 let t = i as f64 * 0.37;
-                Point3::new(t.sin() * 0.8, (1.3 * t).cos() * 0.8, 0.1 + (0.7 * t).sin().abs())
+                Point3::new(
+                    t.sin() * 0.8,
+                    (1.3 * t).cos() * 0.8,
+                    0.1 + (0.7 * t).sin().abs(),
+                )
             })
             .collect();
         let radii: Vec<_> = (0..50).map(|i| 0.01 + 0.001 * i as f64).collect();
@@ -139,7 +169,10 @@ mod tests {
         assert!(r.distance.is_nan());
         assert_eq!(r.sphere, Some(1));
         assert!(min_clearance(&obs, &c, &[0.1]).is_err());
-        assert_eq!(min_clearance(&[], &c[..1], &[0.1]).unwrap().distance, f64::INFINITY);
+        assert_eq!(
+            min_clearance(&[], &c[..1], &[0.1]).unwrap().distance,
+            f64::INFINITY
+        );
         assert!(nearest_obstacle(&obs, &c[1]).unwrap().0.is_nan());
         assert_eq!(nearest_obstacle(&[], &c[0]), None);
     }
