@@ -302,6 +302,15 @@ fn object_inside_an_obstacle_is_rejected() {
     // Below the floor plane.
     let e = toml_err(&BASE.replace("xyz = [0.6, 0.0, 0.45]", "xyz = [0.0, 0.0, -0.5]"));
     assert!(e.contains("obstacles[0] (`floor`)"), "{e}");
+    // A sphere whose centre is 3 cm above the floor plane (z = -0.01) with a 5 cm radius sinks 2 cm
+    // into it (half-space vs. convex contact, the pair parry gets wrong in one argument order).
+    let sphere = BASE
+        .replace("xyz = [0.6, 0.0, 0.45]", "xyz = [0.0, 0.0, 0.02]")
+        .replace("type = \"box\", half_extents = [0.05, 0.05, 0.05]", "type = \"sphere\", radius = 0.05");
+    let e = toml_err(&sphere);
+    assert!(e.contains("obstacles[0] (`floor`)") && e.contains("penetrates it by 0.0200"), "{e}");
+    let high = sphere.replace("xyz = [0.0, 0.0, 0.02]", "xyz = [0.0, 0.0, 0.9]");
+    assert!(Scene::from_toml_str(&high, "x.toml", None).is_ok());
     // Resting exactly on the table is fine.
     assert!(Scene::from_toml_str(BASE, "x.toml", None).is_ok());
 }
