@@ -475,3 +475,24 @@ fn garbage_never_panics() {
         let _ = Scene::from_toml_str(&BASE[..cut], "g.toml", None);
     }
 }
+
+#[test]
+fn complete_examples_in_the_docs_parse() {
+    let doc = include_str!("../../docs/scenes.md");
+    let mut parsed = 0;
+    for (lang, block) in doc.split("```").skip(1).step_by(2).filter_map(|b| b.split_once('\n')) {
+        let complete = block.contains("[object]") || block.contains("\"object\"");
+        match lang.trim() {
+            "toml" if complete => {
+                SceneFile::from_toml_str(block, "docs").unwrap_or_else(|e| panic!("{e}\n{block}"));
+                parsed += 1;
+            }
+            "json" if complete => {
+                SceneFile::from_json_str(block, "docs").unwrap_or_else(|e| panic!("{e}\n{block}"));
+                parsed += 1;
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(parsed, 3, "two TOML examples and one JSON example");
+}
