@@ -306,9 +306,15 @@ fn object_inside_an_obstacle_is_rejected() {
     // into it (half-space vs. convex contact, the pair parry gets wrong in one argument order).
     let sphere = BASE
         .replace("xyz = [0.6, 0.0, 0.45]", "xyz = [0.0, 0.0, 0.02]")
-        .replace("type = \"box\", half_extents = [0.05, 0.05, 0.05]", "type = \"sphere\", radius = 0.05");
+        .replace(
+            "type = \"box\", half_extents = [0.05, 0.05, 0.05]",
+            "type = \"sphere\", radius = 0.05",
+        );
     let e = toml_err(&sphere);
-    assert!(e.contains("obstacles[0] (`floor`)") && e.contains("penetrates it by 0.0200"), "{e}");
+    assert!(
+        e.contains("obstacles[0] (`floor`)") && e.contains("penetrates it by 0.0200"),
+        "{e}"
+    );
     let high = sphere.replace("xyz = [0.0, 0.0, 0.02]", "xyz = [0.0, 0.0, 0.9]");
     assert!(Scene::from_toml_str(&high, "x.toml", None).is_ok());
     // Resting exactly on the table is fine.
@@ -480,7 +486,12 @@ fn garbage_never_panics() {
 fn complete_examples_in_the_docs_parse() {
     let doc = include_str!("../../docs/scenes.md");
     let mut parsed = 0;
-    for (lang, block) in doc.split("```").skip(1).step_by(2).filter_map(|b| b.split_once('\n')) {
+    for (lang, block) in doc
+        .split("```")
+        .skip(1)
+        .step_by(2)
+        .filter_map(|b| b.split_once('\n'))
+    {
         let complete = block.contains("[object]") || block.contains("\"object\"");
         match lang.trim() {
             "toml" if complete => {

@@ -239,4 +239,15 @@ fn scene_min_clearance_reports_the_attaining_sphere_and_obstacle() {
     assert_eq!(s.nearest_obstacle(&centers[1]), Some((d[board], board)));
     let batch = s.nearest_obstacle_batch(&centers);
     assert_eq!(batch[1], Some((d[board], board)));
+    let all = s.signed_distances_batch(&centers);
+    let n = s.obstacles().len();
+    assert_eq!(&all[n..2 * n], d.as_slice());
+    assert_eq!(&all[..n], s.signed_distances(&centers[0]).as_slice());
+}
+
+#[test]
+fn scenes_can_be_shared_across_threads() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<Scene>();
+    assert_send_sync::<grasp_plugin::scene::CloudIndex>();
 }

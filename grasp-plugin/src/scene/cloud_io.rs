@@ -417,6 +417,10 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PointCloud, CloudError> {
             let mut off = 0usize;
             let short = || perr(path, "binary body is truncated");
             for el in &elements[..vidx] {
+                if el.props.is_empty() {
+                    // Zero bytes per instance: nothing to skip (and a huge count must not spin).
+                    continue;
+                }
                 for _ in 0..el.count {
                     for p in &el.props {
                         match p {
@@ -719,6 +723,23 @@ mod tests {
             &[Point3::new(1.0, 2.0, 3.0), Point3::new(4.0, 5.0, 6.0)]
         );
         assert!(c.normals().is_none());
+    }
+
+    #[test]
+    fn ply_huge_empty_element_does_not_spin() {
+        let text = "ply\nformat binary_little_endian 1.0\nelement junk 18446744073709551615\n\
+                    element vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
+        let mut b = text.as_bytes().to_vec();
+        for v in [1.0f64, 2.0, 3.0] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        assert_eq!(
+            parse_ply(&b, Path::new("j.ply")).unwrap().points(),
+            &[Point3::new(1.0, 2.0, 3.0)]
+        );
+        let huge = "ply\nformat binary_little_endian 1.0\nelement junk 18446744073709551615\nproperty uchar a\n\
+                    element vertex 1\nproperty double x\nproperty double y\nproperty double z\nend_header\n";
+        assert!(parse_ply(huge.as_bytes(), Path::new("j.ply")).is_err());
     }
 
     #[test]

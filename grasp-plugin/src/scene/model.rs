@@ -329,6 +329,12 @@ impl Scene {
         sdf::signed_distances(&self.obstacles, p)
     }
 
+    /// Signed distances of a batch of points to every obstacle, row-major (point-major):
+    /// entry `i * obstacles().len() + j` is point `i` against obstacle `j`.
+    pub fn signed_distances_batch(&self, points: &[Point3<f64>]) -> Vec<f64> {
+        sdf::signed_distances_batch(&self.obstacles, points)
+    }
+
     /// Signed distance to the nearest obstacle and its index (`None` without obstacles).
     pub fn nearest_obstacle(&self, p: &Point3<f64>) -> Option<(f64, usize)> {
         sdf::nearest_obstacle(&self.obstacles, p)

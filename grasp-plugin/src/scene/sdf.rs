@@ -42,6 +42,16 @@ pub fn signed_distances(obstacles: &[Obstacle], p: &Point3<f64>) -> Vec<f64> {
     obstacles.iter().map(|o| o.signed_distance(p)).collect()
 }
 
+/// Signed distances of a batch of points to every obstacle, row-major: entry
+/// `i * obstacles.len() + j` is point `i` against obstacle `j`.
+pub fn signed_distances_batch(obstacles: &[Obstacle], points: &[Point3<f64>]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(points.len() * obstacles.len());
+    for p in points {
+        out.extend(obstacles.iter().map(|o| o.signed_distance(p)));
+    }
+    out
+}
+
 /// Signed distance to the nearest obstacle and its index, or `None` without obstacles.
 /// A non-finite point gives `Some((NaN, 0))`.
 pub fn nearest_obstacle(obstacles: &[Obstacle], p: &Point3<f64>) -> Option<(f64, usize)> {
