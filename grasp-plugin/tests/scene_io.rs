@@ -187,3 +187,69 @@ fn cloud_constructor_rejects_bad_data() {
         Err(CloudError::NonFinite { .. })
     ));
 }
+
+/// Byte-level mutations of valid files must give `Ok` or `Err`, never a panic or a hang.
+#[test]
+fn mutated_files_never_panic() {
+    let mut state = 0x9e3779b97f4a7c15u64;
+    let mut rnd = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mesh = box_mesh(Vector3::new(0.5, 0.25, 1.5));
+    let c = cloud(true);
+    let (stl_b, stl_a, obj, ply_a, ply_b, npy) = (
+        tmp("f.stl"),
+        tmp("fa.stl"),
+        tmp("f.obj"),
+        tmp("fa.ply"),
+        tmp("fb.ply"),
+        tmp("f.npy"),
+    );
+    mesh_io::save_stl_binary(&mesh, &stl_b).unwrap();
+    mesh_io::save_stl_ascii(&mesh, &stl_a).unwrap();
+    mesh_io::save_obj(&mesh, &obj).unwrap();
+    cloud_io::save_ply(&c, &ply_a, PlyEncoding::Ascii).unwrap();
+    cloud_io::save_ply(&c, &ply_b, PlyEncoding::BinaryLittleEndian).unwrap();
+    cloud_io::save_npy(&c, &npy).unwrap();
+    let originals: Vec<(Vec<u8>, &str)> = [
+        (&stl_b, "stl"),
+        (&stl_a, "stl"),
+        (&obj, "obj"),
+        (&ply_a, "ply"),
+        (&ply_b, "ply"),
+        (&npy, "npy"),
+    ]
+    .into_iter()
+    .map(|(p, e)| (std::fs::read(p).unwrap(), e))
+    .collect();
+    let label = std::path::Path::new("fuzz");
+    for (orig, ext) in &originals {
+        for _ in 0..300 {
+            let mut b = orig.clone();
+            match rnd() % 3 {
+                0 => {
+                    let n = (rnd() % 8 + 1) as usize;
+                    for _ in 0..n {
+                        let i = (rnd() as usize) % b.len();
+                        b[i] = rnd() as u8;
+                    }
+                }
+                1 => b.truncate((rnd() as usize) % b.len()),
+                _ => {
+                    // Overwrite a header-ish region, where counts and types live.
+                    let i = (rnd() as usize) % b.len().min(200);
+                    b[i] = b"0123456789 -\n"[(rnd() % 13) as usize];
+                }
+            }
+            match *ext {
+                "stl" => drop(mesh_io::parse_stl(&b, label)),
+                "obj" => drop(mesh_io::parse_obj(&String::from_utf8_lossy(&b), label)),
+                "ply" => drop(cloud_io::parse_ply(&b, label)),
+                _ => drop(cloud_io::parse_npy(&b, label)),
+            }
+        }
+    }
+}
