@@ -1,1 +1,2 @@
 //! Robotic grasping plugin for the steer2grasp engine (robots, scenes, rewards, priors).
+pub mod robot;

@@ -1,0 +1,346 @@
+//! Multi-start damped-least-squares inverse kinematics (paper Eq. 9) and dual-arm assignment
+//! (paper Sec. IV-C).
+//!
+//! For a target tool pose `(R_c, t_c)` the residual is
+//! `e(q) = [t_c − t(q); Log(R_c R(q)ᵀ)]` and each iteration takes
+//! `Δq = Jᵀ (J Jᵀ + η² I)⁻¹ e` with the world-frame Jacobian of [`super::jacobian`], scales the
+//! step so that no joint moves more than `max_step`, and clamps to the joint limits. The 6×6
+//! system is solved by Cholesky, so the cost per iteration is one FK+Jacobian plus ~400 flops,
+//! independent of allocation.
+//!
+//! Starts are tried in a fixed order: an optional warm start, the robot's home configuration,
+//! mid-range, two spread configurations (alternating quarter/three-quarter range), then uniform
+//! random draws within the limits from a `StdRng` seeded by `(config.seed, target index)`. The
+//! search stops at the first start that meets `tol_pos`/`tol_rot`; otherwise the best start by
+//! weighted residual wins. Per-target seeding makes batch results independent of rayon's thread
+//! scheduling: the same seed gives the same output.
+
+use nalgebra::{Isometry3, Matrix6, Vector3, Vector6};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::frame::{Frame, so3_log};
+use super::{Robot, RobotError};
+
+/// IK settings. All fields have defaults (`#[serde(default)]`), so a config file may set only
+/// some of them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IkConfig {
+    /// Number of starts per target (≥ 1). Default 8.
+    pub num_starts: usize,
+    /// Iterations per start. Default 60.
+    pub max_iters: usize,
+    /// Damping η of the damped least-squares step (m-equivalent). Default 0.05.
+    pub damping: f64,
+    /// Largest change of any joint in one iteration (rad or m). Default 0.4.
+    pub max_step: f64,
+    /// Position tolerance for early exit (m). Default 1e-4.
+    pub tol_pos: f64,
+    /// Rotation tolerance for early exit (rad). Default 1e-3.
+    pub tol_rot: f64,
+    /// Position threshold for `reachable` (m). Default 0.01.
+    pub reach_pos: f64,
+    /// Rotation threshold for `reachable` (rad). Default 2° = 0.0349.
+    pub reach_rot: f64,
+    /// Weight of the position residual in `e_IK` (1/m). Default 1.
+    pub w_pos: f64,
+    /// Weight of the rotation residual in `e_IK` (1/rad). Default 0.1: 1 rad counts like 10 cm.
+    pub w_rot: f64,
+    /// A start is abandoned when its weighted residual has not improved by 0.1% for this many
+    /// iterations (saves time on starts stuck at joint limits). Default 10.
+    pub stall_iters: usize,
+    /// RNG seed for the random starts. Default 0.
+    pub seed: u64,
+}
+
+impl Default for IkConfig {
+    fn default() -> Self {
+        Self {
+            num_starts: 8,
+            max_iters: 60,
+            damping: 0.05,
+            max_step: 0.4,
+            tol_pos: 1e-4,
+            tol_rot: 1e-3,
+            reach_pos: 0.01,
+            reach_rot: 2.0_f64.to_radians(),
+            w_pos: 1.0,
+            w_rot: 0.1,
+            stall_iters: 10,
+            seed: 0,
+        }
+    }
+}
+
+impl IkConfig {
+    /// Checks that every field is usable.
+    pub fn validate(&self) -> Result<(), RobotError> {
+        let bad = |what: &'static str, message: String| Err(RobotError::InvalidConfig { what, message });
+        if self.num_starts == 0 {
+            return bad("ik num_starts", "must be ≥ 1".into());
+        }
+        for (what, v) in [
+            ("ik damping", self.damping),
+            ("ik tol_pos", self.tol_pos),
+            ("ik tol_rot", self.tol_rot),
+            ("ik reach_pos", self.reach_pos),
+            ("ik reach_rot", self.reach_rot),
+            ("ik w_pos", self.w_pos),
+            ("ik w_rot", self.w_rot),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(what, format!("{v} must be finite and ≥ 0"));
+            }
+        }
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return bad("ik max_step", format!("{} must be finite and > 0", self.max_step));
+        }
+        Ok(())
+    }
+}
+
+/// Result of IK for one target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolution {
+    /// Best configuration found (within joint limits).
+    pub q: Vec<f64>,
+    /// `‖t_target − t(q)‖` (m), measured at `q`.
+    pub pos_err: f64,
+    /// `‖Log(R_target R(q)ᵀ)‖` (rad), measured at `q`.
+    pub rot_err: f64,
+    /// `e_IK = w_pos · pos_err + w_rot · rot_err`.
+    pub weighted: f64,
+    /// `pos_err ≤ reach_pos && rot_err ≤ reach_rot` (1 cm / 2° by default).
+    pub reachable: bool,
+    /// Whether the early-exit tolerances were met.
+    pub converged: bool,
+    /// Total FK+Jacobian evaluations spent on this target.
+    pub iterations: usize,
+    /// Index of the start that produced `q`.
+    pub start: usize,
+}
+
+/// SplitMix64 finaliser: decorrelates neighbouring target indices into independent RNG seeds.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// RNG seed of target `index` under `seed`.
+pub fn target_seed(seed: u64, index: usize) -> u64 {
+    mix(seed ^ mix(index as u64))
+}
+
+/// Residual pieces at a tool frame: (e as 6-vector, position error, rotation error).
+#[inline(always)]
+fn residual(target: &Frame, t: &Frame) -> (Vector6<f64>, f64, f64) {
+    let dp = target.pos - t.pos;
+    let dr: Vector3<f64> = so3_log(&(target.rot * t.rot.transpose()));
+    (Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z), dp.norm(), dr.norm())
+}
+
+impl Robot {
+    /// IK for one target tool pose in the world. Uses target index 0 for seeding.
+    pub fn ik(&self, base: &Isometry3<f64>, target: &Isometry3<f64>, cfg: &IkConfig) -> Result<IkSolution, RobotError> {
+        self.ik_indexed(base, target, cfg, 0, None)
+    }
+
+    /// IK with a warm start tried before the default starts (it counts towards `num_starts`).
+    pub fn ik_from(&self, base: &Isometry3<f64>, target: &Isometry3<f64>, cfg: &IkConfig, initial: &[f64]) -> Result<IkSolution, RobotError> {
+        self.chain().check_q(initial)?;
+        self.ik_indexed(base, target, cfg, 0, Some(initial))
+    }
+
+    /// IK for a batch of targets, parallel over targets; target `i` is seeded from
+    /// `(cfg.seed, i)`, so results do not depend on the number of threads.
+    pub fn ik_batch(&self, base: &Isometry3<f64>, targets: &[Isometry3<f64>], cfg: &IkConfig) -> Result<Vec<IkSolution>, RobotError> {
+        cfg.validate()?;
+        let b = check_pose(base, "base pose")?;
+        for t in targets {
+            check_pose(t, "IK target")?;
+        }
+        let binv = b.inverse();
+        Ok(targets
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| self.solve(&binv.mul(&Frame::from_isometry(t)), cfg, target_seed(cfg.seed, i), None))
+            .collect())
+    }
+
+    fn ik_indexed(
+        &self,
+        base: &Isometry3<f64>,
+        target: &Isometry3<f64>,
+        cfg: &IkConfig,
+        index: usize,
+        initial: Option<&[f64]>,
+    ) -> Result<IkSolution, RobotError> {
+        cfg.validate()?;
+        let b = check_pose(base, "base pose")?;
+        let t = check_pose(target, "IK target")?;
+        Ok(self.solve(&b.inverse().mul(&t), cfg, target_seed(cfg.seed, index), initial))
+    }
+
+    /// Fills `q` with start number `s` (see module docs).
+    fn start_config(&self, s: usize, initial: Option<&[f64]>, rng: &mut StdRng, q: &mut [f64]) {
+        let vars = self.chain().variables();
+        let s = match initial {
+            Some(init) if s == 0 => {
+                q.copy_from_slice(init);
+                self.chain().clamp(q);
+                return;
+            }
+            Some(_) => s - 1,
+            None => s,
+        };
+        match s {
+            0 => q.copy_from_slice(self.home()),
+            1 => {
+                for (x, v) in q.iter_mut().zip(vars) {
+                    *x = v.mid();
+                }
+            }
+            2 | 3 => {
+                for (i, (x, v)) in q.iter_mut().zip(vars).enumerate() {
+                    let (lo, hi) = v.sampling_range();
+                    let f = if (i + s) % 2 == 0 { 0.25 } else { 0.75 };
+                    *x = lo + f * (hi - lo);
+                }
+            }
+            _ => {
+                for (x, v) in q.iter_mut().zip(vars) {
+                    let (lo, hi) = v.sampling_range();
+                    *x = if hi > lo { rng.random_range(lo..hi) } else { lo };
+                }
+            }
+        }
+    }
+
+    /// Core solver; `target` is the tool pose in the base frame, inputs already validated.
+    fn solve(&self, target: &Frame, cfg: &IkConfig, rng_seed: u64, initial: Option<&[f64]>) -> IkSolution {
+        let chain = self.chain();
+        let n = chain.dof();
+        let tool = self.tool_frame();
+        let ident = Frame::identity();
+        let mut rng = StdRng::seed_from_u64(rng_seed);
+        let mut q = vec![0.0; n];
+        let mut jac = vec![Vector6::zeros(); n];
+        let mut dq = vec![0.0; n];
+        let mut best = IkSolution {
+            q: self.home().to_vec(),
+            pos_err: f64::INFINITY,
+            rot_err: f64::INFINITY,
+            weighted: f64::INFINITY,
+            reachable: false,
+            converged: false,
+            iterations: 0,
+            start: 0,
+        };
+        let eta2 = cfg.damping * cfg.damping;
+        let mut iterations = 0usize;
+        'starts: for s in 0..cfg.num_starts {
+            self.start_config(s, initial, &mut rng, &mut q);
+            let mut start_best = f64::INFINITY;
+            let mut since_improve = 0usize;
+            for _ in 0..cfg.max_iters.max(1) {
+                let t = chain.fk_jacobian_unchecked(&ident, &q, tool, &mut jac);
+                iterations += 1;
+                let (e, pe, re) = residual(target, &t);
+                let w = cfg.w_pos * pe + cfg.w_rot * re;
+                if w < best.weighted || !best.weighted.is_finite() {
+                    best.q.copy_from_slice(&q);
+                    best.pos_err = pe;
+                    best.rot_err = re;
+                    best.weighted = w;
+                    best.start = s;
+                }
+                if pe <= cfg.tol_pos && re <= cfg.tol_rot {
+                    best.converged = true;
+                    break 'starts;
+                }
+                if w < start_best * 0.999 {
+                    start_best = w;
+                    since_improve = 0;
+                } else {
+                    since_improve += 1;
+                    if since_improve >= cfg.stall_iters.max(1) {
+                        break;
+                    }
+                }
+                // (J Jᵀ + η² I) y = e, then Δq = Jᵀ y.
+                let mut a = Matrix6::from_diagonal_element(eta2);
+                for c in &jac {
+                    a.ger(1.0, c, c, 1.0);
+                }
+                let Some(chol) = a.cholesky() else { break };
+                let y = chol.solve(&e);
+                let mut max_abs = 0.0f64;
+                for (d, c) in dq.iter_mut().zip(&jac) {
+                    *d = c.dot(&y);
+                    max_abs = max_abs.max(d.abs());
+                }
+                if !max_abs.is_finite() {
+                    break;
+                }
+                let scale = if max_abs > cfg.max_step { cfg.max_step / max_abs } else { 1.0 };
+                for ((x, d), v) in q.iter_mut().zip(&dq).zip(chain.variables()) {
+                    *x = (*x + scale * d).clamp(v.lower, v.upper);
+                }
+            }
+        }
+        best.iterations = iterations;
+        best.reachable = best.pos_err <= cfg.reach_pos && best.rot_err <= cfg.reach_rot;
+        best
+    }
+}
+
+fn check_pose(p: &Isometry3<f64>, what: &'static str) -> Result<Frame, RobotError> {
+    let ok = p.translation.vector.iter().all(|x| x.is_finite()) && p.rotation.coords.iter().all(|x| x.is_finite());
+    if !ok {
+        return Err(RobotError::NonFiniteInput { what });
+    }
+    Ok(Frame::from_isometry(p))
+}
+
+/// Outcome of [`dual_assign`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DualAssignment {
+    /// `false`: robot 0 → target 0 and robot 1 → target 1; `true`: robot 0 → target 1 and
+    /// robot 1 → target 0.
+    pub swapped: bool,
+    /// `solutions[k]` is robot `k`'s IK solution for the target it was assigned.
+    pub solutions: [IkSolution; 2],
+    /// Sum of the two weighted residuals of the chosen assignment.
+    pub total: f64,
+    /// Sum for the assignment that was not chosen.
+    pub other_total: f64,
+}
+
+/// Two-arm target assignment (paper Sec. IV-C): solves IK for both assignments of two target
+/// poses to two robots (each with its base pose) and keeps the one with the lower total weighted
+/// IK residual (ties keep the unswapped assignment). The four solves run in parallel with fixed
+/// target indices 0–3 for seeding, so the result is deterministic.
+pub fn dual_assign(
+    robots: [(&Robot, &Isometry3<f64>); 2],
+    targets: [&Isometry3<f64>; 2],
+    cfg: &IkConfig,
+) -> Result<DualAssignment, RobotError> {
+    let solve = |r: usize, t: usize| robots[r].0.ik_indexed(robots[r].1, targets[t], cfg, 2 * r + t, None);
+    let ((a00, a11), (a01, a10)) = rayon::join(
+        || rayon::join(|| solve(0, 0), || solve(1, 1)),
+        || rayon::join(|| solve(0, 1), || solve(1, 0)),
+    );
+    let (a00, a11, a01, a10) = (a00?, a11?, a01?, a10?);
+    let straight = a00.weighted + a11.weighted;
+    let swapped = a01.weighted + a10.weighted;
+    Ok(if swapped < straight {
+        DualAssignment { swapped: true, solutions: [a01, a10], total: swapped, other_total: straight }
+    } else {
+        DualAssignment { swapped: false, solutions: [a00, a11], total: straight, other_total: swapped }
+    })
+}
