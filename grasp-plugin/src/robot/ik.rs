@@ -52,9 +52,19 @@ pub struct IkConfig {
     /// A start is abandoned when its weighted residual has not improved by 0.1% for this many
     /// iterations (saves time on starts stuck at joint limits). Default 10.
     pub stall_iters: usize,
+    /// Levenberg–Marquardt style damping: start at `damping²`, shrink it (×¼) after a step that
+    /// lowers ‖e‖², reject the step and grow it (×8) otherwise. Converges much faster near the
+    /// solution and near singularities than a fixed η. `false` gives plain fixed-η DLS
+    /// (every step accepted). Default true.
+    pub adaptive_damping: bool,
     /// RNG seed for the random starts. Default 0.
     pub seed: u64,
 }
+
+/// Bounds on the adaptive damping λ (= η²): small enough for quadratic convergence, large
+/// enough to keep the 6×6 system well conditioned at singular configurations.
+const LAMBDA_MIN: f64 = 1e-8;
+const LAMBDA_MAX: f64 = 1e2;
 
 impl Default for IkConfig {
     fn default() -> Self {
@@ -70,6 +80,7 @@ impl Default for IkConfig {
             w_pos: 1.0,
             w_rot: 0.1,
             stall_iters: 10,
+            adaptive_damping: true,
             seed: 0,
         }
     }
@@ -243,14 +254,19 @@ impl Robot {
         };
         let eta2 = cfg.damping * cfg.damping;
         let mut iterations = 0usize;
+        let mut q_new = vec![0.0; n];
+        let mut jac_new = vec![Vector6::zeros(); n];
         'starts: for s in 0..cfg.num_starts {
             self.start_config(s, initial, &mut rng, &mut q);
-            let mut start_best = f64::INFINITY;
+            // State at the current (accepted) iterate.
+            let t = chain.fk_jacobian_unchecked(&ident, &q, tool, &mut jac);
+            iterations += 1;
+            let (mut e, mut pe, mut re) = residual(target, &t);
+            let mut merit = e.norm_squared();
+            let mut lambda = eta2;
             let mut since_improve = 0usize;
-            for _ in 0..cfg.max_iters.max(1) {
-                let t = chain.fk_jacobian_unchecked(&ident, &q, tool, &mut jac);
-                iterations += 1;
-                let (e, pe, re) = residual(target, &t);
+            let mut evals = 1usize;
+            loop {
                 let w = cfg.w_pos * pe + cfg.w_rot * re;
                 if w < best.weighted || !best.weighted.is_finite() {
                     best.q.copy_from_slice(&q);
@@ -263,33 +279,60 @@ impl Robot {
                     best.converged = true;
                     break 'starts;
                 }
-                if w < start_best * 0.999 {
-                    start_best = w;
-                    since_improve = 0;
-                } else {
-                    since_improve += 1;
-                    if since_improve >= cfg.stall_iters.max(1) {
-                        break;
+                if evals >= cfg.max_iters.max(1) || since_improve >= cfg.stall_iters.max(1) {
+                    break;
+                }
+                // (J Jᵀ + λ I) y = e, then Δq = Jᵀ y. Joints resting on a limit and pushed
+                // further out are then frozen (their column dropped) and the step recomputed,
+                // so the remaining joints compensate instead of the clamp silently eating the step.
+                let lam = if cfg.adaptive_damping { lambda } else { eta2 };
+                let Some(y) = dls_solve(&jac, &e, lam, |_| true) else { break };
+                let mut frozen = false;
+                for (((d, c), x), v) in dq.iter_mut().zip(&jac).zip(&q).zip(chain.variables()) {
+                    *d = c.dot(&y);
+                    if (*x <= v.lower && *d < 0.0) || (*x >= v.upper && *d > 0.0) {
+                        frozen = true;
                     }
                 }
-                // (J Jᵀ + η² I) y = e, then Δq = Jᵀ y.
-                let mut a = Matrix6::from_diagonal_element(eta2);
-                for c in &jac {
-                    a.ger(1.0, c, c, 1.0);
+                if frozen {
+                    // Mark frozen joints in `dq` itself (NaN) to avoid another buffer.
+                    for ((d, x), v) in dq.iter_mut().zip(&q).zip(chain.variables()) {
+                        if (*x <= v.lower && *d < 0.0) || (*x >= v.upper && *d > 0.0) {
+                            *d = f64::NAN;
+                        }
+                    }
+                    let Some(y2) = dls_solve(&jac, &e, lam, |i| !dq[i].is_nan()) else { break };
+                    for (d, c) in dq.iter_mut().zip(&jac) {
+                        *d = if d.is_nan() { 0.0 } else { c.dot(&y2) };
+                    }
                 }
-                let Some(chol) = a.cholesky() else { break };
-                let y = chol.solve(&e);
-                let mut max_abs = 0.0f64;
-                for (d, c) in dq.iter_mut().zip(&jac) {
-                    *d = c.dot(&y);
-                    max_abs = max_abs.max(d.abs());
-                }
+                let max_abs = dq.iter().fold(0.0f64, |m, d| m.max(d.abs()));
                 if !max_abs.is_finite() {
                     break;
                 }
                 let scale = if max_abs > cfg.max_step { cfg.max_step / max_abs } else { 1.0 };
-                for ((x, d), v) in q.iter_mut().zip(&dq).zip(chain.variables()) {
-                    *x = (*x + scale * d).clamp(v.lower, v.upper);
+                for (((xn, x), d), v) in q_new.iter_mut().zip(&q).zip(&dq).zip(chain.variables()) {
+                    *xn = (*x + scale * d).clamp(v.lower, v.upper);
+                }
+                let t_new = chain.fk_jacobian_unchecked(&ident, &q_new, tool, &mut jac_new);
+                iterations += 1;
+                evals += 1;
+                let (e_new, pe_new, re_new) = residual(target, &t_new);
+                let merit_new = e_new.norm_squared();
+                if merit_new < merit * 0.999 {
+                    since_improve = 0;
+                } else {
+                    since_improve += 1;
+                }
+                if !cfg.adaptive_damping || merit_new < merit {
+                    // Accept; trust the linear model more next time.
+                    std::mem::swap(&mut q, &mut q_new);
+                    std::mem::swap(&mut jac, &mut jac_new);
+                    (e, pe, re, merit) = (e_new, pe_new, re_new, merit_new);
+                    lambda = (lambda * 0.25).max(LAMBDA_MIN);
+                } else {
+                    // Reject: stay at q and damp harder (shorter, more gradient-like step).
+                    lambda = (lambda * 8.0).min(LAMBDA_MAX);
                 }
             }
         }
@@ -297,6 +340,18 @@ impl Robot {
         best.reachable = best.pos_err <= cfg.reach_pos && best.rot_err <= cfg.reach_rot;
         best
     }
+}
+
+/// Solves `(Σ_{active i} J_i J_iᵀ + λ I) y = e` by Cholesky (6×6, on the stack).
+#[inline]
+fn dls_solve(jac: &[Vector6<f64>], e: &Vector6<f64>, lambda: f64, active: impl Fn(usize) -> bool) -> Option<Vector6<f64>> {
+    let mut a = Matrix6::from_diagonal_element(lambda);
+    for (i, c) in jac.iter().enumerate() {
+        if active(i) {
+            a.ger(1.0, c, c, 1.0);
+        }
+    }
+    a.cholesky().map(|ch| ch.solve(e))
 }
 
 fn check_pose(p: &Isometry3<f64>, what: &'static str) -> Result<Frame, RobotError> {

@@ -290,15 +290,15 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
             if joints[*idx].variable != usize::MAX {
                 continue;
             }
-            if let Some(d) = joints.iter().find(|c| &c.name == driver) {
-                if d.variable != usize::MAX {
-                    let (dv, dm, doff) = (d.variable, d.multiplier, d.offset);
-                    let c = &mut joints[*idx];
-                    c.variable = dv;
-                    c.multiplier = mult * dm;
-                    c.offset = mult * doff + off;
-                    progress = true;
-                }
+            if let Some(d) = joints.iter().find(|c| &c.name == driver)
+                && d.variable != usize::MAX
+            {
+                let (dv, dm, doff) = (d.variable, d.multiplier, d.offset);
+                let c = &mut joints[*idx];
+                c.variable = dv;
+                c.multiplier = mult * dm;
+                c.offset = mult * doff + off;
+                progress = true;
             }
         }
         if !progress {
