@@ -1,6 +1,6 @@
 //! Forward kinematics of a [`Chain`].
 //!
-//! The hot path ([`Chain::tip_frame_unchecked`]) walks the joints once with `Matrix3`/`Vector3`
+//! The hot path (`Chain::tip_frame_unchecked`, behind [`Chain::fk_frame`]) walks the joints once with `Matrix3`/`Vector3`
 //! arithmetic and no allocation. Axis-aligned joint axes (all shipped robots) rotate two columns
 //! with one `sin_cos` instead of building a Rodrigues matrix.
 

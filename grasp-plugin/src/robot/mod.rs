@@ -1,3 +1,5 @@
+#![warn(missing_docs)]
+
 //! Robot arms for grasp steering: URDF kinematic chains, batch forward kinematics, the
 //! world-frame geometric Jacobian, multi-start damped-least-squares IK, collision spheres and
 //! parallel-jaw grippers.
