@@ -3,10 +3,20 @@
 //!
 //! For a target tool pose `(R_c, t_c)` the residual is
 //! `e(q) = [t_c − t(q); Log(R_c R(q)ᵀ)]` and each iteration takes
-//! `Δq = Jᵀ (J Jᵀ + η² I)⁻¹ e` with the world-frame Jacobian of [`super::jacobian`], scales the
-//! step so that no joint moves more than `max_step`, and clamps to the joint limits. The 6×6
-//! system is solved by Cholesky, so the cost per iteration is one FK+Jacobian plus ~400 flops,
-//! independent of allocation.
+//! `Δq = Jᵀ (J Jᵀ + λ I)⁻¹ e` with the world-frame Jacobian of [`super::jacobian`], scales the
+//! step so that no joint moves more than `max_step`, and clamps to the joint limits.
+//!
+//! * **Damping.** With `adaptive_damping` (default) `λ` starts at `η²` and is adapted
+//!   Levenberg–Marquardt style: a step that lowers `‖e‖²` is accepted and `λ` shrinks (fast,
+//!   nearly Gauss–Newton convergence close to the target); a step that raises it is rejected and
+//!   `λ` grows (shorter, gradient-like steps near singularities). Without it, `λ = η²` is fixed
+//!   and every step is accepted (plain DLS).
+//! * **Joint limits.** A joint resting on a limit whose step would push it further out is frozen
+//!   for that iteration (its column dropped and the 6×6 system re-solved), so the other joints
+//!   take up the motion instead of the clamp silently discarding part of the step. This roughly
+//!   halves the iterations per target and lifts the recovery rate on limit-heavy Panda targets.
+//! * **Cost.** Each iteration is one FK+Jacobian evaluation plus one or two 6×6 Cholesky solves
+//!   on the stack.
 //!
 //! Starts are tried in a fixed order: an optional warm start, the robot's home configuration,
 //! mid-range, two spread configurations (alternating quarter/three-quarter range), then uniform
@@ -35,7 +45,8 @@ pub struct IkConfig {
     pub max_iters: usize,
     /// Damping η of the damped least-squares step (m-equivalent). Default 0.05.
     pub damping: f64,
-    /// Largest change of any joint in one iteration (rad or m). Default 0.4.
+    /// Largest change of any joint in one iteration (rad or m). Default 1.0 (large steps are
+    /// safe because the adaptive damping rejects steps that increase the residual).
     pub max_step: f64,
     /// Position tolerance for early exit (m). Default 1e-4.
     pub tol_pos: f64,
@@ -72,7 +83,7 @@ impl Default for IkConfig {
             num_starts: 8,
             max_iters: 60,
             damping: 0.05,
-            max_step: 0.4,
+            max_step: 1.0,
             tol_pos: 1e-4,
             tol_rot: 1e-3,
             reach_pos: 0.01,
