@@ -44,7 +44,11 @@ fn single_config(c: &mut Criterion) {
         c.bench_function(&format!("{}/fk_jacobian", robot.name()), |b| {
             b.iter(|| {
                 i = (i + 1) % qs.len();
-                black_box(robot.fk_tool_jacobian_into(&base, black_box(&qs[i]), &mut jac).ok());
+                black_box(
+                    robot
+                        .fk_tool_jacobian_into(&base, black_box(&qs[i]), &mut jac)
+                        .ok(),
+                );
                 black_box(&jac);
             })
         });
@@ -53,7 +57,11 @@ fn single_config(c: &mut Criterion) {
         c.bench_function(&format!("{}/sphere_centres", robot.name()), |b| {
             b.iter(|| {
                 i = (i + 1) % qs.len();
-                black_box(robot.sphere_centres_into(&base, black_box(&qs[i]), 0.04, &mut scratch, &mut out).ok());
+                black_box(
+                    robot
+                        .sphere_centres_into(&base, black_box(&qs[i]), 0.04, &mut scratch, &mut out)
+                        .ok(),
+                );
                 black_box(&out);
             })
         });
@@ -64,12 +72,16 @@ fn ik_throughput(c: &mut Criterion) {
     let robot = builtin::panda();
     let base = Isometry3::identity();
     let n = 2000;
-    let targets = robot.fk_tool_batch(&base, &random_qs(&robot, n, 2)).unwrap_or_default();
+    let targets = robot
+        .fk_tool_batch(&base, &random_qs(&robot, n, 2))
+        .unwrap_or_default();
     let cfg = IkConfig::default();
     let mut group = c.benchmark_group("panda/ik_batch");
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(10);
-    group.bench_function("8_starts_2000_targets", |b| b.iter(|| black_box(robot.ik_batch(&base, &targets, &cfg).ok())));
+    group.bench_function("8_starts_2000_targets", |b| {
+        b.iter(|| black_box(robot.ik_batch(&base, &targets, &cfg).ok()))
+    });
     group.finish();
 }
 

@@ -20,8 +20,16 @@ fn random_q(robot: &Robot, rng: &mut StdRng) -> Vec<f64> {
 
 fn random_base(rng: &mut StdRng) -> Isometry3<f64> {
     Isometry3::from_parts(
-        Translation3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-0.5..0.5)),
-        UnitQuaternion::from_euler_angles(rng.random_range(-3.0..3.0), rng.random_range(-1.5..1.5), rng.random_range(-3.0..3.0)),
+        Translation3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-0.5..0.5),
+        ),
+        UnitQuaternion::from_euler_angles(
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-1.5..1.5),
+            rng.random_range(-3.0..3.0),
+        ),
     )
 }
 
@@ -29,16 +37,29 @@ fn random_base(rng: &mut StdRng) -> Isometry3<f64> {
 fn panda_flange_at_zero_matches_franka_documentation() {
     let p = builtin::panda();
     let f = p.fk_flange(&Isometry3::identity(), &[0.0; 7]).unwrap();
-    assert!((f.translation.vector - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-12, "{f}");
+    assert!(
+        (f.translation.vector - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-12,
+        "{f}"
+    );
     // Flange Z points down, X along base X.
     let r = f.rotation.to_rotation_matrix().into_inner();
-    assert!((r - Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0))).norm() < 1e-12, "{r}");
+    assert!(
+        (r - Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0))).norm() < 1e-12,
+        "{r}"
+    );
     // The tool (gripper base) is the flange rotated +45° about its Z.
     let t = p.fk_tool(&Isometry3::identity(), &[0.0; 7]).unwrap();
-    let expect = f * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_4);
-    assert!(t.rotation.angle_to(&expect.rotation) < 1e-12 && (t.translation.vector - f.translation.vector).norm() < 1e-15);
+    let expect =
+        f * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_4);
+    assert!(
+        t.rotation.angle_to(&expect.rotation) < 1e-12
+            && (t.translation.vector - f.translation.vector).norm() < 1e-15
+    );
     // The TCP is 0.1034 m further along the approach axis (down).
-    let tcp = p.tcp_pose(&Isometry3::identity(), &[0.0; 7]).unwrap().unwrap();
+    let tcp = p
+        .tcp_pose(&Isometry3::identity(), &[0.0; 7])
+        .unwrap()
+        .unwrap();
     assert!((tcp.translation.vector - Vector3::new(0.088, 0.0, 0.926 - 0.1034)).norm() < 1e-12);
 }
 
@@ -50,21 +71,33 @@ fn panda_home_pose_has_downward_approach() {
     assert!((z - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-9, "{z}");
     // Known ready-pose flange position (0.307, 0, 0.590) in Franka's base frame.
     let f = p.fk_flange(&Isometry3::identity(), p.home()).unwrap();
-    assert!((f.translation.vector - Vector3::new(0.3069, 0.0, 0.5903)).norm() < 1e-3, "{}", f.translation.vector);
+    assert!(
+        (f.translation.vector - Vector3::new(0.3069, 0.0, 0.5903)).norm() < 1e-3,
+        "{}",
+        f.translation.vector
+    );
 }
 
 #[test]
 fn ur5e_tool0_at_zero_matches_dh() {
     let u = builtin::ur5e();
     let f = u.fk_flange(&Isometry3::identity(), &[0.0; 6]).unwrap();
-    assert!((f.translation.vector - Vector3::new(-0.8172, -0.2329, 0.0628)).norm() < 1e-12, "{f}");
+    assert!(
+        (f.translation.vector - Vector3::new(-0.8172, -0.2329, 0.0628)).norm() < 1e-12,
+        "{f}"
+    );
     // Standard-DH T_06 at q = 0: x0, z0→-y (tool points along -Y of the base).
     let r = f.rotation.to_rotation_matrix().into_inner();
     let expect = Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0);
     assert!((r - expect).norm() < 1e-12, "{r}");
     // Mount is identity: TCP 0.15 m along tool0 Z.
-    let tcp = u.tcp_pose(&Isometry3::identity(), &[0.0; 6]).unwrap().unwrap();
-    assert!((tcp.translation.vector - Vector3::new(-0.8172, -0.2329 - 0.15, 0.0628)).norm() < 1e-12);
+    let tcp = u
+        .tcp_pose(&Isometry3::identity(), &[0.0; 6])
+        .unwrap()
+        .unwrap();
+    assert!(
+        (tcp.translation.vector - Vector3::new(-0.8172, -0.2329 - 0.15, 0.0628)).norm() < 1e-12
+    );
 }
 
 #[test]
@@ -88,7 +121,13 @@ fn jacobian_matches_finite_differences_on_random_configurations() {
                 let v = (tp.pos - tm.pos) / (2.0 * h);
                 let w = so3_log(&(tp.rot * tm.rot.transpose())) / (2.0 * h);
                 let fd = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
-                assert!((jac[i] - fd).norm() < 1e-6, "{} col {i}: {:?} vs {:?}", robot.name(), jac[i], fd);
+                assert!(
+                    (jac[i] - fd).norm() < 1e-6,
+                    "{} col {i}: {:?} vs {:?}",
+                    robot.name(),
+                    jac[i],
+                    fd
+                );
             }
         }
     }
@@ -99,23 +138,44 @@ fn check_ik_recovery(robot: &Robot, n: usize, seed: u64) {
     let base = random_base(&mut rng);
     let qs: Vec<Vec<f64>> = (0..n).map(|_| random_q(robot, &mut rng)).collect();
     let targets = robot.fk_tool_batch(&base, &qs).unwrap();
-    let cfg = IkConfig { seed, ..IkConfig::default() };
+    let cfg = IkConfig {
+        seed,
+        ..IkConfig::default()
+    };
     let sols = robot.ik_batch(&base, &targets, &cfg).unwrap();
     let mut ok = 0;
     for (sol, target) in sols.iter().zip(&targets) {
-        assert!(robot.chain().within_limits(&sol.q), "IK left the joint limits");
+        assert!(
+            robot.chain().within_limits(&sol.q),
+            "IK left the joint limits"
+        );
         // Reported residuals are those of FK(q).
         let t = robot.fk_tool(&base, &sol.q).unwrap();
         let pe = (target.translation.vector - t.translation.vector).norm();
-        let re = so3_log(&(target.rotation.to_rotation_matrix().into_inner() * t.rotation.to_rotation_matrix().into_inner().transpose())).norm();
-        assert!((pe - sol.pos_err).abs() < 1e-9 && (re - sol.rot_err).abs() < 1e-9, "{pe} {re} vs {sol:?}");
+        let re = so3_log(
+            &(target.rotation.to_rotation_matrix().into_inner()
+                * t.rotation.to_rotation_matrix().into_inner().transpose()),
+        )
+        .norm();
+        assert!(
+            (pe - sol.pos_err).abs() < 1e-9 && (re - sol.rot_err).abs() < 1e-9,
+            "{pe} {re} vs {sol:?}"
+        );
         assert!((sol.weighted - (cfg.w_pos * pe + cfg.w_rot * re)).abs() < 1e-9);
         assert_eq!(sol.reachable, pe <= 0.01 && re <= 2f64.to_radians());
         ok += usize::from(sol.reachable);
     }
     let rate = ok as f64 / n as f64;
-    eprintln!("{}: IK recovered {ok}/{n} = {:.2}%", robot.name(), 100.0 * rate);
-    assert!(rate >= 0.99, "{}: only {ok}/{n} targets recovered", robot.name());
+    eprintln!(
+        "{}: IK recovered {ok}/{n} = {:.2}%",
+        robot.name(),
+        100.0 * rate
+    );
+    assert!(
+        rate >= 0.99,
+        "{}: only {ok}/{n} targets recovered",
+        robot.name()
+    );
     // Same seed → same output, independent of the thread count.
     let again = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -141,8 +201,13 @@ fn ik_warm_start_converges_immediately() {
     let mut rng = StdRng::seed_from_u64(3);
     let q = random_q(&p, &mut rng);
     let target = p.fk_tool(&Isometry3::identity(), &q).unwrap();
-    let sol = p.ik_from(&Isometry3::identity(), &target, &IkConfig::default(), &q).unwrap();
-    assert!(sol.converged && sol.iterations == 1 && sol.start == 0, "{sol:?}");
+    let sol = p
+        .ik_from(&Isometry3::identity(), &target, &IkConfig::default(), &q)
+        .unwrap();
+    assert!(
+        sol.converged && sol.iterations == 1 && sol.start == 0,
+        "{sol:?}"
+    );
 }
 
 #[test]
@@ -172,7 +237,11 @@ fn skeleton(robot: &Robot, frames: &[Frame]) -> Vec<Vec<Vector3<f64>>> {
     if robot.name() == "panda" {
         let mut line = vec![frames[0].pos];
         for k in 1..frames.len() - 1 {
-            let (p, z, n) = (frames[k].pos, frames[k + 1].rot.column(2).into_owned(), frames[k + 1].pos);
+            let (p, z, n) = (
+                frames[k].pos,
+                frames[k + 1].rot.column(2).into_owned(),
+                frames[k + 1].pos,
+            );
             line.push(p);
             line.push(n + z * (p - n).dot(&z));
         }
@@ -181,8 +250,17 @@ fn skeleton(robot: &Robot, frames: &[Frame]) -> Vec<Vec<Vector3<f64>>> {
     } else {
         vec![
             vec![at(1, 0.0, 0.0, 0.0), at(1, 0.0, 0.0, 0.1625)],
-            vec![at(2, 0.0, 0.0, 0.0), at(2, 0.0, 0.0, 0.138), at(2, -0.425, 0.0, 0.138), at(2, -0.425, 0.0, 0.007)],
-            vec![at(3, 0.0, 0.0, 0.007), at(3, -0.3922, 0.0, 0.007), at(3, -0.3922, 0.0, 0.1333)],
+            vec![
+                at(2, 0.0, 0.0, 0.0),
+                at(2, 0.0, 0.0, 0.138),
+                at(2, -0.425, 0.0, 0.138),
+                at(2, -0.425, 0.0, 0.007),
+            ],
+            vec![
+                at(3, 0.0, 0.0, 0.007),
+                at(3, -0.3922, 0.0, 0.007),
+                at(3, -0.3922, 0.0, 0.1333),
+            ],
             vec![at(5, 0.0, 0.0, 0.0), at(5, 0.0, 0.0, 0.0997)],
             vec![at(6, 0.0, 0.0, 0.0), at(6, 0.0, 0.0, 0.0996)],
         ]
@@ -198,34 +276,63 @@ fn spheres_cover_the_skeleton() {
         let radii = robot.sphere_radii();
         assert_eq!(radii.len(), robot.num_spheres());
         for k in 0..50 {
-            let q = if k == 0 { robot.home().to_vec() } else { random_q(&robot, &mut rng) };
+            let q = if k == 0 {
+                robot.home().to_vec()
+            } else {
+                random_q(&robot, &mut rng)
+            };
             let base = random_base(&mut rng);
             let g = robot.gripper().unwrap();
             // Closed fingers: then the approach axis up to the fingertips is solid.
             let centres = robot.sphere_centres(&base, &q, g.min_opening).unwrap();
             let mut frames = vec![Frame::identity(); robot.chain().num_frames()];
-            robot.chain().frames_into(&Frame::from_isometry(&base), &q, &mut frames).unwrap();
+            robot
+                .chain()
+                .frames_into(&Frame::from_isometry(&base), &q, &mut frames)
+                .unwrap();
             let tool = robot.fk_tool(&base, &q).unwrap();
             let mut lines = skeleton(&robot, &frames);
-            lines.push(vec![tool.translation.vector, (tool * nalgebra::Point3::new(0.0, 0.0, g.fingertip_depth - 0.005)).coords]);
+            lines.push(vec![
+                tool.translation.vector,
+                (tool * nalgebra::Point3::new(0.0, 0.0, g.fingertip_depth - 0.005)).coords,
+            ]);
             for (li, line) in lines.iter().enumerate() {
                 for (seg, w) in line.windows(2).enumerate() {
                     for s in 0..=20 {
                         let p = w[0] + (w[1] - w[0]) * (s as f64 / 20.0);
-                        let covered = centres.iter().zip(&radii).any(|(c, r)| (p - c.coords).norm() <= *r);
-                        assert!(covered, "{}: line {li} segment {seg} step {s} not covered at q={q:?}", robot.name());
+                        let covered = centres
+                            .iter()
+                            .zip(&radii)
+                            .any(|(c, r)| (p - c.coords).norm() <= *r);
+                        assert!(
+                            covered,
+                            "{}: line {li} segment {seg} step {s} not covered at q={q:?}",
+                            robot.name()
+                        );
                     }
                 }
             }
         }
         // Batch output equals per-configuration output.
         let qs: Vec<Vec<f64>> = (0..5).map(|_| random_q(&robot, &mut rng)).collect();
-        let flat = robot.sphere_centres_batch(&Isometry3::identity(), &qs, 0.02).unwrap();
+        let flat = robot
+            .sphere_centres_batch(&Isometry3::identity(), &qs, 0.02)
+            .unwrap();
         for (i, q) in qs.iter().enumerate() {
-            let one = robot.sphere_centres(&Isometry3::identity(), q, 0.02).unwrap();
-            assert_eq!(&flat[i * robot.num_spheres()..(i + 1) * robot.num_spheres()], &one[..]);
+            let one = robot
+                .sphere_centres(&Isometry3::identity(), q, 0.02)
+                .unwrap();
+            assert_eq!(
+                &flat[i * robot.num_spheres()..(i + 1) * robot.num_spheres()],
+                &one[..]
+            );
         }
-        assert!(robot.sphere_centres(&Isometry3::identity(), robot.home(), 0.5).is_err(), "opening beyond stroke");
+        assert!(
+            robot
+                .sphere_centres(&Isometry3::identity(), robot.home(), 0.5)
+                .is_err(),
+            "opening beyond stroke"
+        );
     }
 }
 
@@ -239,6 +346,8 @@ fn link_poses_include_attached_links() {
     let rel = poses[flange].inverse() * poses[hand];
     let expect = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_4);
     assert!(rel.rotation.angle_to(&expect) < 1e-12);
-    let batch = p.link_poses_batch(&Isometry3::identity(), &[[0.0; 7]]).unwrap();
+    let batch = p
+        .link_poses_batch(&Isometry3::identity(), &[[0.0; 7]])
+        .unwrap();
     assert_eq!(batch[0], poses);
 }

@@ -26,12 +26,24 @@ fn random_chain(rng: &mut StdRng) -> (String, Vec<J>) {
                 a[rng.random_range(0..3usize)] = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
                 a
             }
-            _ => [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(0.1..1.0)],
+            _ => [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(0.1..1.0),
+            ],
         };
         let j = J {
             kind,
-            xyz: [rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5)],
-            rpy: [rng.random_range(-3.0..3.0), rng.random_range(-1.5..1.5), rng.random_range(-3.0..3.0)],
+            xyz: [
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+                rng.random_range(-0.5..0.5),
+            ],
+            rpy: [
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-3.0..3.0),
+            ],
             axis,
         };
         xml += &format!(
@@ -43,7 +55,15 @@ fn random_chain(rng: &mut StdRng) -> (String, Vec<J>) {
               <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
             i + 1,
             i + 1,
-            j.xyz[0], j.xyz[1], j.xyz[2], j.rpy[0], j.rpy[1], j.rpy[2], j.axis[0], j.axis[1], j.axis[2]
+            j.xyz[0],
+            j.xyz[1],
+            j.xyz[2],
+            j.rpy[0],
+            j.rpy[1],
+            j.rpy[2],
+            j.axis[0],
+            j.axis[1],
+            j.axis[2]
         );
         joints.push(j);
     }
@@ -55,7 +75,12 @@ fn random_chain(rng: &mut StdRng) -> (String, Vec<J>) {
             n + 1,
             n + 1
         );
-        joints.push(J { kind: "revolute", xyz: [0.0; 3], rpy: [0.0; 3], axis: [0.0, 1.0, 0.0] });
+        joints.push(J {
+            kind: "revolute",
+            xyz: [0.0; 3],
+            rpy: [0.0; 3],
+            axis: [0.0, 1.0, 0.0],
+        });
     }
     (xml + "</robot>", joints)
 }
@@ -98,8 +123,14 @@ fn random_chains_fk_and_jacobian() {
             let q: Vec<f64> = (0..moving).map(|_| rng.random_range(-2.0..2.0)).collect();
             let got = robot.fk_tool(&base_iso, &q).unwrap();
             let expect = base_iso * reference_fk(&joints, &q);
-            assert!((got.translation.vector - expect.translation.vector).norm() < 1e-12, "case {case}");
-            assert!(got.rotation.angle_to(&expect.rotation) < 1e-9, "case {case}");
+            assert!(
+                (got.translation.vector - expect.translation.vector).norm() < 1e-12,
+                "case {case}"
+            );
+            assert!(
+                got.rotation.angle_to(&expect.rotation) < 1e-9,
+                "case {case}"
+            );
             let mut jac = vec![Vector6::zeros(); moving];
             robot.fk_tool_jacobian_into(&base, &q, &mut jac).unwrap();
             let h = 1e-6;
@@ -107,7 +138,10 @@ fn random_chains_fk_and_jacobian() {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[i] += h;
                 qm[i] -= h;
-                let (tp, tm) = (robot.fk_tool_frame(&base, &qp).unwrap(), robot.fk_tool_frame(&base, &qm).unwrap());
+                let (tp, tm) = (
+                    robot.fk_tool_frame(&base, &qp).unwrap(),
+                    robot.fk_tool_frame(&base, &qm).unwrap(),
+                );
                 let v = (tp.pos - tm.pos) / (2.0 * h);
                 let w = so3_log(&(tp.rot * tm.rot.transpose())) / (2.0 * h);
                 let fd = Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);

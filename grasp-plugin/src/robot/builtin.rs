@@ -36,11 +36,22 @@ pub const UR5E_SPHERES: &str = include_str!("../../robots/ur5e_spheres.toml");
 pub fn try_panda() -> Result<Robot, RobotError> {
     let chain = chain_from_urdf_str(PANDA_URDF, "panda.urdf", "panda_link0", "panda_link8")?;
     let spheres = SphereModel::from_toml_str(PANDA_SPHERES, "panda_spheres.toml", &chain)?;
-    let mount = Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_4));
+    let mount = Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_4),
+    );
     Robot::new("panda", chain)
         .with_spheres(spheres)
         .with_gripper(Gripper::franka_hand(), mount)
-        .with_home(vec![0.0, -FRAC_PI_4, 0.0, -3.0 * FRAC_PI_4, 0.0, FRAC_PI_2, FRAC_PI_4])
+        .with_home(vec![
+            0.0,
+            -FRAC_PI_4,
+            0.0,
+            -3.0 * FRAC_PI_4,
+            0.0,
+            FRAC_PI_2,
+            FRAC_PI_4,
+        ])
 }
 
 /// Builds the UR5e, reporting any problem with the embedded files.
@@ -50,7 +61,9 @@ pub fn try_ur5e() -> Result<Robot, RobotError> {
     Robot::new("ur5e", chain)
         .with_spheres(spheres)
         .with_gripper(Gripper::robotiq_2f85(), Isometry3::identity())
-        .with_home(vec![0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0])
+        .with_home(vec![
+            0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0,
+        ])
 }
 
 /// Franka Emika Panda with the Franka Hand (see module docs for frames).
@@ -70,7 +83,9 @@ mod tests {
     use super::*;
 
     fn count_spheres(text: &str) -> usize {
-        text.lines().filter(|l| l.trim_start().starts_with("{ center")).count()
+        text.lines()
+            .filter(|l| l.trim_start().starts_with("{ center"))
+            .count()
     }
 
     #[test]

@@ -54,8 +54,16 @@ impl JointVariable {
             JointKind::Prismatic => 1.0,
             _ => std::f64::consts::PI,
         };
-        let lo = if self.lower.is_finite() { self.lower } else { -wide };
-        let hi = if self.upper.is_finite() { self.upper } else { wide };
+        let lo = if self.lower.is_finite() {
+            self.lower
+        } else {
+            -wide
+        };
+        let hi = if self.upper.is_finite() {
+            self.upper
+        } else {
+            wide
+        };
         if lo <= hi { (lo, hi) } else { (hi, hi) }
     }
 
@@ -209,16 +217,24 @@ impl Chain {
     }
     /// Whether every entry of `q` is within its limits (inclusive) and `q` has the right length.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.len() == self.dof() && q.iter().zip(&self.variables).all(|(x, v)| *x >= v.lower && *x <= v.upper)
+        q.len() == self.dof()
+            && q.iter()
+                .zip(&self.variables)
+                .all(|(x, v)| *x >= v.lower && *x <= v.upper)
     }
 
     /// Checks the length and finiteness of a configuration.
     pub(crate) fn check_q(&self, q: &[f64]) -> Result<(), super::RobotError> {
         if q.len() != self.dof() {
-            return Err(super::RobotError::DofMismatch { expected: self.dof(), got: q.len() });
+            return Err(super::RobotError::DofMismatch {
+                expected: self.dof(),
+                got: q.len(),
+            });
         }
         if q.iter().any(|x| !x.is_finite()) {
-            return Err(super::RobotError::NonFiniteInput { what: "joint value" });
+            return Err(super::RobotError::NonFiniteInput {
+                what: "joint value",
+            });
         }
         Ok(())
     }

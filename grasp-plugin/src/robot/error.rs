@@ -46,7 +46,9 @@ pub enum RobotError {
         name: String,
     },
     /// A link is the child of more than one joint (the URDF must be a tree).
-    #[error("{source_name}: link '{link}' has more than one parent joint ('{first}' and '{second}')")]
+    #[error(
+        "{source_name}: link '{link}' has more than one parent joint ('{first}' and '{second}')"
+    )]
     MultipleParents {
         /// File path or label.
         source_name: String,
@@ -168,5 +170,9 @@ pub enum RobotError {
 }
 
 fn context_suffix(context: &str) -> String {
-    if context.is_empty() { String::new() } else { format!(" ({context})") }
+    if context.is_empty() {
+        String::new()
+    } else {
+        format!(" ({context})")
+    }
 }

@@ -47,7 +47,11 @@ fn rotate_about(rot: &Matrix3<f64>, joint: &ChainJoint, theta: f64) -> Matrix3<f
 /// Advances `cur` through one moving joint with joint value `theta`. Returns the new frame and,
 /// for the Jacobian, the joint origin and the world-frame unit axis.
 #[inline(always)]
-pub(crate) fn step(cur: &Frame, joint: &ChainJoint, theta: f64) -> (Frame, Vector3<f64>, Vector3<f64>) {
+pub(crate) fn step(
+    cur: &Frame,
+    joint: &ChainJoint,
+    theta: f64,
+) -> (Frame, Vector3<f64>, Vector3<f64>) {
     let r0 = cur.rot * joint.origin.rot;
     let p0 = cur.pos + cur.rot * joint.origin.pos;
     let axis_w = match joint.axis_kind {
@@ -57,8 +61,22 @@ pub(crate) fn step(cur: &Frame, joint: &ChainJoint, theta: f64) -> (Frame, Vecto
         AxisKind::General => r0 * joint.axis,
     };
     match joint.kind {
-        JointKind::Prismatic => (Frame { rot: r0, pos: p0 + axis_w * theta }, p0, axis_w),
-        _ => (Frame { rot: rotate_about(&r0, joint, theta), pos: p0 }, p0, axis_w),
+        JointKind::Prismatic => (
+            Frame {
+                rot: r0,
+                pos: p0 + axis_w * theta,
+            },
+            p0,
+            axis_w,
+        ),
+        _ => (
+            Frame {
+                rot: rotate_about(&r0, joint, theta),
+                pos: p0,
+            },
+            p0,
+            axis_w,
+        ),
     }
 }
 
@@ -93,7 +111,9 @@ impl Chain {
     /// Pose of the tip link in the base-link frame.
     pub fn fk(&self, q: &[f64]) -> Result<Isometry3<f64>, RobotError> {
         self.check_q(q)?;
-        Ok(self.tip_frame_unchecked(&Frame::identity(), q, &Frame::identity()).to_isometry())
+        Ok(self
+            .tip_frame_unchecked(&Frame::identity(), q, &Frame::identity())
+            .to_isometry())
     }
 
     /// Tip-link frame (as a [`Frame`]) given the base pose and an extra constant `tool` transform
@@ -104,7 +124,12 @@ impl Chain {
     }
 
     /// Writes all chain frames into `out` (length [`Chain::num_frames`]). Allocation-free.
-    pub fn frames_into(&self, base: &Frame, q: &[f64], out: &mut [Frame]) -> Result<(), RobotError> {
+    pub fn frames_into(
+        &self,
+        base: &Frame,
+        q: &[f64],
+        out: &mut [Frame],
+    ) -> Result<(), RobotError> {
         self.check_q(q)?;
         if out.len() != self.num_frames() {
             return Err(RobotError::InvalidConfig {
@@ -117,11 +142,19 @@ impl Chain {
     }
 
     /// Poses of every link in [`Chain::links`] (same order) given the base pose.
-    pub fn link_poses(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<Vec<Isometry3<f64>>, RobotError> {
+    pub fn link_poses(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<Vec<Isometry3<f64>>, RobotError> {
         self.check_q(q)?;
         let mut frames = vec![Frame::identity(); self.num_frames()];
         self.frames_unchecked(&Frame::from_isometry(base), q, &mut frames);
-        Ok(self.links.iter().map(|l| frames[l.frame].mul(&l.offset).to_isometry()).collect())
+        Ok(self
+            .links
+            .iter()
+            .map(|l| frames[l.frame].mul(&l.offset).to_isometry())
+            .collect())
     }
 }
 
@@ -159,7 +192,10 @@ mod tests {
             let a = nalgebra::Unit::new_normalize(Vector3::new(v[0], v[1], v[2]));
             let o = Frame::from_xyz_rpy([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]);
             let expect = o.rot * nalgebra::Rotation3::from_axis_angle(&a, 0.7).into_inner();
-            assert!((t.rotation.to_rotation_matrix().into_inner() - expect).norm() < 1e-12, "{axis}");
+            assert!(
+                (t.rotation.to_rotation_matrix().into_inner() - expect).norm() < 1e-12,
+                "{axis}"
+            );
         }
     }
 }

@@ -27,24 +27,36 @@ impl Default for Frame {
 impl Frame {
     /// The identity transform.
     pub fn identity() -> Self {
-        Self { rot: Matrix3::identity(), pos: Vector3::zeros() }
+        Self {
+            rot: Matrix3::identity(),
+            pos: Vector3::zeros(),
+        }
     }
 
     /// A pure translation.
     pub fn translation(x: f64, y: f64, z: f64) -> Self {
-        Self { rot: Matrix3::identity(), pos: Vector3::new(x, y, z) }
+        Self {
+            rot: Matrix3::identity(),
+            pos: Vector3::new(x, y, z),
+        }
     }
 
     /// Builds a frame from an URDF `<origin xyz rpy>`: fixed-axis roll-pitch-yaw,
     /// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (the URDF convention).
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         let rot = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).into_inner();
-        Self { rot, pos: Vector3::new(xyz[0], xyz[1], xyz[2]) }
+        Self {
+            rot,
+            pos: Vector3::new(xyz[0], xyz[1], xyz[2]),
+        }
     }
 
     /// Converts from a nalgebra isometry.
     pub fn from_isometry(iso: &Isometry3<f64>) -> Self {
-        Self { rot: iso.rotation.to_rotation_matrix().into_inner(), pos: iso.translation.vector }
+        Self {
+            rot: iso.rotation.to_rotation_matrix().into_inner(),
+            pos: iso.translation.vector,
+        }
     }
 
     /// Converts to a nalgebra isometry (the rotation is converted to a unit quaternion).
@@ -56,13 +68,19 @@ impl Frame {
     /// Composition `self · other` (apply `other` first).
     #[inline(always)]
     pub fn mul(&self, other: &Frame) -> Frame {
-        Frame { rot: self.rot * other.rot, pos: self.pos + self.rot * other.pos }
+        Frame {
+            rot: self.rot * other.rot,
+            pos: self.pos + self.rot * other.pos,
+        }
     }
 
     /// The inverse transform.
     pub fn inverse(&self) -> Frame {
         let rt = self.rot.transpose();
-        Frame { rot: rt, pos: -(rt * self.pos) }
+        Frame {
+            rot: rt,
+            pos: -(rt * self.pos),
+        }
     }
 
     /// Transforms a point given as a vector.
@@ -113,7 +131,11 @@ pub fn so3_log(r: &Matrix3<f64>) -> Vector3<f64> {
         z = 0.25 * s;
     }
     // q and −q are the same rotation; pick w ≥ 0 so the angle lands in [0, π].
-    let (w, v) = if w < 0.0 { (-w, Vector3::new(-x, -y, -z)) } else { (w, Vector3::new(x, y, z)) };
+    let (w, v) = if w < 0.0 {
+        (-w, Vector3::new(-x, -y, -z))
+    } else {
+        (w, Vector3::new(x, y, z))
+    };
     let vn = v.norm();
     if vn < 1e-300 {
         return Vector3::zeros();

@@ -78,18 +78,48 @@ impl Gripper {
         fingertip_depth: f64,
         tcp_depth: f64,
     ) -> Result<Self, RobotError> {
-        let nums = [finger_center_z, min_opening, max_opening, fingertip_depth, tcp_depth];
+        let nums = [
+            finger_center_z,
+            min_opening,
+            max_opening,
+            fingertip_depth,
+            tcp_depth,
+        ];
         let vecs = [palm.center, palm.half_extents, finger_half_extents];
-        if nums.iter().any(|x| !x.is_finite()) || vecs.iter().any(|v| v.iter().any(|x| !x.is_finite())) {
-            return Err(RobotError::NonFiniteInput { what: "gripper dimension" });
+        if nums.iter().any(|x| !x.is_finite())
+            || vecs.iter().any(|v| v.iter().any(|x| !x.is_finite()))
+        {
+            return Err(RobotError::NonFiniteInput {
+                what: "gripper dimension",
+            });
         }
         if !(0.0 <= min_opening && min_opening <= max_opening) {
-            return Err(RobotError::InvalidConfig { what: "gripper opening range", message: format!("[{min_opening}, {max_opening}]") });
+            return Err(RobotError::InvalidConfig {
+                what: "gripper opening range",
+                message: format!("[{min_opening}, {max_opening}]"),
+            });
         }
-        if palm.half_extents.iter().chain(finger_half_extents.iter()).any(|h| *h <= 0.0) {
-            return Err(RobotError::InvalidConfig { what: "gripper box", message: "half extents must be > 0".into() });
+        if palm
+            .half_extents
+            .iter()
+            .chain(finger_half_extents.iter())
+            .any(|h| *h <= 0.0)
+        {
+            return Err(RobotError::InvalidConfig {
+                what: "gripper box",
+                message: "half extents must be > 0".into(),
+            });
         }
-        Ok(Self::build(name, palm, finger_half_extents, finger_center_z, min_opening, max_opening, fingertip_depth, tcp_depth))
+        Ok(Self::build(
+            name,
+            palm,
+            finger_half_extents,
+            finger_center_z,
+            min_opening,
+            max_opening,
+            fingertip_depth,
+            tcp_depth,
+        ))
     }
 
     /// Infallible constructor for dimensions already known to be valid.
@@ -104,7 +134,13 @@ impl Gripper {
         fingertip_depth: f64,
         tcp_depth: f64,
     ) -> Self {
-        let palm_spheres = cover_box(&palm.half_extents, &Frame { pos: palm.center, ..Frame::identity() });
+        let palm_spheres = cover_box(
+            &palm.half_extents,
+            &Frame {
+                pos: palm.center,
+                ..Frame::identity()
+            },
+        );
         let finger_spheres = cover_box(&finger_half_extents, &Frame::identity());
         Self {
             name: name.to_string(),
@@ -127,7 +163,10 @@ impl Gripper {
         let finger_half = Vector3::new(0.009, 0.010, 0.025);
         Self::build(
             "franka_hand",
-            BoxSolid { center: Vector3::new(0.0, 0.0, 0.0267), half_extents: Vector3::new(0.102, 0.0315, 0.0267) },
+            BoxSolid {
+                center: Vector3::new(0.0, 0.0, 0.0267),
+                half_extents: Vector3::new(0.102, 0.0315, 0.0267),
+            },
             finger_half,
             tip - finger_half.z,
             0.0,
@@ -144,7 +183,10 @@ impl Gripper {
         let finger_half = Vector3::new(0.009, 0.011, 0.025);
         Self::build(
             "robotiq_2f85",
-            BoxSolid { center: Vector3::new(0.0, 0.0, 0.05), half_extents: Vector3::new(0.0475, 0.032, 0.05) },
+            BoxSolid {
+                center: Vector3::new(0.0, 0.0, 0.05),
+                half_extents: Vector3::new(0.0475, 0.032, 0.05),
+            },
             finger_half,
             tip - finger_half.z,
             0.0,
@@ -156,12 +198,17 @@ impl Gripper {
 
     fn check_opening(&self, width: f64) -> Result<(), RobotError> {
         if !width.is_finite() {
-            return Err(RobotError::NonFiniteInput { what: "gripper opening" });
+            return Err(RobotError::NonFiniteInput {
+                what: "gripper opening",
+            });
         }
         if width < self.min_opening - 1e-12 || width > self.max_opening + 1e-12 {
             return Err(RobotError::InvalidConfig {
                 what: "gripper opening",
-                message: format!("{width} outside [{}, {}]", self.min_opening, self.max_opening),
+                message: format!(
+                    "{width} outside [{}, {}]",
+                    self.min_opening, self.max_opening
+                ),
             });
         }
         Ok(())
@@ -178,7 +225,10 @@ impl Gripper {
     pub fn finger_boxes(&self, width: f64) -> Result<[BoxSolid; 2], RobotError> {
         self.check_opening(width)?;
         let cx = 0.5 * width + self.finger_half_extents.x;
-        let mk = |x: f64| BoxSolid { center: Vector3::new(x, 0.0, self.finger_center_z), half_extents: self.finger_half_extents };
+        let mk = |x: f64| BoxSolid {
+            center: Vector3::new(x, 0.0, self.finger_center_z),
+            half_extents: self.finger_half_extents,
+        };
         Ok([mk(cx), mk(-cx)])
     }
 
@@ -202,7 +252,11 @@ impl Gripper {
     }
 
     /// Streams the spheres of [`Self::spheres`] to `sink` without allocating.
-    pub(crate) fn spheres_into(&self, width: f64, sink: &mut dyn FnMut(Vector3<f64>, f64)) -> Result<(), RobotError> {
+    pub(crate) fn spheres_into(
+        &self,
+        width: f64,
+        sink: &mut dyn FnMut(Vector3<f64>, f64),
+    ) -> Result<(), RobotError> {
         let [l, r] = self.finger_boxes(width)?;
         for (c, rad) in &self.palm_spheres {
             sink(*c, *rad);
@@ -217,7 +271,10 @@ impl Gripper {
 
     /// Transform from the gripper frame to the TCP (`+Z · tcp_depth`).
     pub fn tcp(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(Translation3::new(0.0, 0.0, self.tcp_depth), Default::default())
+        Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, self.tcp_depth),
+            Default::default(),
+        )
     }
 }
 
@@ -249,8 +306,17 @@ mod tests {
                 for b in g.solids(w).unwrap() {
                     for corner in 0..8 {
                         let sign = |bit: usize| if corner & (1 << bit) != 0 { 1.0 } else { -1.0 };
-                        let p = b.center + Vector3::new(sign(0) * b.half_extents.x, sign(1) * b.half_extents.y, sign(2) * b.half_extents.z);
-                        assert!(s.iter().any(|(c, r)| (p - c).norm() <= r + 1e-9), "{} w={w}", g.name);
+                        let p = b.center
+                            + Vector3::new(
+                                sign(0) * b.half_extents.x,
+                                sign(1) * b.half_extents.y,
+                                sign(2) * b.half_extents.z,
+                            );
+                        assert!(
+                            s.iter().any(|(c, r)| (p - c).norm() <= r + 1e-9),
+                            "{} w={w}",
+                            g.name
+                        );
                     }
                 }
             }

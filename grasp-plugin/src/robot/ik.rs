@@ -100,7 +100,8 @@ impl Default for IkConfig {
 impl IkConfig {
     /// Checks that every field is usable.
     pub fn validate(&self) -> Result<(), RobotError> {
-        let bad = |what: &'static str, message: String| Err(RobotError::InvalidConfig { what, message });
+        let bad =
+            |what: &'static str, message: String| Err(RobotError::InvalidConfig { what, message });
         if self.num_starts == 0 {
             return bad("ik num_starts", "must be ≥ 1".into());
         }
@@ -118,7 +119,10 @@ impl IkConfig {
             }
         }
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
-            return bad("ik max_step", format!("{} must be finite and > 0", self.max_step));
+            return bad(
+                "ik max_step",
+                format!("{} must be finite and > 0", self.max_step),
+            );
         }
         Ok(())
     }
@@ -163,24 +167,44 @@ pub fn target_seed(seed: u64, index: usize) -> u64 {
 fn residual(target: &Frame, t: &Frame) -> (Vector6<f64>, f64, f64) {
     let dp = target.pos - t.pos;
     let dr: Vector3<f64> = so3_log(&(target.rot * t.rot.transpose()));
-    (Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z), dp.norm(), dr.norm())
+    (
+        Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z),
+        dp.norm(),
+        dr.norm(),
+    )
 }
 
 impl Robot {
     /// IK for one target tool pose in the world. Uses target index 0 for seeding.
-    pub fn ik(&self, base: &Isometry3<f64>, target: &Isometry3<f64>, cfg: &IkConfig) -> Result<IkSolution, RobotError> {
+    pub fn ik(
+        &self,
+        base: &Isometry3<f64>,
+        target: &Isometry3<f64>,
+        cfg: &IkConfig,
+    ) -> Result<IkSolution, RobotError> {
         self.ik_indexed(base, target, cfg, 0, None)
     }
 
     /// IK with a warm start tried before the default starts (it counts towards `num_starts`).
-    pub fn ik_from(&self, base: &Isometry3<f64>, target: &Isometry3<f64>, cfg: &IkConfig, initial: &[f64]) -> Result<IkSolution, RobotError> {
+    pub fn ik_from(
+        &self,
+        base: &Isometry3<f64>,
+        target: &Isometry3<f64>,
+        cfg: &IkConfig,
+        initial: &[f64],
+    ) -> Result<IkSolution, RobotError> {
         self.chain().check_q(initial)?;
         self.ik_indexed(base, target, cfg, 0, Some(initial))
     }
 
     /// IK for a batch of targets, parallel over targets; target `i` is seeded from
     /// `(cfg.seed, i)`, so results do not depend on the number of threads.
-    pub fn ik_batch(&self, base: &Isometry3<f64>, targets: &[Isometry3<f64>], cfg: &IkConfig) -> Result<Vec<IkSolution>, RobotError> {
+    pub fn ik_batch(
+        &self,
+        base: &Isometry3<f64>,
+        targets: &[Isometry3<f64>],
+        cfg: &IkConfig,
+    ) -> Result<Vec<IkSolution>, RobotError> {
         cfg.validate()?;
         let b = check_pose(base, "base pose")?;
         for t in targets {
@@ -190,7 +214,14 @@ impl Robot {
         Ok(targets
             .par_iter()
             .enumerate()
-            .map(|(i, t)| self.solve(&binv.mul(&Frame::from_isometry(t)), cfg, target_seed(cfg.seed, i), None))
+            .map(|(i, t)| {
+                self.solve(
+                    &binv.mul(&Frame::from_isometry(t)),
+                    cfg,
+                    target_seed(cfg.seed, i),
+                    None,
+                )
+            })
             .collect())
     }
 
@@ -205,7 +236,12 @@ impl Robot {
         cfg.validate()?;
         let b = check_pose(base, "base pose")?;
         let t = check_pose(target, "IK target")?;
-        Ok(self.solve(&b.inverse().mul(&t), cfg, target_seed(cfg.seed, index), initial))
+        Ok(self.solve(
+            &b.inverse().mul(&t),
+            cfg,
+            target_seed(cfg.seed, index),
+            initial,
+        ))
     }
 
     /// Fills `q` with start number `s` (see module docs).
@@ -237,14 +273,24 @@ impl Robot {
             _ => {
                 for (x, v) in q.iter_mut().zip(vars) {
                     let (lo, hi) = v.sampling_range();
-                    *x = if hi > lo { rng.random_range(lo..hi) } else { lo };
+                    *x = if hi > lo {
+                        rng.random_range(lo..hi)
+                    } else {
+                        lo
+                    };
                 }
             }
         }
     }
 
     /// Core solver; `target` is the tool pose in the base frame, inputs already validated.
-    fn solve(&self, target: &Frame, cfg: &IkConfig, rng_seed: u64, initial: Option<&[f64]>) -> IkSolution {
+    fn solve(
+        &self,
+        target: &Frame,
+        cfg: &IkConfig,
+        rng_seed: u64,
+        initial: Option<&[f64]>,
+    ) -> IkSolution {
         let chain = self.chain();
         let n = chain.dof();
         let tool = self.tool_frame();
@@ -297,7 +343,9 @@ impl Robot {
                 // further out are then frozen (their column dropped) and the step recomputed,
                 // so the remaining joints compensate instead of the clamp silently eating the step.
                 let lam = if cfg.adaptive_damping { lambda } else { eta2 };
-                let Some(y) = dls_solve(&jac, &e, lam, |_| true) else { break };
+                let Some(y) = dls_solve(&jac, &e, lam, |_| true) else {
+                    break;
+                };
                 let mut frozen = false;
                 for (((d, c), x), v) in dq.iter_mut().zip(&jac).zip(&q).zip(chain.variables()) {
                     *d = c.dot(&y);
@@ -312,7 +360,9 @@ impl Robot {
                             *d = f64::NAN;
                         }
                     }
-                    let Some(y2) = dls_solve(&jac, &e, lam, |i| !dq[i].is_nan()) else { break };
+                    let Some(y2) = dls_solve(&jac, &e, lam, |i| !dq[i].is_nan()) else {
+                        break;
+                    };
                     for (d, c) in dq.iter_mut().zip(&jac) {
                         *d = if d.is_nan() { 0.0 } else { c.dot(&y2) };
                     }
@@ -321,7 +371,11 @@ impl Robot {
                 if !max_abs.is_finite() {
                     break;
                 }
-                let scale = if max_abs > cfg.max_step { cfg.max_step / max_abs } else { 1.0 };
+                let scale = if max_abs > cfg.max_step {
+                    cfg.max_step / max_abs
+                } else {
+                    1.0
+                };
                 for (((xn, x), d), v) in q_new.iter_mut().zip(&q).zip(&dq).zip(chain.variables()) {
                     *xn = (*x + scale * d).clamp(v.lower, v.upper);
                 }
@@ -355,7 +409,12 @@ impl Robot {
 
 /// Solves `(Σ_{active i} J_i J_iᵀ + λ I) y = e` by Cholesky (6×6, on the stack).
 #[inline]
-fn dls_solve(jac: &[Vector6<f64>], e: &Vector6<f64>, lambda: f64, active: impl Fn(usize) -> bool) -> Option<Vector6<f64>> {
+fn dls_solve(
+    jac: &[Vector6<f64>],
+    e: &Vector6<f64>,
+    lambda: f64,
+    active: impl Fn(usize) -> bool,
+) -> Option<Vector6<f64>> {
     let mut a = Matrix6::from_diagonal_element(lambda);
     for (i, c) in jac.iter().enumerate() {
         if active(i) {
@@ -366,7 +425,8 @@ fn dls_solve(jac: &[Vector6<f64>], e: &Vector6<f64>, lambda: f64, active: impl F
 }
 
 fn check_pose(p: &Isometry3<f64>, what: &'static str) -> Result<Frame, RobotError> {
-    let ok = p.translation.vector.iter().all(|x| x.is_finite()) && p.rotation.coords.iter().all(|x| x.is_finite());
+    let ok = p.translation.vector.iter().all(|x| x.is_finite())
+        && p.rotation.coords.iter().all(|x| x.is_finite());
     if !ok {
         return Err(RobotError::NonFiniteInput { what });
     }
@@ -396,7 +456,11 @@ pub fn dual_assign(
     targets: [&Isometry3<f64>; 2],
     cfg: &IkConfig,
 ) -> Result<DualAssignment, RobotError> {
-    let solve = |r: usize, t: usize| robots[r].0.ik_indexed(robots[r].1, targets[t], cfg, 2 * r + t, None);
+    let solve = |r: usize, t: usize| {
+        robots[r]
+            .0
+            .ik_indexed(robots[r].1, targets[t], cfg, 2 * r + t, None)
+    };
     let ((a00, a11), (a01, a10)) = rayon::join(
         || rayon::join(|| solve(0, 0), || solve(1, 1)),
         || rayon::join(|| solve(0, 1), || solve(1, 0)),
@@ -405,8 +469,18 @@ pub fn dual_assign(
     let straight = a00.weighted + a11.weighted;
     let swapped = a01.weighted + a10.weighted;
     Ok(if swapped < straight {
-        DualAssignment { swapped: true, solutions: [a01, a10], total: swapped, other_total: straight }
+        DualAssignment {
+            swapped: true,
+            solutions: [a01, a10],
+            total: swapped,
+            other_total: straight,
+        }
     } else {
-        DualAssignment { swapped: false, solutions: [a00, a11], total: straight, other_total: swapped }
+        DualAssignment {
+            swapped: false,
+            solutions: [a00, a11],
+            total: straight,
+            other_total: swapped,
+        }
     })
 }

@@ -24,7 +24,13 @@ impl Chain {
     /// known yet) and completed with `+ ω × t` at the end, since `z × (t − p) = z × t + p × z` and
     /// the angular part already holds `Σ m·z`. This needs no per-joint scratch storage.
     #[inline]
-    pub(crate) fn fk_jacobian_unchecked(&self, base: &Frame, q: &[f64], tool: &Frame, jac: &mut [Vector6<f64>]) -> Frame {
+    pub(crate) fn fk_jacobian_unchecked(
+        &self,
+        base: &Frame,
+        q: &[f64],
+        tool: &Frame,
+        jac: &mut [Vector6<f64>],
+    ) -> Frame {
         for c in jac.iter_mut() {
             *c = Vector6::zeros();
         }
@@ -64,7 +70,13 @@ impl Chain {
 
     /// Tool frame and its Jacobian columns (see module docs) written into `jac`
     /// (length [`Chain::dof`]). Allocation-free.
-    pub fn fk_jacobian_into(&self, base: &Frame, q: &[f64], tool: &Frame, jac: &mut [Vector6<f64>]) -> Result<Frame, RobotError> {
+    pub fn fk_jacobian_into(
+        &self,
+        base: &Frame,
+        q: &[f64],
+        tool: &Frame,
+        jac: &mut [Vector6<f64>],
+    ) -> Result<Frame, RobotError> {
         self.check_q(q)?;
         if jac.len() != self.dof() {
             return Err(RobotError::InvalidConfig {
@@ -76,9 +88,19 @@ impl Chain {
     }
 
     /// The 6×n Jacobian `[linear; angular]` of the tip link (times `tool`) in the frame of `base`.
-    pub fn jacobian(&self, base: &Isometry3<f64>, q: &[f64], tool: &Isometry3<f64>) -> Result<Matrix6xX<f64>, RobotError> {
+    pub fn jacobian(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+        tool: &Isometry3<f64>,
+    ) -> Result<Matrix6xX<f64>, RobotError> {
         let mut cols = vec![Vector6::zeros(); self.dof()];
-        self.fk_jacobian_into(&Frame::from_isometry(base), q, &Frame::from_isometry(tool), &mut cols)?;
+        self.fk_jacobian_into(
+            &Frame::from_isometry(base),
+            q,
+            &Frame::from_isometry(tool),
+            &mut cols,
+        )?;
         Ok(Matrix6xX::from_columns(&cols))
     }
 }

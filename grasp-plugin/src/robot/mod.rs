@@ -78,7 +78,9 @@ pub struct KinScratch {
 impl KinScratch {
     /// Buffers sized for `robot`.
     pub fn new(robot: &Robot) -> Self {
-        Self { frames: vec![Frame::identity(); robot.chain.num_frames()] }
+        Self {
+            frames: vec![Frame::identity(); robot.chain.num_frames()],
+        }
     }
 }
 
@@ -103,19 +105,34 @@ impl Robot {
     /// Loads a robot from URDF XML, with collision spheres derived from the URDF's collision
     /// primitives (meshes skipped; see [`SphereModel::from_urdf_collision`]). Replace them with a
     /// hand-written file through [`Robot::with_spheres`].
-    pub fn from_urdf_str(xml: &str, source_name: &str, base_link: &str, tip_link: &str) -> Result<Self, RobotError> {
+    pub fn from_urdf_str(
+        xml: &str,
+        source_name: &str,
+        base_link: &str,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
         let model = urdf::parse_urdf_str(xml, source_name)?;
         let chain = urdf::chain_from_model(&model, source_name, base_link, tip_link)?;
         let (spheres, _skipped) = SphereModel::from_urdf_collision(&model, source_name, &chain)?;
-        let name = if model.name.is_empty() { source_name.to_string() } else { model.name.clone() };
+        let name = if model.name.is_empty() {
+            source_name.to_string()
+        } else {
+            model.name.clone()
+        };
         Ok(Self::new(&name, chain).with_spheres(spheres))
     }
 
     /// Like [`Robot::from_urdf_str`] for a file.
-    pub fn from_urdf_file(path: impl AsRef<Path>, base_link: &str, tip_link: &str) -> Result<Self, RobotError> {
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        base_link: &str,
+        tip_link: &str,
+    ) -> Result<Self, RobotError> {
         let name = path.as_ref().display().to_string();
-        let xml = std::fs::read_to_string(path.as_ref())
-            .map_err(|e| RobotError::Io { source_name: name.clone(), message: e.to_string() })?;
+        let xml = std::fs::read_to_string(path.as_ref()).map_err(|e| RobotError::Io {
+            source_name: name.clone(),
+            message: e.to_string(),
+        })?;
         Self::from_urdf_str(&xml, &name, base_link, tip_link)
     }
 
@@ -144,7 +161,10 @@ impl Robot {
     pub fn with_home(mut self, home: Vec<f64>) -> Result<Self, RobotError> {
         self.chain.check_q(&home)?;
         if !self.chain.within_limits(&home) {
-            return Err(RobotError::InvalidConfig { what: "home configuration", message: "outside joint limits".into() });
+            return Err(RobotError::InvalidConfig {
+                what: "home configuration",
+                message: "outside joint limits".into(),
+            });
         }
         self.home = home;
         Ok(self)
@@ -197,7 +217,9 @@ impl Robot {
 
     /// Tool pose in the world.
     pub fn fk_tool(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<Isometry3<f64>, RobotError> {
-        Ok(self.fk_tool_frame(&Frame::from_isometry(base), q)?.to_isometry())
+        Ok(self
+            .fk_tool_frame(&Frame::from_isometry(base), q)?
+            .to_isometry())
     }
 
     /// Tool frame in the world as a [`Frame`]. Allocation-free.
@@ -206,12 +228,23 @@ impl Robot {
     }
 
     /// Flange (tip link) pose in the world.
-    pub fn fk_flange(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<Isometry3<f64>, RobotError> {
-        Ok(self.chain.fk_frame(&Frame::from_isometry(base), q, &Frame::identity())?.to_isometry())
+    pub fn fk_flange(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<Isometry3<f64>, RobotError> {
+        Ok(self
+            .chain
+            .fk_frame(&Frame::from_isometry(base), q, &Frame::identity())?
+            .to_isometry())
     }
 
     /// Gripper TCP pose in the world (`flange · mount · tcp`); `None` without a gripper.
-    pub fn tcp_pose(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<Option<Isometry3<f64>>, RobotError> {
+    pub fn tcp_pose(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<Option<Isometry3<f64>>, RobotError> {
         match &self.gripper {
             None => Ok(None),
             Some(g) => Ok(Some(self.fk_flange(base, q)? * self.mount * g.tcp())),
@@ -219,19 +252,32 @@ impl Robot {
     }
 
     /// Tool pose and its 6×n world-frame Jacobian `[linear; angular]` (see [`jacobian`]).
-    pub fn fk_tool_jacobian(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<(Isometry3<f64>, Matrix6xX<f64>), RobotError> {
+    pub fn fk_tool_jacobian(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<(Isometry3<f64>, Matrix6xX<f64>), RobotError> {
         let mut cols = vec![Vector6::zeros(); self.dof()];
         let t = self.fk_tool_jacobian_into(&Frame::from_isometry(base), q, &mut cols)?;
         Ok((t.to_isometry(), Matrix6xX::from_columns(&cols)))
     }
 
     /// Tool frame and Jacobian columns into `jac` (length `dof()`). Allocation-free.
-    pub fn fk_tool_jacobian_into(&self, base: &Frame, q: &[f64], jac: &mut [Vector6<f64>]) -> Result<Frame, RobotError> {
+    pub fn fk_tool_jacobian_into(
+        &self,
+        base: &Frame,
+        q: &[f64],
+        jac: &mut [Vector6<f64>],
+    ) -> Result<Frame, RobotError> {
         self.chain.fk_jacobian_into(base, q, &self.tool_frame, jac)
     }
 
     /// World poses of every chain link ([`Chain::links`] order).
-    pub fn link_poses(&self, base: &Isometry3<f64>, q: &[f64]) -> Result<Vec<Isometry3<f64>>, RobotError> {
+    pub fn link_poses(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+    ) -> Result<Vec<Isometry3<f64>>, RobotError> {
         self.chain.link_poses(base, q)
     }
 
@@ -267,13 +313,18 @@ impl Robot {
                 message: format!("length {} != num_spheres {}", out.len(), self.num_spheres()),
             });
         }
-        scratch.frames.resize(self.chain.num_frames(), Frame::identity());
+        scratch
+            .frames
+            .resize(self.chain.num_frames(), Frame::identity());
         self.chain.frames_unchecked(base, q, &mut scratch.frames);
         let n_arm = self.spheres.len();
-        self.spheres.centres_into(&scratch.frames, &mut out[..n_arm]);
+        self.spheres
+            .centres_into(&scratch.frames, &mut out[..n_arm]);
         if let Some(g) = &self.gripper {
             let n = scratch.frames.len() - 1;
-            let gripper_base = scratch.frames[n].mul(self.chain.tip_offset()).mul(&self.mount_frame);
+            let gripper_base = scratch.frames[n]
+                .mul(self.chain.tip_offset())
+                .mul(&self.mount_frame);
             let mut k = n_arm;
             g.spheres_into(opening, &mut |c, _| {
                 out[k] = gripper_base.transform_vec(&c);
@@ -284,22 +335,45 @@ impl Robot {
     }
 
     /// World centres of all collision spheres in one configuration.
-    pub fn sphere_centres(&self, base: &Isometry3<f64>, q: &[f64], opening: f64) -> Result<Vec<Point3<f64>>, RobotError> {
+    pub fn sphere_centres(
+        &self,
+        base: &Isometry3<f64>,
+        q: &[f64],
+        opening: f64,
+    ) -> Result<Vec<Point3<f64>>, RobotError> {
         let mut out = vec![Vector3::zeros(); self.num_spheres()];
         let mut scratch = KinScratch::new(self);
-        self.sphere_centres_into(&Frame::from_isometry(base), q, opening, &mut scratch, &mut out)?;
+        self.sphere_centres_into(
+            &Frame::from_isometry(base),
+            q,
+            opening,
+            &mut scratch,
+            &mut out,
+        )?;
         Ok(out.into_iter().map(Point3::from).collect())
     }
 
     /// Tool poses for a batch of configurations (parallel; output in input order).
-    pub fn fk_tool_batch<Q: AsRef<[f64]> + Sync>(&self, base: &Isometry3<f64>, qs: &[Q]) -> Result<Vec<Isometry3<f64>>, RobotError> {
+    pub fn fk_tool_batch<Q: AsRef<[f64]> + Sync>(
+        &self,
+        base: &Isometry3<f64>,
+        qs: &[Q],
+    ) -> Result<Vec<Isometry3<f64>>, RobotError> {
         let b = Frame::from_isometry(base);
-        qs.par_iter().map(|q| Ok(self.fk_tool_frame(&b, q.as_ref())?.to_isometry())).collect()
+        qs.par_iter()
+            .map(|q| Ok(self.fk_tool_frame(&b, q.as_ref())?.to_isometry()))
+            .collect()
     }
 
     /// Link poses for a batch of configurations (parallel; output in input order).
-    pub fn link_poses_batch<Q: AsRef<[f64]> + Sync>(&self, base: &Isometry3<f64>, qs: &[Q]) -> Result<Vec<Vec<Isometry3<f64>>>, RobotError> {
-        qs.par_iter().map(|q| self.link_poses(base, q.as_ref())).collect()
+    pub fn link_poses_batch<Q: AsRef<[f64]> + Sync>(
+        &self,
+        base: &Isometry3<f64>,
+        qs: &[Q],
+    ) -> Result<Vec<Vec<Isometry3<f64>>>, RobotError> {
+        qs.par_iter()
+            .map(|q| self.link_poses(base, q.as_ref()))
+            .collect()
     }
 
     /// Sphere centres for a batch of configurations, flattened: configuration `i`'s spheres are
@@ -319,10 +393,14 @@ impl Robot {
         }
         let b = Frame::from_isometry(base);
         let mut out = vec![Vector3::zeros(); stride * qs.len()];
-        out.par_chunks_mut(stride).zip(qs.par_iter()).try_for_each_init(
-            || KinScratch::new(self),
-            |scratch, (chunk, q)| self.sphere_centres_into(&b, q.as_ref(), opening, scratch, chunk),
-        )?;
+        out.par_chunks_mut(stride)
+            .zip(qs.par_iter())
+            .try_for_each_init(
+                || KinScratch::new(self),
+                |scratch, (chunk, q)| {
+                    self.sphere_centres_into(&b, q.as_ref(), opening, scratch, chunk)
+                },
+            )?;
         Ok(out.into_iter().map(Point3::from).collect())
     }
 }

@@ -82,7 +82,10 @@ pub struct SphereModel {
 }
 
 fn spheres_err(source: &str, message: String) -> RobotError {
-    RobotError::Spheres { source_name: source.to_string(), message }
+    RobotError::Spheres {
+        source_name: source.to_string(),
+        message,
+    }
 }
 
 impl SphereModel {
@@ -108,7 +111,8 @@ impl SphereModel {
 
     /// Parses a TOML sphere file and binds it to `chain`.
     pub fn from_toml_str(text: &str, source: &str, chain: &Chain) -> Result<Self, RobotError> {
-        let file: SphereFile = toml::from_str(text).map_err(|e| spheres_err(source, e.to_string()))?;
+        let file: SphereFile =
+            toml::from_str(text).map_err(|e| spheres_err(source, e.to_string()))?;
         Self::from_spec(&file, source, chain)
     }
 
@@ -116,9 +120,12 @@ impl SphereModel {
     pub fn from_spec(file: &SphereFile, source: &str, chain: &Chain) -> Result<Self, RobotError> {
         let mut spheres = Vec::new();
         for ls in &file.links {
-            let li = chain
-                .link_index(&ls.name)
-                .ok_or_else(|| spheres_err(source, format!("link '{}' is not part of the chain", ls.name)))?;
+            let li = chain.link_index(&ls.name).ok_or_else(|| {
+                spheres_err(
+                    source,
+                    format!("link '{}' is not part of the chain", ls.name),
+                )
+            })?;
             for (k, s) in ls.spheres.iter().enumerate() {
                 if !s.center.iter().all(|x| x.is_finite()) || !s.radius.is_finite() {
                     return Err(RobotError::NonFinite {
@@ -128,7 +135,13 @@ impl SphereModel {
                     });
                 }
                 if s.radius <= 0.0 {
-                    return Err(spheres_err(source, format!("link '{}' sphere {k}: radius {} must be > 0", ls.name, s.radius)));
+                    return Err(spheres_err(
+                        source,
+                        format!(
+                            "link '{}' sphere {k}: radius {} must be > 0",
+                            ls.name, s.radius
+                        ),
+                    ));
                 }
                 spheres.push(bind(chain, li, Vector3::from(s.center), s.radius));
             }
@@ -138,16 +151,34 @@ impl SphereModel {
 
     /// Derives spheres from the `<collision>` primitives of every chain link in `robot`.
     /// Returns the model and a list of skipped elements (meshes), so callers can warn.
-    pub fn from_urdf_collision(robot: &urdf_rs::Robot, source: &str, chain: &Chain) -> Result<(Self, Vec<String>), RobotError> {
-        let by_name: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+    pub fn from_urdf_collision(
+        robot: &urdf_rs::Robot,
+        source: &str,
+        chain: &Chain,
+    ) -> Result<(Self, Vec<String>), RobotError> {
+        let by_name: HashMap<&str, &urdf_rs::Link> =
+            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut spheres = Vec::new();
         let mut skipped = Vec::new();
         for (li, cl) in chain.links().iter().enumerate() {
-            let Some(link) = by_name.get(cl.name.as_str()) else { continue };
+            let Some(link) = by_name.get(cl.name.as_str()) else {
+                continue;
+            };
             for (ci, col) in link.collision.iter().enumerate() {
                 let element = format!("link '{}' collision {ci}", cl.name);
-                if !col.origin.xyz.0.iter().chain(col.origin.rpy.0.iter()).all(|x| x.is_finite()) {
-                    return Err(RobotError::NonFinite { source_name: source.into(), element, field: "origin".into() });
+                if !col
+                    .origin
+                    .xyz
+                    .0
+                    .iter()
+                    .chain(col.origin.rpy.0.iter())
+                    .all(|x| x.is_finite())
+                {
+                    return Err(RobotError::NonFinite {
+                        source_name: source.into(),
+                        element,
+                        field: "origin".into(),
+                    });
                 }
                 let pose = Frame::from_xyz_rpy(col.origin.xyz.0, col.origin.rpy.0);
                 let covered = match &col.geometry {
@@ -169,7 +200,9 @@ impl SphereModel {
                         vec![(pose.pos, *radius)]
                     }
                     urdf_rs::Geometry::Mesh { filename, .. } => {
-                        skipped.push(format!("{element}: mesh '{filename}' (mesh → spheres not implemented)"));
+                        skipped.push(format!(
+                            "{element}: mesh '{filename}' (mesh → spheres not implemented)"
+                        ));
                         Vec::new()
                     }
                 };
@@ -190,7 +223,11 @@ impl SphereModel {
 
 fn check_dims(source: &str, element: &str, dims: &[f64]) -> Result<(), RobotError> {
     if dims.iter().any(|d| !d.is_finite()) {
-        return Err(RobotError::NonFinite { source_name: source.into(), element: element.into(), field: "size".into() });
+        return Err(RobotError::NonFinite {
+            source_name: source.into(),
+            element: element.into(),
+            field: "size".into(),
+        });
     }
     if dims.iter().any(|d| *d < 0.0) {
         return Err(spheres_err(source, format!("{element}: negative size")));
@@ -223,8 +260,14 @@ pub fn cover_box(half: &Vector3<f64>, pose: &Frame) -> Vec<(Vector3<f64>, f64)> 
         return vec![(pose.pos, 0.0)];
     }
     let cell = ext.min().max(longest / MAX_CELLS_PER_AXIS as f64);
-    let n: [usize; 3] = std::array::from_fn(|i| ((ext[i] / cell - 1e-9).ceil() as usize).clamp(1, MAX_CELLS_PER_AXIS));
-    let size = Vector3::new(ext.x / n[0] as f64, ext.y / n[1] as f64, ext.z / n[2] as f64);
+    let n: [usize; 3] = std::array::from_fn(|i| {
+        ((ext[i] / cell - 1e-9).ceil() as usize).clamp(1, MAX_CELLS_PER_AXIS)
+    });
+    let size = Vector3::new(
+        ext.x / n[0] as f64,
+        ext.y / n[1] as f64,
+        ext.z / n[2] as f64,
+    );
     let r = 0.5 * size.norm();
     let mut out = Vec::with_capacity(n[0] * n[1] * n[2]);
     for i in 0..n[0] {
@@ -245,11 +288,24 @@ pub fn cover_box(half: &Vector3<f64>, pose: &Frame) -> Vec<(Vector3<f64>, f64)> 
 /// Covers a cylinder (URDF convention: axis along local Z, centred) with spheres on its axis,
 /// each circumscribing a slice of the cylinder.
 pub fn cover_cylinder(radius: f64, length: f64, pose: &Frame) -> Vec<(Vector3<f64>, f64)> {
-    let n = if radius > 0.0 { ((length / (2.0 * radius) - 1e-9).ceil() as usize).clamp(1, 4 * MAX_CELLS_PER_AXIS) } else { 1 };
+    let n = if radius > 0.0 {
+        ((length / (2.0 * radius) - 1e-9).ceil() as usize).clamp(1, 4 * MAX_CELLS_PER_AXIS)
+    } else {
+        1
+    };
     let slice = length / n as f64;
     let r = (radius * radius + 0.25 * slice * slice).sqrt();
     (0..n)
-        .map(|i| (pose.transform_vec(&Vector3::new(0.0, 0.0, -0.5 * length + (i as f64 + 0.5) * slice)), r))
+        .map(|i| {
+            (
+                pose.transform_vec(&Vector3::new(
+                    0.0,
+                    0.0,
+                    -0.5 * length + (i as f64 + 0.5) * slice,
+                )),
+                r,
+            )
+        })
         .collect()
 }
 
@@ -257,9 +313,22 @@ pub fn cover_cylinder(radius: f64, length: f64, pose: &Frame) -> Vec<(Vector3<f6
 /// the capsule's radius, spaced at most one radius apart so the waist between spheres stays
 /// within 13% of the radius.
 pub fn cover_capsule(radius: f64, length: f64, pose: &Frame) -> Vec<(Vector3<f64>, f64)> {
-    let n = if radius > 0.0 { ((length / radius).ceil() as usize).clamp(1, 8 * MAX_CELLS_PER_AXIS) } else { 1 };
+    let n = if radius > 0.0 {
+        ((length / radius).ceil() as usize).clamp(1, 8 * MAX_CELLS_PER_AXIS)
+    } else {
+        1
+    };
     (0..=n)
-        .map(|i| (pose.transform_vec(&Vector3::new(0.0, 0.0, -0.5 * length + i as f64 * length / n as f64)), radius))
+        .map(|i| {
+            (
+                pose.transform_vec(&Vector3::new(
+                    0.0,
+                    0.0,
+                    -0.5 * length + i as f64 * length / n as f64,
+                )),
+                radius,
+            )
+        })
         .collect()
 }
 
@@ -279,7 +348,8 @@ mod tests {
         for sx in [-1.0, -0.3, 0.0, 0.7, 1.0] {
             for sy in [-1.0, 0.0, 1.0] {
                 for sz in [-1.0, 0.5, 1.0] {
-                    let p = pose.transform_vec(&Vector3::new(sx * half.x, sy * half.y, sz * half.z));
+                    let p =
+                        pose.transform_vec(&Vector3::new(sx * half.x, sy * half.y, sz * half.z));
                     assert!(covered(&s, &p), "{sx} {sy} {sz}");
                 }
             }
@@ -293,7 +363,10 @@ mod tests {
         let s = cover_cylinder(0.05, 0.3, &pose);
         for z in [-0.15, -0.07, 0.0, 0.149] {
             for a in [0.0f64, 1.0, 2.0, 4.0] {
-                assert!(covered(&s, &Vector3::new(0.05 * a.cos(), 0.05 * a.sin(), z)));
+                assert!(covered(
+                    &s,
+                    &Vector3::new(0.05 * a.cos(), 0.05 * a.sin(), z)
+                ));
             }
         }
     }

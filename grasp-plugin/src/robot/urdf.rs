@@ -13,32 +13,47 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use super::RobotError;
-use super::chain::{AxisKind, Chain, ChainJoint, ChainLink, JointKind, JointVariable, MimicRelation};
+use super::chain::{
+    AxisKind, Chain, ChainJoint, ChainLink, JointKind, JointVariable, MimicRelation,
+};
 use super::frame::Frame;
 
 /// Parses URDF XML with urdf-rs, mapping its error to [`RobotError::Urdf`].
 pub fn parse_urdf_str(xml: &str, source_name: &str) -> Result<urdf_rs::Robot, RobotError> {
-    urdf_rs::read_from_string(xml)
-        .map_err(|e| RobotError::Urdf { source_name: source_name.to_string(), message: e.to_string() })
+    urdf_rs::read_from_string(xml).map_err(|e| RobotError::Urdf {
+        source_name: source_name.to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// Reads and parses a URDF file.
 pub fn parse_urdf_file(path: impl AsRef<Path>) -> Result<(urdf_rs::Robot, String), RobotError> {
     let name = path.as_ref().display().to_string();
-    let xml = std::fs::read_to_string(path.as_ref())
-        .map_err(|e| RobotError::Io { source_name: name.clone(), message: e.to_string() })?;
+    let xml = std::fs::read_to_string(path.as_ref()).map_err(|e| RobotError::Io {
+        source_name: name.clone(),
+        message: e.to_string(),
+    })?;
     Ok((parse_urdf_str(&xml, &name)?, name))
 }
 
 /// Builds the chain `base_link → tip_link` from URDF XML. `source_name` labels errors (use the
 /// file name, or something like `"<inline>"`).
-pub fn chain_from_urdf_str(xml: &str, source_name: &str, base_link: &str, tip_link: &str) -> Result<Chain, RobotError> {
+pub fn chain_from_urdf_str(
+    xml: &str,
+    source_name: &str,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<Chain, RobotError> {
     let robot = parse_urdf_str(xml, source_name)?;
     chain_from_model(&robot, source_name, base_link, tip_link)
 }
 
 /// Builds the chain `base_link → tip_link` from a URDF file.
-pub fn chain_from_urdf_file(path: impl AsRef<Path>, base_link: &str, tip_link: &str) -> Result<Chain, RobotError> {
+pub fn chain_from_urdf_file(
+    path: impl AsRef<Path>,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<Chain, RobotError> {
     let (robot, name) = parse_urdf_file(path)?;
     chain_from_model(&robot, &name, base_link, tip_link)
 }
@@ -48,7 +63,11 @@ fn finite3(v: &[f64; 3]) -> bool {
 }
 
 fn non_finite(source: &str, element: String, field: &str) -> RobotError {
-    RobotError::NonFinite { source_name: source.to_string(), element, field: field.to_string() }
+    RobotError::NonFinite {
+        source_name: source.to_string(),
+        element,
+        field: field.to_string(),
+    }
 }
 
 /// Validated tree structure: link name → index, child link → parent joint index.
@@ -59,18 +78,29 @@ pub(crate) struct Tree<'a> {
 }
 
 /// Checks names, link references, single parents and acyclicity of the whole URDF tree.
-pub(crate) fn validate_tree<'a>(robot: &'a urdf_rs::Robot, source: &str) -> Result<Tree<'a>, RobotError> {
+pub(crate) fn validate_tree<'a>(
+    robot: &'a urdf_rs::Robot,
+    source: &str,
+) -> Result<Tree<'a>, RobotError> {
     let mut link_set = HashSet::new();
     for l in &robot.links {
         if !link_set.insert(l.name.as_str()) {
-            return Err(RobotError::DuplicateName { source_name: source.into(), kind: "link", name: l.name.clone() });
+            return Err(RobotError::DuplicateName {
+                source_name: source.into(),
+                kind: "link",
+                name: l.name.clone(),
+            });
         }
     }
     let mut joint_names = HashSet::new();
     let mut parent_joint: HashMap<&str, usize> = HashMap::new();
     for (i, j) in robot.joints.iter().enumerate() {
         if !joint_names.insert(j.name.as_str()) {
-            return Err(RobotError::DuplicateName { source_name: source.into(), kind: "joint", name: j.name.clone() });
+            return Err(RobotError::DuplicateName {
+                source_name: source.into(),
+                kind: "joint",
+                name: j.name.clone(),
+            });
         }
         for (link, role) in [(&j.parent.link, "parent"), (&j.child.link, "child")] {
             if !link_set.contains(link.as_str()) {
@@ -103,7 +133,10 @@ pub(crate) fn validate_tree<'a>(robot: &'a urdf_rs::Robot, source: &str) -> Resu
                 break;
             }
             if !seen.insert(cur) {
-                return Err(RobotError::Cycle { source_name: source.into(), link: cur.to_string() });
+                return Err(RobotError::Cycle {
+                    source_name: source.into(),
+                    link: cur.to_string(),
+                });
             }
             walk.push(cur);
             match parent_joint.get(cur) {
@@ -113,14 +146,27 @@ pub(crate) fn validate_tree<'a>(robot: &'a urdf_rs::Robot, source: &str) -> Resu
         }
         reaches_root.extend(walk);
     }
-    Ok(Tree { robot, parent_joint, link_set })
+    Ok(Tree {
+        robot,
+        parent_joint,
+        link_set,
+    })
 }
 
 /// Joint path from `base` to `tip` (base-side first), as indices into `robot.joints`.
-pub(crate) fn joint_path(tree: &Tree<'_>, source: &str, base: &str, tip: &str) -> Result<Vec<usize>, RobotError> {
+pub(crate) fn joint_path(
+    tree: &Tree<'_>,
+    source: &str,
+    base: &str,
+    tip: &str,
+) -> Result<Vec<usize>, RobotError> {
     for (link, role) in [(base, "base link"), (tip, "tip link")] {
         if !tree.link_set.contains(link) {
-            return Err(RobotError::MissingLink { source_name: source.into(), link: link.into(), context: role.into() });
+            return Err(RobotError::MissingLink {
+                source_name: source.into(),
+                link: link.into(),
+                context: role.into(),
+            });
         }
     }
     let mut path = Vec::new();
@@ -132,7 +178,11 @@ pub(crate) fn joint_path(tree: &Tree<'_>, source: &str, base: &str, tip: &str) -
                 cur = tree.robot.joints[ji].parent.link.as_str();
             }
             None => {
-                return Err(RobotError::NotDownstream { source_name: source.into(), base: base.into(), tip: tip.into() });
+                return Err(RobotError::NotDownstream {
+                    source_name: source.into(),
+                    base: base.into(),
+                    tip: tip.into(),
+                });
             }
         }
     }
@@ -142,7 +192,11 @@ pub(crate) fn joint_path(tree: &Tree<'_>, source: &str, base: &str, tip: &str) -
 
 fn classify_axis(a: &Vector3<f64>) -> AxisKind {
     const EPS: f64 = 1e-12;
-    for (i, make) in [(0usize, AxisKind::X as fn(f64) -> AxisKind), (1, AxisKind::Y), (2, AxisKind::Z)] {
+    for (i, make) in [
+        (0usize, AxisKind::X as fn(f64) -> AxisKind),
+        (1, AxisKind::Y),
+        (2, AxisKind::Z),
+    ] {
         let others = (0..3).filter(|&k| k != i).all(|k| a[k].abs() < EPS);
         if others && (a[i].abs() - 1.0).abs() < EPS {
             return make(a[i].signum());
@@ -152,10 +206,16 @@ fn classify_axis(a: &Vector3<f64>) -> AxisKind {
 }
 
 /// Builds a chain from an already parsed URDF model.
-pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, tip_link: &str) -> Result<Chain, RobotError> {
+pub fn chain_from_model(
+    robot: &urdf_rs::Robot,
+    source: &str,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<Chain, RobotError> {
     let tree = validate_tree(robot, source)?;
     let path = joint_path(&tree, source, base_link, tip_link)?;
-    let joint_by_name: HashMap<&str, &urdf_rs::Joint> = robot.joints.iter().map(|j| (j.name.as_str(), j)).collect();
+    let joint_by_name: HashMap<&str, &urdf_rs::Joint> =
+        robot.joints.iter().map(|j| (j.name.as_str(), j)).collect();
 
     // Mimic relations of the whole file (kept for grippers), validated for unknown drivers.
     let mut mimics = Vec::new();
@@ -173,7 +233,12 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
             if !multiplier.is_finite() || !offset.is_finite() {
                 return Err(non_finite(source, format!("joint '{}'", j.name), "mimic"));
             }
-            mimics.push(MimicRelation { joint: j.name.clone(), driver: m.joint.clone(), multiplier, offset });
+            mimics.push(MimicRelation {
+                joint: j.name.clone(),
+                driver: m.joint.clone(),
+                multiplier,
+                offset,
+            });
         }
     }
 
@@ -186,7 +251,11 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
 
     let mut joints: Vec<ChainJoint> = Vec::new();
     let mut variables: Vec<JointVariable> = Vec::new();
-    let mut links = vec![ChainLink { name: base_link.to_string(), frame: 0, offset: Frame::identity() }];
+    let mut links = vec![ChainLink {
+        name: base_link.to_string(),
+        frame: 0,
+        offset: Frame::identity(),
+    }];
     let mut pending = Frame::identity();
     // Mimic joints on the path whose driver is also a moving path joint: resolved after all
     // independent variables are known. (joint index in `joints`, driver name, mult, offset)
@@ -205,7 +274,11 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => {
                 pending = pending.mul(&origin);
-                links.push(ChainLink { name: j.child.link.clone(), frame: joints.len(), offset: pending });
+                links.push(ChainLink {
+                    name: j.child.link.clone(),
+                    frame: joints.len(),
+                    offset: pending,
+                });
                 continue;
             }
             urdf_rs::JointType::Revolute => JointKind::Revolute,
@@ -225,7 +298,10 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
         let axis = Vector3::from(j.axis.xyz.0);
         let norm = axis.norm();
         if norm < 1e-9 {
-            return Err(RobotError::ZeroAxis { source_name: source.into(), joint: j.name.clone() });
+            return Err(RobotError::ZeroAxis {
+                source_name: source.into(),
+                joint: j.name.clone(),
+            });
         }
         let axis = axis / norm;
         let (lower, upper) = if kind == JointKind::Continuous {
@@ -240,11 +316,19 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
                 return Err(non_finite(source, element(), "limit upper"));
             }
             if lo > hi {
-                return Err(RobotError::InvalidLimits { source_name: source.into(), joint: j.name.clone(), lower: lo, upper: hi });
+                return Err(RobotError::InvalidLimits {
+                    source_name: source.into(),
+                    joint: j.name.clone(),
+                    lower: lo,
+                    upper: hi,
+                });
             }
             (lo, hi)
         };
-        for (v, field) in [(j.limit.velocity, "limit velocity"), (j.limit.effort, "limit effort")] {
+        for (v, field) in [
+            (j.limit.velocity, "limit velocity"),
+            (j.limit.effort, "limit effort"),
+        ] {
             if v.is_nan() {
                 return Err(non_finite(source, element(), field));
             }
@@ -255,7 +339,12 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
         let mut variable = usize::MAX;
         match &j.mimic {
             Some(m) if moving_on_path.contains(m.joint.as_str()) && m.joint != j.name => {
-                dependent.push((idx, m.joint.clone(), m.multiplier.unwrap_or(1.0), m.offset.unwrap_or(0.0)));
+                dependent.push((
+                    idx,
+                    m.joint.clone(),
+                    m.multiplier.unwrap_or(1.0),
+                    m.offset.unwrap_or(0.0),
+                ));
             }
             _ => {
                 // Independent joint (a mimic joint whose driver is off the chain is its own variable).
@@ -280,7 +369,11 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
             offset: 0.0,
             axis_kind: classify_axis(&axis),
         });
-        links.push(ChainLink { name: j.child.link.clone(), frame: joints.len(), offset: Frame::identity() });
+        links.push(ChainLink {
+            name: j.child.link.clone(),
+            frame: joints.len(),
+            offset: Frame::identity(),
+        });
     }
 
     // Resolve mimic chains (a mimic of a mimic composes); bounded so a mimic loop cannot hang.
@@ -307,10 +400,17 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
     }
     if let Some(c) = joints.iter().find(|c| c.variable == usize::MAX) {
         // Only a mimic loop among path joints gets here.
-        return Err(RobotError::Cycle { source_name: source.into(), link: format!("mimic loop at joint '{}'", c.name) });
+        return Err(RobotError::Cycle {
+            source_name: source.into(),
+            link: format!("mimic loop at joint '{}'", c.name),
+        });
     }
     if variables.is_empty() {
-        return Err(RobotError::NoActuatedJoints { source_name: source.into(), base: base_link.into(), tip: tip_link.into() });
+        return Err(RobotError::NoActuatedJoints {
+            source_name: source.into(),
+            base: base_link.into(),
+            tip: tip_link.into(),
+        });
     }
 
     // Links attached rigidly to path links through fixed joints (breadth-first).
@@ -327,8 +427,14 @@ pub fn chain_from_model(robot: &urdf_rs::Robot, source: &str, base_link: &str, t
             if !finite3(&j.origin.xyz.0) || !finite3(&j.origin.rpy.0) {
                 return Err(non_finite(source, format!("joint '{}'", j.name), "origin"));
             }
-            let offset = parent.offset.mul(&Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0));
-            let l = ChainLink { name: j.child.link.clone(), frame: parent.frame, offset };
+            let offset = parent
+                .offset
+                .mul(&Frame::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0));
+            let l = ChainLink {
+                name: j.child.link.clone(),
+                frame: parent.frame,
+                offset,
+            };
             links.push(l.clone());
             queue.push(l);
         }
