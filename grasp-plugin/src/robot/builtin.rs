@@ -97,6 +97,7 @@ mod tests {
         assert!(p.chain().link_index("panda_hand").is_some());
         assert_eq!(p.chain().mimics().len(), 1);
         assert_eq!(p.chain().mimics()[0].driver, "panda_finger_joint1");
+        assert_eq!(p.chain().mimics()[0].follow(0.03), 0.03);
         let u = try_ur5e().unwrap();
         assert_eq!(u.dof(), 6);
         assert_eq!(u.spheres().len(), count_spheres(UR5E_SPHERES));

@@ -134,6 +134,13 @@ pub struct MimicRelation {
     pub offset: f64,
 }
 
+impl MimicRelation {
+    /// The following joint's value for a given driver value.
+    pub fn follow(&self, driver_value: f64) -> f64 {
+        self.multiplier * driver_value + self.offset
+    }
+}
+
 /// A serial kinematic chain from a base link to a tip link.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
