@@ -91,3 +91,16 @@ fn shipped_sphere_files_round_trip_through_serde() {
     assert_eq!(file, again);
     assert_eq!(file.robot, "panda");
 }
+
+#[test]
+fn loading_from_a_file_path_matches_the_embedded_robot() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda.urdf");
+    let r = Robot::from_urdf_file(path, "panda_link0", "panda_link8").unwrap();
+    let p = builtin::panda();
+    assert_eq!(r.chain().source(), path);
+    assert_eq!(r.chain().joints(), p.chain().joints());
+    assert_eq!(r.chain().variables(), p.chain().variables());
+    assert_eq!(r.chain().links(), p.chain().links());
+    // No <collision> in the shipped URDF: the Panda's spheres come from panda_spheres.toml.
+    assert!(r.spheres().is_empty());
+}
