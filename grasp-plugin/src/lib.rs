@@ -1,2 +1,4 @@
 //! Robotic grasping plugin for the steer2grasp engine (robots, scenes, rewards, priors).
+
+pub mod robot;
 pub mod scene;
