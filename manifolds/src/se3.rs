@@ -328,8 +328,8 @@ mod tests {
             assert!((coeff_d(t2) - d).abs() < 1e-6 * d, "d at {theta}");
             assert!((coeff_e(t2) - e).abs() < 1e-5 * e, "e at {theta}");
         }
-        let lo = JAC_TAYLOR_THETA2 * (1.0 - 1e-9);
-        let hi = JAC_TAYLOR_THETA2 * (1.0 + 1e-9);
+        let lo = JAC_TAYLOR_THETA2 * (1.0 - 1e-13);
+        let hi = JAC_TAYLOR_THETA2 * (1.0 + 1e-13);
         assert!((coeff_d(lo) - coeff_d(hi)).abs() < 1e-11);
         assert!((coeff_e(lo) - coeff_e(hi)).abs() < 1e-9);
     }

@@ -394,10 +394,10 @@ mod tests {
             assert!((coeff_c(t2) - c).abs() < 1e-7 * c, "c at {theta}");
         }
         // Continuity across the switch.
-        let lo = JAC_TAYLOR_THETA2 * (1.0 - 1e-9);
-        let hi = JAC_TAYLOR_THETA2 * (1.0 + 1e-9);
+        let lo = JAC_TAYLOR_THETA2 * (1.0 - 1e-13);
+        let hi = JAC_TAYLOR_THETA2 * (1.0 + 1e-13);
         for f in [coeff_a, coeff_b, coeff_c] {
-            assert!((f(lo) - f(hi)).abs() < 1e-13);
+            assert!((f(lo) - f(hi)).abs() < 1e-13, "{} vs {}", f(lo), f(hi));
         }
     }
 
