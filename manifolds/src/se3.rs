@@ -225,6 +225,9 @@ impl LieGroup for SE3 {
         Self::new(r_inv, -r_inv.act(&self.translation))
     }
 
+    /// `R·p + t`: the vector holds a point's coordinates. (There is deliberately no
+    /// `SE3 * Vector3` operator: nalgebra's `Isometry3 * Vector3` rotates without translating,
+    /// and the same expression must not mean two things; use `SE3 * Point3`.)
     fn act(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rotation.act(p) + self.translation
     }
@@ -285,14 +288,6 @@ impl Mul for SE3 {
     type Output = SE3;
     fn mul(self, rhs: SE3) -> SE3 {
         self.compose(&rhs)
-    }
-}
-
-impl Mul<Vector3<f64>> for SE3 {
-    type Output = Vector3<f64>;
-    /// Treats the vector as a point (rotates and translates), like [`LieGroup::act`].
-    fn mul(self, rhs: Vector3<f64>) -> Vector3<f64> {
-        self.act(&rhs)
     }
 }
 
