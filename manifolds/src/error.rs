@@ -47,7 +47,10 @@ impl fmt::Display for ConversionError {
                 f,
                 "matrix is a reflection, not a rotation: determinant {determinant} (expected +1)"
             ),
-            Self::NotHomogeneous { last_row, tolerance } => write!(
+            Self::NotHomogeneous {
+                last_row,
+                tolerance,
+            } => write!(
                 f,
                 "last row of homogeneous transform is {last_row:?}, expected [0, 0, 0, 1] \
                  within {tolerance:e}"

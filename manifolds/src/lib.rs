@@ -29,6 +29,9 @@
 //! * **Quaternions** are Hamilton, scalar-first in meaning (nalgebra's `UnitQuaternion`), and
 //!   double-cover rotations: `q` and `−q` are the same [`SO3`] element.
 
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
 pub mod error;
 pub mod lie;
 pub mod se3;

@@ -28,11 +28,16 @@ pub struct SE3 {
 }
 
 /// Splits `[ρ, φ]` into its translational and rotational parts.
+#[inline]
 pub fn split_tangent(xi: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    (xi.fixed_rows::<3>(0).into_owned(), xi.fixed_rows::<3>(3).into_owned())
+    (
+        xi.fixed_rows::<3>(0).into_owned(),
+        xi.fixed_rows::<3>(3).into_owned(),
+    )
 }
 
 /// Joins translational and rotational parts into `[ρ, φ]`.
+#[inline]
 pub fn join_tangent(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(rho.x, rho.y, rho.z, phi.x, phi.y, phi.z)
 }
@@ -174,38 +179,44 @@ impl LieGroup for SE3 {
     type TangentMatrix = Matrix6<f64>;
     type Target = Vector3<f64>;
 
+    #[inline]
     fn identity() -> Self {
         Self::new(SO3::identity(), Vector3::zeros())
     }
 
+    #[inline]
     fn exp(xi: &Vector6<f64>) -> Self {
         let (rho, phi) = split_tangent(xi);
         let t2 = phi.norm_squared();
-        // t = V(φ)·ρ = ρ + a φ×ρ + b φ×(φ×ρ), with cross products instead of a 3×3 matrix.
-        let (a, b) = if t2 < JAC_TAYLOR_THETA2 {
-            (coeff_a(t2), coeff_b(t2))
+        // One sin_cos serves both the rotation and V(φ) = I + a[φ]× + b[φ]×².
+        let (rotation, a, b) = if t2 < JAC_TAYLOR_THETA2 {
+            (SO3::exp(&phi), coeff_a(t2), coeff_b(t2))
         } else {
             let theta = t2.sqrt();
             let (sh, ch) = (0.5 * theta).sin_cos();
-            (2.0 * sh * sh / t2, (theta - 2.0 * sh * ch) / (t2 * theta))
+            (
+                SO3::from_half_angle(&phi, sh / theta, ch),
+                2.0 * sh * sh / t2,
+                (theta - 2.0 * sh * ch) / (t2 * theta),
+            )
         };
+        // t = V(φ)·ρ with cross products instead of a 3×3 matrix.
         let pr = phi.cross(&rho);
         let translation = rho + pr * a + phi.cross(&pr) * b;
-        Self::new(SO3::exp(&phi), translation)
+        Self::new(rotation, translation)
     }
 
+    #[inline]
     fn log(&self) -> Vector6<f64> {
-        let phi = self.rotation.log();
+        let (phi, half) = self.rotation.log_parts();
         let t2 = phi.norm_squared();
-        // ρ = V⁻¹(φ)·t = t − ½ φ×t + c φ×(φ×t). For θ beyond the series range, reuse the
-        // quaternion: cot(θ/2) = |w|/|v|, which saves the trigonometric calls.
-        let c = if t2 < JAC_TAYLOR_THETA2 {
-            coeff_c(t2)
-        } else {
-            let q = self.rotation.to_quaternion();
-            let q = q.quaternion();
-            let half = 0.5 * t2.sqrt();
-            (1.0 - half * q.w.abs() / q.imag().norm()) / t2
+        // ρ = V⁻¹(φ)·t = t − ½ φ×t + c φ×(φ×t), with c = (1 − (θ/2)cot(θ/2))/θ²; outside the
+        // series range cot(θ/2) = w/|v| comes from the quaternion for free.
+        let c = match half {
+            Some((theta, cot_half)) if t2 >= JAC_TAYLOR_THETA2 => {
+                (1.0 - 0.5 * theta * cot_half) / t2
+            }
+            _ => coeff_c(t2),
         };
         let t = &self.translation;
         let pt = phi.cross(t);
@@ -213,6 +224,7 @@ impl LieGroup for SE3 {
         join_tangent(&rho, &phi)
     }
 
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
         Self::new(
             self.rotation.compose(&other.rotation),
@@ -220,6 +232,7 @@ impl LieGroup for SE3 {
         )
     }
 
+    #[inline]
     fn inverse(&self) -> Self {
         let r_inv = self.rotation.inverse();
         Self::new(r_inv, -r_inv.act(&self.translation))
@@ -228,6 +241,7 @@ impl LieGroup for SE3 {
     /// `R·p + t`: the vector holds a point's coordinates. (There is deliberately no
     /// `SE3 * Vector3` operator: nalgebra's `Isometry3 * Vector3` rotates without translating,
     /// and the same expression must not mean two things; use `SE3 * Point3`.)
+    #[inline]
     fn act(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.rotation.act(p) + self.translation
     }
@@ -262,10 +276,15 @@ impl LieGroup for SE3 {
         upper_block(&ji, &(-(ji * q * ji)), &ji)
     }
 
+    #[inline]
     fn tangent_from_slice(slice: &[f64]) -> Vector6<f64> {
-        Vector6::from_column_slice(slice)
+        // Fixed-size conversion: nalgebra's from_column_slice goes through a generic iterator
+        // and was measured to cost more than the exponential itself.
+        let s: &[f64; 6] = slice.try_into().expect("SE3 tangent must have length 6");
+        Vector6::new(s[0], s[1], s[2], s[3], s[4], s[5])
     }
 
+    #[inline]
     fn tangent_as_slice(tangent: &Vector6<f64>) -> &[f64] {
         tangent.as_slice()
     }
@@ -319,7 +338,8 @@ mod tests {
         for &theta in &[0.05_f64, 0.08, 0.0999] {
             let t2 = theta * theta;
             let d = (t2 / 2.0 + theta.cos() - 1.0) / (t2 * t2);
-            let e = (2.0 * theta - 3.0 * theta.sin() + theta * theta.cos()) / (2.0 * t2 * t2 * theta);
+            let e =
+                (2.0 * theta - 3.0 * theta.sin() + theta * theta.cos()) / (2.0 * t2 * t2 * theta);
             assert!((coeff_d(t2) - d).abs() < 1e-6 * d, "d at {theta}");
             assert!((coeff_e(t2) - e).abs() < 1e-5 * e, "e at {theta}");
         }

@@ -43,6 +43,7 @@ impl Default for SO3 {
 }
 
 /// The skew-symmetric matrix `[v]×` with `[v]× w = v × w` (the `hat` of so(3)).
+#[inline]
 pub fn hat(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
@@ -58,6 +59,7 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 }
 
 /// `(1 − cos θ)/θ²`, via `2 sin²(θ/2)/θ²` which has no cancellation.
+#[inline]
 pub(crate) fn coeff_a(theta2: f64) -> f64 {
     if theta2 < JAC_TAYLOR_THETA2 {
         let t2 = theta2;
@@ -70,6 +72,7 @@ pub(crate) fn coeff_a(theta2: f64) -> f64 {
 }
 
 /// `(θ − sin θ)/θ³`.
+#[inline]
 pub(crate) fn coeff_b(theta2: f64) -> f64 {
     if theta2 < JAC_TAYLOR_THETA2 {
         let t2 = theta2;
@@ -83,6 +86,7 @@ pub(crate) fn coeff_b(theta2: f64) -> f64 {
 /// `1/θ² − (1 + cos θ)/(2θ sin θ) = (1 − (θ/2)·cot(θ/2))/θ²`, the `[φ]×²` coefficient of the
 /// inverse Jacobians. Diverges like `1/(2π − θ)` as `θ → 2π`; at exactly `2πk`, `k ≠ 0`, it is
 /// huge or infinite because the Jacobian is singular there.
+#[inline]
 pub(crate) fn coeff_c(theta2: f64) -> f64 {
     if theta2 < JAC_TAYLOR_THETA2 {
         let t2 = theta2;
@@ -218,6 +222,54 @@ impl SO3 {
         }
     }
 
+    /// `q = (cos(θ/2), sin(θ/2)/θ · φ)` from precomputed `sin(θ/2)/θ` and `cos(θ/2)`, so SE(3)
+    /// can share one `sin_cos` between the rotation and the `V` matrix.
+    #[inline]
+    pub(crate) fn from_half_angle(phi: &Vector3<f64>, sinc_half: f64, cos_half: f64) -> Self {
+        let s = sinc_half;
+        Self {
+            q: UnitQuaternion::new_unchecked(Quaternion::new(
+                cos_half,
+                s * phi.x,
+                s * phi.y,
+                s * phi.z,
+            )),
+        }
+    }
+
+    /// The exponential's Taylor branch (`θ² <` 1e-8), which needs no trigonometry.
+    #[inline]
+    fn exp_taylor(phi: &Vector3<f64>, t2: f64) -> Self {
+        Self::from_half_angle(
+            phi,
+            0.5 - t2 / 48.0 + t2 * t2 / 3840.0,
+            1.0 - t2 / 8.0 + t2 * t2 / 384.0,
+        )
+    }
+
+    /// The logarithm plus, outside its Taylor branch, `(θ, cot(θ/2))`, which SE(3)'s log reuses
+    /// for `V⁻¹` instead of calling trigonometric functions again.
+    #[inline]
+    pub(crate) fn log_parts(&self) -> (Vector3<f64>, Option<(f64, f64)>) {
+        let q = self.q.quaternion();
+        // Choose the representative with w ≥ 0 so that θ = 2·atan2(|v|, w) ∈ [0, π]; at w = 0
+        // (θ = π) both signs are valid logarithms.
+        let (w, v) = if q.w < 0.0 {
+            (-q.w, -q.imag())
+        } else {
+            (q.w, q.imag())
+        };
+        let n2 = v.norm_squared();
+        if n2 < LOG_TAYLOR_N2 {
+            // θ/n = 2·atan(n/w)/n ≈ (2/w)(1 − n²/(3w²)); w ≈ 1 here.
+            (v * (2.0 / w * (1.0 - n2 / (3.0 * w * w))), None)
+        } else {
+            let n = n2.sqrt();
+            let theta = 2.0 * n.atan2(w);
+            (v * (theta / n), Some((theta, w / n)))
+        }
+    }
+
     /// `[φ]×`, the so(3) hat of a tangent vector.
     pub fn hat(phi: &Vector3<f64>) -> Matrix3<f64> {
         hat(phi)
@@ -235,65 +287,45 @@ impl LieGroup for SO3 {
     type TangentMatrix = Matrix3<f64>;
     type Target = Vector3<f64>;
 
+    #[inline]
     fn identity() -> Self {
         Self {
             q: UnitQuaternion::identity(),
         }
     }
 
+    #[inline]
     fn exp(phi: &Vector3<f64>) -> Self {
         let t2 = phi.norm_squared();
-        // q = (cos(θ/2), sin(θ/2)/θ · φ)
-        let (w, s) = if t2 < EXP_TAYLOR_THETA2 {
-            (
-                1.0 - t2 / 8.0 + t2 * t2 / 384.0,
-                0.5 - t2 / 48.0 + t2 * t2 / 3840.0,
-            )
+        if t2 < EXP_TAYLOR_THETA2 {
+            Self::exp_taylor(phi, t2)
         } else {
             let theta = t2.sqrt();
             let (sh, ch) = (0.5 * theta).sin_cos();
-            (ch, sh / theta)
-        };
-        Self {
-            q: UnitQuaternion::new_unchecked(Quaternion::new(
-                w,
-                s * phi.x,
-                s * phi.y,
-                s * phi.z,
-            )),
+            Self::from_half_angle(phi, sh / theta, ch)
         }
     }
 
+    #[inline]
     fn log(&self) -> Vector3<f64> {
-        let q = self.q.quaternion();
-        // Choose the representative with w ≥ 0 so that θ = 2·atan2(|v|, w) ∈ [0, π]; at w = 0
-        // (θ = π) both signs are valid logarithms.
-        let (w, v) = if q.w < 0.0 {
-            (-q.w, -q.imag())
-        } else {
-            (q.w, q.imag())
-        };
-        let n2 = v.norm_squared();
-        let scale = if n2 < LOG_TAYLOR_N2 {
-            // θ/n = 2·atan(n/w)/n ≈ (2/w)(1 − n²/(3w²)); w ≈ 1 here.
-            2.0 / w * (1.0 - n2 / (3.0 * w * w))
-        } else {
-            let n = n2.sqrt();
-            2.0 * n.atan2(w) / n
-        };
-        v * scale
+        self.log_parts().0
     }
 
+    #[inline]
     fn compose(&self, other: &Self) -> Self {
-        Self { q: self.q * other.q }
+        Self {
+            q: self.q * other.q,
+        }
     }
 
+    #[inline]
     fn inverse(&self) -> Self {
         Self {
             q: self.q.conjugate(),
         }
     }
 
+    #[inline]
     fn act(&self, v: &Vector3<f64>) -> Vector3<f64> {
         self.q * v
     }
@@ -324,10 +356,13 @@ impl LieGroup for SO3 {
         left_jacobian_inverse(phi)
     }
 
+    #[inline]
     fn tangent_from_slice(slice: &[f64]) -> Vector3<f64> {
-        Vector3::from_column_slice(slice)
+        let s: &[f64; 3] = slice.try_into().expect("SO3 tangent must have length 3");
+        Vector3::new(s[0], s[1], s[2])
     }
 
+    #[inline]
     fn tangent_as_slice(tangent: &Vector3<f64>) -> &[f64] {
         tangent.as_slice()
     }

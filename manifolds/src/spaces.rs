@@ -21,10 +21,12 @@ macro_rules! group_space {
                 <$group as LieGroup>::DOF
             }
 
+            #[inline]
             fn retract(&self, x: &$group, v: &[f64]) -> $group {
                 x.rplus(&<$group as LieGroup>::tangent_from_slice(v))
             }
 
+            #[inline]
             fn local(&self, x: &$group, y: &$group, out: &mut [f64]) {
                 out.copy_from_slice(<$group as LieGroup>::tangent_as_slice(&y.rminus(x)));
             }
@@ -75,6 +77,7 @@ impl Manifold for R3xSO3 {
         6
     }
 
+    #[inline]
     fn retract(&self, x: &SE3, v: &[f64]) -> SE3 {
         let vt = Vector3::new(v[0], v[1], v[2]);
         let vr = Vector3::new(v[3], v[4], v[5]);
@@ -82,6 +85,7 @@ impl Manifold for R3xSO3 {
         SE3::new(x.rotation.rplus(&vr), x.translation + vt)
     }
 
+    #[inline]
     fn local(&self, x: &SE3, y: &SE3, out: &mut [f64]) {
         let dt = y.translation - x.translation;
         let dr = y.rotation.rminus(&x.rotation);

@@ -103,9 +103,15 @@ fn so3_from_matrix_rejects_reflections_and_nan() {
     }
     let mut m = Matrix3::identity();
     m[(1, 2)] = f64::NAN;
-    assert_eq!(SO3::from_matrix(&m).unwrap_err(), ConversionError::NotFinite);
+    assert_eq!(
+        SO3::from_matrix(&m).unwrap_err(),
+        ConversionError::NotFinite
+    );
     m[(1, 2)] = f64::INFINITY;
-    assert_eq!(SO3::from_matrix(&m).unwrap_err(), ConversionError::NotFinite);
+    assert_eq!(
+        SO3::from_matrix(&m).unwrap_err(),
+        ConversionError::NotFinite
+    );
     assert!(matches!(
         SO3::from_matrix(&Matrix3::zeros()),
         Err(ConversionError::NotOrthonormal { .. })
@@ -169,7 +175,10 @@ fn se3_from_matrix4_rejects_bad_input() {
     ));
     let mut nan = good;
     nan[(0, 3)] = f64::NAN;
-    assert_eq!(SE3::from_matrix4(&nan).unwrap_err(), ConversionError::NotFinite);
+    assert_eq!(
+        SE3::from_matrix4(&nan).unwrap_err(),
+        ConversionError::NotFinite
+    );
     assert!(
         SE3::from_matrix4(&bad_row)
             .unwrap_err()
@@ -236,9 +245,14 @@ fn inverse_jacobian_near_two_pi_blows_up_as_documented() {
     // …and huge or infinite at exactly 2π, where the Jacobian itself is singular.
     let j = SO3::left_jacobian(&(axis * (2.0 * PI)));
     assert!(j.determinant().abs() < 1e-12);
-    assert!(!(at(2.0 * PI) < 1e12));
+    let g = at(2.0 * PI);
+    assert!(g.is_nan() || g >= 1e12, "{g}");
     // The forward Jacobians stay finite everywhere.
-    assert!(SO3::right_jacobian(&(axis * (2.0 * PI))).iter().all(|t| t.is_finite()));
+    assert!(
+        SO3::right_jacobian(&(axis * (2.0 * PI)))
+            .iter()
+            .all(|t| t.is_finite())
+    );
 }
 
 /// Haar measure checks with a fixed seed: E[R] = 0, and the angle has density (1 − cos θ)/π,
@@ -267,7 +281,10 @@ fn random_uniform_is_haar() {
         let p = (c - c.sin()) / PI;
         let f = b as f64 / n as f64;
         let sigma = (p * (1.0 - p) / n as f64).sqrt();
-        assert!((f - p).abs() < 5.0 * sigma, "P(θ ≤ {c}) = {f}, expected {p}");
+        assert!(
+            (f - p).abs() < 5.0 * sigma,
+            "P(θ ≤ {c}) = {f}, expected {p}"
+        );
     }
     // SE3's sampler puts translations in the unit cube.
     for _ in 0..100 {

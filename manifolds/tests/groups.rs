@@ -71,7 +71,11 @@ pub fn associativity<G: Case>(x: G, y: G, z: G) -> R {
 
 pub fn exp_log<G: Case>(x: G) -> R {
     let v = x.log();
-    prop_assert!(angle::<G>(&v) <= PI + 1e-15, "principal log angle {}", angle::<G>(&v));
+    prop_assert!(
+        angle::<G>(&v) <= PI + 1e-15,
+        "principal log angle {}",
+        angle::<G>(&v)
+    );
     let y = G::exp(&v);
     prop_assert!(
         dist(&x, &y) < 1e-13 * mag(&x),
@@ -88,7 +92,10 @@ pub fn log_exp<G: Case>(v: G::Tangent) -> R {
     let scale = 1.0 + G::tangent_norm(&v);
     if theta < PI - 1e-6 {
         let d = tdist::<G>(&v, &w);
-        prop_assert!(d < 1e-13 * scale * scale, "log(exp v) != v: {d:e}, θ = {theta}");
+        prop_assert!(
+            d < 1e-13 * scale * scale,
+            "log(exp v) != v: {d:e}, θ = {theta}"
+        );
     } else {
         // At and beyond π the principal log is a different tangent; compare elements.
         prop_assert!(dist(&G::exp(&w), &x) < 1e-13 * mag(&x));
@@ -108,7 +115,11 @@ pub fn adjoint<G: Case>(x: G, v: G::Tangent) -> R {
     let lhs = x.compose(&G::exp(&v));
     let rhs = G::exp(&(x.adjoint() * v)).compose(&x);
     let tol = 1e-12 * mag(&x) * mag(&lhs);
-    prop_assert!(dist(&lhs, &rhs) < tol, "X·exp(v) vs exp(Ad v)·X: {:e}", dist(&lhs, &rhs));
+    prop_assert!(
+        dist(&lhs, &rhs) < tol,
+        "X·exp(v) vs exp(Ad v)·X: {:e}",
+        dist(&lhs, &rhs)
+    );
     // Infinitesimal form, independent of exp: hat(Ad v) = X hat(v) X⁻¹.
     let conj = x.mat() * G::hat(&v) * x.inverse().mat();
     let d = max_abs(&(G::hat(&(x.adjoint() * v)) - conj));
@@ -134,7 +145,10 @@ pub fn right_jacobian_fd<G: Case>(v: G::Tangent) -> R {
         let minus = x_inv.compose(&G::exp(&(v - e))).log();
         let fd = (plus - minus) * (0.5 / FD_STEP);
         let d = tdist::<G>(&fd, &column::<G>(&jr, i));
-        prop_assert!(d < 1e-8 * scale * scale, "Jr column {i}: {d:e} (|v| = {scale})");
+        prop_assert!(
+            d < 1e-8 * scale * scale,
+            "Jr column {i}: {d:e} (|v| = {scale})"
+        );
     }
     Ok(())
 }
@@ -150,7 +164,10 @@ pub fn left_jacobian_fd<G: Case>(v: G::Tangent) -> R {
         let minus = G::exp(&(v - e)).compose(&x_inv).log();
         let fd = (plus - minus) * (0.5 / FD_STEP);
         let d = tdist::<G>(&fd, &column::<G>(&jl, i));
-        prop_assert!(d < 1e-8 * scale * scale, "Jl column {i}: {d:e} (|v| = {scale})");
+        prop_assert!(
+            d < 1e-8 * scale * scale,
+            "Jl column {i}: {d:e} (|v| = {scale})"
+        );
     }
     Ok(())
 }
@@ -179,7 +196,11 @@ pub fn jacobian_inverses<G: Case>(v: G::Tangent) -> R {
     let scale = 1.0 + G::tangent_norm(&v);
     let tol = 1e-12 * scale.powi(4);
     let pairs = [
-        (G::right_jacobian(&v), G::right_jacobian_inverse(&v), "right"),
+        (
+            G::right_jacobian(&v),
+            G::right_jacobian_inverse(&v),
+            "right",
+        ),
         (G::left_jacobian(&v), G::left_jacobian_inverse(&v), "left"),
     ];
     for (j, ji, side) in pairs {
@@ -187,7 +208,10 @@ pub fn jacobian_inverses<G: Case>(v: G::Tangent) -> R {
             let e = basis::<G>(i);
             let d1 = tdist::<G>(&(j * (ji * e)), &e);
             let d2 = tdist::<G>(&(ji * (j * e)), &e);
-            prop_assert!(d1 < tol && d2 < tol, "{side} J·J⁻¹ column {i}: {d1:e}, {d2:e}");
+            prop_assert!(
+                d1 < tol && d2 < tol,
+                "{side} J·J⁻¹ column {i}: {d1:e}, {d2:e}"
+            );
         }
     }
     Ok(())

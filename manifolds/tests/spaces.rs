@@ -97,7 +97,9 @@ impl<A: SpaceCase, B: SpaceCase> SpaceCase for Product<A, B> {
         (self.first.sample(kind, rng), self.second.sample(kind, rng))
     }
     fn dist(&self, a: &Self::Point, b: &Self::Point) -> f64 {
-        self.first.dist(&a.0, &b.0).max(self.second.dist(&a.1, &b.1))
+        self.first
+            .dist(&a.0, &b.0)
+            .max(self.second.dist(&a.1, &b.1))
     }
     fn size(&self, a: &Self::Point) -> f64 {
         self.first.size(&a.0).max(self.second.size(&a.1))
@@ -136,10 +138,16 @@ fn retract_local<M: SpaceCase>(m: &M, kx: Kind, ky: Kind, seed: u64) -> R {
     let x = m.sample(kx, &mut r);
     let y = m.sample(ky, &mut r);
     let v = local_vec(m, &x, &y);
-    prop_assert!(v.iter().all(|t| t.is_finite()), "local wrote non-finite or skipped entries");
+    prop_assert!(
+        v.iter().all(|t| t.is_finite()),
+        "local wrote non-finite or skipped entries"
+    );
     let back = m.retract(&x, &v);
     let d = m.dist(&back, &y);
-    prop_assert!(d < 1e-12 * m.size(&x) * m.size(&y), "retract(x, local(x, y)) off by {d:e}");
+    prop_assert!(
+        d < 1e-12 * m.size(&x) * m.size(&y),
+        "retract(x, local(x, y)) off by {d:e}"
+    );
     Ok(())
 }
 
@@ -152,7 +160,10 @@ fn local_retract<M: SpaceCase>(m: &M, kx: Kind, seed: u64) -> R {
     let w = local_vec(m, &x, &y);
     let scale = 1.0 + v.iter().fold(0.0_f64, |a, t| a.max(t.abs()));
     let d = vdist(&v, &w);
-    prop_assert!(d < 1e-12 * scale * m.size(&x), "local(x, retract(x, v)) off by {d:e}");
+    prop_assert!(
+        d < 1e-12 * scale * m.size(&x),
+        "local(x, retract(x, v)) off by {d:e}"
+    );
     Ok(())
 }
 
