@@ -104,6 +104,12 @@ fn jacobian_from(phi: &Vector3<f64>, a: f64, b: f64) -> Matrix3<f64> {
     Matrix3::identity() + k * a + k * k * b
 }
 
+/// `Log(R)` of a rotation matrix that is trusted to be orthonormal (no check, so no `Result`):
+/// for hot loops that hold matrices, such as IK residuals. Angle in `[0, π]`, finite at `π`.
+pub fn log_matrix(m: &Matrix3<f64>) -> Vector3<f64> {
+    SO3::from_matrix_unchecked(m).log()
+}
+
 /// SO(3) left Jacobian `Jl(φ) = I + (1−cos θ)/θ² [φ]× + (θ−sin θ)/θ³ [φ]×²`, also the `V`
 /// matrix of the SE(3) exponential.
 pub fn left_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {

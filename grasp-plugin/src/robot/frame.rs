@@ -95,54 +95,10 @@ impl Frame {
     }
 }
 
-/// SO(3) logarithm as a rotation vector (axis · angle, angle in `[0, π]`).
-///
-/// Goes through a unit quaternion (Shepperd-style extraction, robust for every angle including
-/// near π, where the antisymmetric part of `R` vanishes) and uses `atan2` so small angles keep
-/// full relative precision.
-pub fn so3_log(r: &Matrix3<f64>) -> Vector3<f64> {
-    // Quaternion extraction choosing the largest diagonal term for numerical stability.
-    let (m00, m11, m22) = (r[(0, 0)], r[(1, 1)], r[(2, 2)]);
-    let trace = m00 + m11 + m22;
-    let (w, x, y, z);
-    if trace > m00.max(m11).max(m22) {
-        let s = (1.0 + trace).max(0.0).sqrt() * 2.0;
-        w = 0.25 * s;
-        x = (r[(2, 1)] - r[(1, 2)]) / s;
-        y = (r[(0, 2)] - r[(2, 0)]) / s;
-        z = (r[(1, 0)] - r[(0, 1)]) / s;
-    } else if m00 >= m11 && m00 >= m22 {
-        let s = (1.0 + m00 - m11 - m22).max(0.0).sqrt() * 2.0;
-        w = (r[(2, 1)] - r[(1, 2)]) / s;
-        x = 0.25 * s;
-        y = (r[(0, 1)] + r[(1, 0)]) / s;
-        z = (r[(0, 2)] + r[(2, 0)]) / s;
-    } else if m11 >= m22 {
-        let s = (1.0 + m11 - m00 - m22).max(0.0).sqrt() * 2.0;
-        w = (r[(0, 2)] - r[(2, 0)]) / s;
-        x = (r[(0, 1)] + r[(1, 0)]) / s;
-        y = 0.25 * s;
-        z = (r[(1, 2)] + r[(2, 1)]) / s;
-    } else {
-        let s = (1.0 + m22 - m00 - m11).max(0.0).sqrt() * 2.0;
-        w = (r[(1, 0)] - r[(0, 1)]) / s;
-        x = (r[(0, 2)] + r[(2, 0)]) / s;
-        y = (r[(1, 2)] + r[(2, 1)]) / s;
-        z = 0.25 * s;
-    }
-    // q and −q are the same rotation; pick w ≥ 0 so the angle lands in [0, π].
-    let (w, v) = if w < 0.0 {
-        (-w, Vector3::new(-x, -y, -z))
-    } else {
-        (w, Vector3::new(x, y, z))
-    };
-    let vn = v.norm();
-    if vn < 1e-300 {
-        return Vector3::zeros();
-    }
-    let angle = 2.0 * vn.atan2(w);
-    v * (angle / vn)
-}
+/// SO(3) logarithm of a rotation matrix as a rotation vector (axis · angle, angle in `[0, π]`),
+/// robust near π: the one implementation in `manifolds`, re-exported here because kinematics
+/// works on matrices.
+pub use manifolds::so3::log_matrix as so3_log;
 
 /// Rotation residual `Log(R_target · R(q)ᵀ)` and its norm (the angle between the two
 /// orientations), the rotational half of the paper's Eq. (9) residual.
