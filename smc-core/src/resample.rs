@@ -114,28 +114,38 @@ pub fn stratified(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
 
 /// Systematic resampling: `u_i = (i + V) / n` with one `V ~ U[0, 1)`.
 ///
-/// Written per particle rather than per point: particle `j` receives the points in
-/// `[n C_{j−1}, n C_j)` (with `C` the cumulative weights), which is
-/// `⌈n C_j − V⌉ − ⌈n C_{j−1} − V⌉` of them, so one pass over the weights suffices.
+/// Particle `j` receives the points in `[n C_{j−1}, n C_j)` (with `C` the cumulative weights),
+/// that is the output positions from `⌈n C_{j−1} − V⌉` up to `⌈n C_j − V⌉`. Rather than expanding
+/// those counts with a data-dependent inner loop (whose unpredictable branches would dominate the
+/// cost), each particle writes its index at the first position it owns and a running maximum
+/// fills the rest: two branch-free passes.
 pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
     let w = weights.normalized();
+    if w.is_empty() || n == 0 {
+        return;
+    }
     let v: f64 = rng.random();
     let nf = n as f64;
+    // The last particle with positive weight also takes any points that round-off leaves past
+    // the end of the cumulative sum.
+    let last = w.iter().rposition(|&x| x > 0.0).unwrap_or(w.len() - 1);
+    // One spare slot: particles whose range starts at n write there.
+    ancestors.resize(n + 1, 0);
     let mut cumulative = 0.0;
-    let mut assigned = 0usize;
-    for (j, &wj) in w.iter().enumerate() {
+    let mut start = 0usize;
+    for (j, &wj) in w[..=last].iter().enumerate() {
         cumulative += wj;
-        let upto = ((nf * cumulative - v).ceil().max(0.0) as usize).min(n);
-        if upto > assigned && wj > 0.0 {
-            ancestors.extend(std::iter::repeat_n(j, upto - assigned));
-            assigned = upto;
-        }
+        // Particles with no points share a start with the next particle that has some, and are
+        // overwritten by it because it comes later.
+        ancestors[start] = j;
+        start = if j == last { n } else { ((nf * cumulative - v).ceil().max(0.0) as usize).min(n) };
     }
-    // Round-off can leave the cumulative sum a hair below one: the last positive-weight particle
-    // takes the points past it.
-    if let Some(last) = w.iter().rposition(|&x| x > 0.0) {
-        ancestors.extend(std::iter::repeat_n(last, n - assigned));
+    ancestors.truncate(n);
+    let mut running = 0;
+    for a in ancestors.iter_mut() {
+        running = running.max(*a);
+        *a = running;
     }
 }
 

@@ -46,11 +46,17 @@ impl LogWeights {
         let LogWeights { mut log_normalized, mut normalized, .. } = recycled;
         log_normalized.clear();
         normalized.clear();
-        // Separate simple passes: each one auto-vectorises, which a fused loop with branches
-        // does not, and the exp pass dominates anyway.
-        let nan_count = log_w.iter().filter(|l| l.is_nan()).count();
-        log_normalized.extend(log_w.iter().map(|&l| if l.is_nan() { f64::NEG_INFINITY } else { l }));
-        let max = log_normalized.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // Three passes over the data (sanitise + max, exp + sum, scale), each branch-free so it
+        // vectorises; the exp pass dominates.
+        let mut nan_count = 0usize;
+        let mut max = f64::NEG_INFINITY;
+        log_normalized.extend(log_w.iter().map(|&l| {
+            let nan = l.is_nan();
+            nan_count += nan as usize;
+            let l = if nan { f64::NEG_INFINITY } else { l };
+            max = if l > max { l } else { max };
+            l
+        }));
         if max == f64::NEG_INFINITY || log_w.is_empty() {
             let mut w = Self::uniform_from_buffers(log_w.len(), log_normalized, normalized);
             w.nan_count = nan_count;
@@ -67,14 +73,20 @@ impl LogWeights {
             }
             return Self { log_normalized, normalized, log_sum: f64::INFINITY, nan_count, fell_back: false };
         }
-        normalized.extend(log_normalized.iter().map(|&l| (l - max).exp()));
-        let sum: f64 = normalized.iter().sum();
+        let mut sum = 0.0;
+        normalized.extend(log_normalized.iter().map(|&l| {
+            let e = (l - max).exp();
+            sum += e;
+            e
+        }));
         let log_sum_shift = sum.ln();
         let inv = 1.0 / sum;
         // Subtract max and log-sum separately: their sum can be large, and l − (max + ls)
         // would lose the digits that l − max keeps.
-        log_normalized.iter_mut().for_each(|l| *l = (*l - max) - log_sum_shift);
-        normalized.iter_mut().for_each(|w| *w *= inv);
+        for (l, w) in log_normalized.iter_mut().zip(normalized.iter_mut()) {
+            *l = (*l - max) - log_sum_shift;
+            *w *= inv;
+        }
         Self { log_normalized, normalized, log_sum: max + log_sum_shift, nan_count, fell_back: false }
     }
 
