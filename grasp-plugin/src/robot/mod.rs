@@ -103,7 +103,8 @@ impl Robot {
     }
 
     /// Loads a robot from URDF XML, with collision spheres derived from the URDF's collision
-    /// primitives (meshes skipped; see [`SphereModel::from_urdf_collision`]). Replace them with a
+    /// geometry (relative mesh names cannot be resolved from a string and are skipped; load the
+    /// file with [`Robot::from_urdf_file`] to cover them). Replace them with a
     /// hand-written file through [`Robot::with_spheres`].
     pub fn from_urdf_str(
         xml: &str,
@@ -111,14 +112,22 @@ impl Robot {
         base_link: &str,
         tip_link: &str,
     ) -> Result<Self, RobotError> {
+        Self::from_urdf_in(xml, source_name, base_link, tip_link, None)
+    }
+
+    /// Shared by the string and file loaders; `urdf_dir` resolves mesh collision files.
+    fn from_urdf_in(
+        xml: &str,
+        source_name: &str,
+        base_link: &str,
+        tip_link: &str,
+        urdf_dir: Option<&Path>,
+    ) -> Result<Self, RobotError> {
         let model = urdf::parse_urdf_str(xml, source_name)?;
         let chain = urdf::chain_from_model(&model, source_name, base_link, tip_link)?;
-        let (spheres, _skipped) = SphereModel::from_urdf_collision(&model, source_name, &chain)?;
-        let name = if model.name.is_empty() {
-            source_name.to_string()
-        } else {
-            model.name.clone()
-        };
+        let (spheres, _skipped) =
+            SphereModel::from_urdf_collision_in(&model, source_name, &chain, urdf_dir)?;
+        let name = if model.name.is_empty() { source_name.to_string() } else { model.name.clone() };
         Ok(Self::new(&name, chain).with_spheres(spheres))
     }
 
@@ -133,7 +142,7 @@ impl Robot {
             source_name: name.clone(),
             message: e.to_string(),
         })?;
-        Self::from_urdf_str(&xml, &name, base_link, tip_link)
+        Self::from_urdf_in(&xml, &name, base_link, tip_link, path.as_ref().parent())
     }
 
     /// Replaces the collision spheres.

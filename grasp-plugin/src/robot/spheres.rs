@@ -20,6 +20,7 @@
 //! has meshes needs a hand-written sphere file.
 
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -27,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use super::RobotError;
 use super::chain::Chain;
 use super::frame::Frame;
+use crate::scene::mesh_io::{TriangleMesh, load_mesh};
 
 /// One sphere as written in a sphere file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -150,11 +152,28 @@ impl SphereModel {
     }
 
     /// Derives spheres from the `<collision>` primitives of every chain link in `robot`.
-    /// Returns the model and a list of skipped elements (meshes), so callers can warn.
+    /// Mesh collisions are covered only when their file name is an absolute path; use
+    /// [`SphereModel::from_urdf_collision_in`] to resolve relative and `package://` names.
+    /// Returns the model and a list of skipped elements, so callers can warn.
     pub fn from_urdf_collision(
         robot: &urdf_rs::Robot,
         source: &str,
         chain: &Chain,
+    ) -> Result<(Self, Vec<String>), RobotError> {
+        Self::from_urdf_collision_in(robot, source, chain, None)
+    }
+
+    /// As [`SphereModel::from_urdf_collision`], resolving mesh file names against `urdf_dir`
+    /// (the URDF file's folder): relative names directly, and `package://PKG/rest` by looking
+    /// for a folder `PKG` in `urdf_dir` and its ancestors (ROS packages usually keep `urdf/` and
+    /// `meshes/` side by side). Meshes (STL or OBJ) are covered by [`cover_mesh`]; a mesh that
+    /// cannot be found or read is skipped and listed, not an error, so that a robot whose meshes
+    /// are missing still loads with its primitive spheres.
+    pub fn from_urdf_collision_in(
+        robot: &urdf_rs::Robot,
+        source: &str,
+        chain: &Chain,
+        urdf_dir: Option<&Path>,
     ) -> Result<(Self, Vec<String>), RobotError> {
         let by_name: HashMap<&str, &urdf_rs::Link> =
             robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
@@ -199,11 +218,20 @@ impl SphereModel {
                         check_dims(source, &element, &[*radius])?;
                         vec![(pose.pos, *radius)]
                     }
-                    urdf_rs::Geometry::Mesh { filename, .. } => {
-                        skipped.push(format!(
-                            "{element}: mesh '{filename}' (mesh → spheres not implemented)"
-                        ));
-                        Vec::new()
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        let scale = scale.map_or(Vector3::repeat(1.0), |s| Vector3::from(s.0));
+                        check_dims(source, &element, scale.as_slice())?;
+                        match resolve_mesh(filename, urdf_dir).map(|p| load_mesh(&p)) {
+                            Some(Ok(mesh)) => cover_mesh(&mesh, &scale, &pose),
+                            Some(Err(e)) => {
+                                skipped.push(format!("{element}: mesh '{filename}': {e}"));
+                                Vec::new()
+                            }
+                            None => {
+                                skipped.push(format!("{element}: mesh '{filename}' not found"));
+                                Vec::new()
+                            }
+                        }
                     }
                 };
                 spheres.extend(covered.into_iter().map(|(c, r)| bind(chain, li, c, r)));
@@ -332,12 +360,162 @@ pub fn cover_capsule(radius: f64, length: f64, pose: &Frame) -> Vec<(Vector3<f64
         .collect()
 }
 
+/// Largest number of spheres [`cover_mesh`] places on one mesh.
+const MAX_MESH_SPHERES: usize = 32;
+
+/// Covers a triangle mesh (scaled per axis by `scale`, placed by `pose`) with spheres.
+///
+/// The surface is represented by its vertices, edge midpoints and face centroids. Centres are
+/// chosen among those points by farthest-point sampling until every point lies within the target
+/// radius of a centre (half the mesh's smallest bounding-box extent, but no smaller than its
+/// longest extent over [`MAX_MESH_SPHERES`]) or the sphere budget is spent; each sphere's radius
+/// is then the distance to the farthest point assigned to it. The union contains every sample
+/// point, hence the surface up to the sampling spacing; for a solid whose thickness is at most
+/// twice the radius it contains the interior too, which holds for arm links.
+pub fn cover_mesh(mesh: &TriangleMesh, scale: &Vector3<f64>, pose: &Frame) -> Vec<(Vector3<f64>, f64)> {
+    let vertex = |i: u32| -> Vector3<f64> { mesh.vertices[i as usize].coords.component_mul(scale) };
+    let mut points: Vec<Vector3<f64>> = (0..mesh.vertices.len() as u32).map(vertex).collect();
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(vertex);
+        points.extend([(a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0]);
+    }
+    if points.is_empty() {
+        return Vec::new();
+    }
+    let (mut lo, mut hi) = (points[0], points[0]);
+    for p in &points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let extent = hi - lo;
+    let target = (0.5 * extent.min()).max(extent.max() / MAX_MESH_SPHERES as f64);
+    // Farthest-point sampling: `nearest[i]` is point i's distance to its closest centre so far.
+    let mut centres = vec![(lo + hi) * 0.5];
+    let mut nearest: Vec<f64> = points.iter().map(|p| (p - centres[0]).norm()).collect();
+    while centres.len() < MAX_MESH_SPHERES {
+        let (far, &d) = nearest.iter().enumerate().fold((0, &0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        if d <= target {
+            break;
+        }
+        let c = points[far];
+        for (n, p) in nearest.iter_mut().zip(&points) {
+            *n = n.min((p - c).norm());
+        }
+        centres.push(c);
+    }
+    let mut radii = vec![0.0f64; centres.len()];
+    for p in &points {
+        let (k, d) = centres
+            .iter()
+            .map(|c| (p - c).norm())
+            .enumerate()
+            .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+        radii[k] = radii[k].max(d);
+    }
+    centres
+        .into_iter()
+        .zip(radii)
+        .filter(|(_, r)| *r > 0.0)
+        .map(|(c, r)| (pose.transform_vec(&c), r))
+        .collect()
+}
+
+/// Finds the file a URDF mesh name refers to (see [`SphereModel::from_urdf_collision_in`]).
+fn resolve_mesh(filename: &str, urdf_dir: Option<&Path>) -> Option<PathBuf> {
+    let name = filename.strip_prefix("file://").unwrap_or(filename);
+    if let Some(rest) = name.strip_prefix("package://") {
+        let (package, relative) = rest.split_once('/')?;
+        let mut dir = urdf_dir;
+        while let Some(d) = dir {
+            for candidate in [d.join(package).join(relative), d.join(relative)] {
+                if candidate.is_file() {
+                    return Some(candidate);
+                }
+            }
+            if d.file_name().is_some_and(|n| n == package) {
+                let candidate = d.join(relative);
+                if candidate.is_file() {
+                    return Some(candidate);
+                }
+            }
+            dir = d.parent();
+        }
+        return None;
+    }
+    let path = Path::new(name);
+    if path.is_absolute() {
+        return path.is_file().then(|| path.to_path_buf());
+    }
+    let candidate = urdf_dir?.join(path);
+    candidate.is_file().then_some(candidate)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn covered(spheres: &[(Vector3<f64>, f64)], p: &Vector3<f64>) -> bool {
         spheres.iter().any(|(c, r)| (p - c).norm() <= r + 1e-12)
+    }
+
+    #[test]
+    fn mesh_cover_contains_the_surface_of_a_box_mesh() {
+        let half = Vector3::new(0.12, 0.04, 0.03);
+        let mesh = crate::scene::mesh_io::box_mesh(half);
+        let scale = Vector3::new(1.0, 2.0, 1.0);
+        let pose = Frame::from_xyz_rpy([0.1, -0.2, 0.3], [0.3, 0.2, -0.1]);
+        let spheres = cover_mesh(&mesh, &scale, &pose);
+        assert!(!spheres.is_empty() && spheres.len() <= MAX_MESH_SPHERES);
+        let h = half.component_mul(&scale);
+        // Every sample point of the scaled box's surface lies inside some sphere.
+        let n = 12;
+        for i in 0..=n {
+            for j in 0..=n {
+                let (u, v) = (2.0 * i as f64 / n as f64 - 1.0, 2.0 * j as f64 / n as f64 - 1.0);
+                for p in [
+                    Vector3::new(h.x, u * h.y, v * h.z),
+                    Vector3::new(-h.x, u * h.y, v * h.z),
+                    Vector3::new(u * h.x, h.y, v * h.z),
+                    Vector3::new(u * h.x, -h.y, v * h.z),
+                    Vector3::new(u * h.x, v * h.y, h.z),
+                    Vector3::new(u * h.x, v * h.y, -h.z),
+                ] {
+                    let w = pose.transform_vec(&p);
+                    // A box face is sampled at its corners, edge midpoints and the two triangle
+                    // centroids, so allow the sampling gap: the farthest a face point lies from
+                    // those samples is under a quarter of the face diagonal.
+                    let slack = 0.25 * (2.0 * h).norm();
+                    assert!(spheres.iter().any(|(c, r)| (w - c).norm() <= r + slack), "{p:?} uncovered");
+                }
+            }
+        }
+        // No sphere is wildly larger than the box.
+        assert!(spheres.iter().all(|(_, r)| *r <= (2.0 * h).norm()));
+    }
+
+    #[test]
+    fn urdf_mesh_collisions_are_found_relative_to_the_urdf_and_covered() {
+        let dir = std::env::temp_dir().join(format!("s2g_mesh_spheres_{}", std::process::id()));
+        let meshes = dir.join("my_robot").join("meshes");
+        std::fs::create_dir_all(&meshes).unwrap();
+        let urdf_dir = dir.join("my_robot").join("urdf");
+        std::fs::create_dir_all(&urdf_dir).unwrap();
+        let mesh = crate::scene::mesh_io::box_mesh(Vector3::new(0.05, 0.05, 0.2));
+        crate::scene::mesh_io::save_stl_binary(&mesh, &meshes.join("link1.stl")).unwrap();
+        let xml = r#"<robot name="r">
+          <link name="base"/>
+          <link name="l1"><collision><geometry><mesh filename="package://my_robot/meshes/link1.stl"/></geometry></collision></link>
+          <link name="l2"><collision><geometry><mesh filename="package://my_robot/meshes/missing.stl"/></geometry></collision></link>
+          <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+          <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+        </robot>"#;
+        let model = crate::robot::urdf::parse_urdf_str(xml, "r.urdf").unwrap();
+        let chain = crate::robot::urdf::chain_from_model(&model, "r.urdf", "base", "l2").unwrap();
+        let (spheres, skipped) = SphereModel::from_urdf_collision_in(&model, "r.urdf", &chain, Some(&urdf_dir)).unwrap();
+        assert!(spheres.spheres().iter().all(|s| s.link == "l1") && !spheres.is_empty());
+        assert_eq!(skipped.len(), 1, "{skipped:?}");
+        assert!(skipped[0].contains("missing.stl"));
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]
