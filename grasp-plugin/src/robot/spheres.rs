@@ -15,9 +15,10 @@
 //!
 //! Spheres can also be derived from a URDF's `<collision>` primitives
 //! ([`SphereModel::from_urdf_collision`]): boxes and cylinders are covered conservatively by
-//! spheres circumscribing a grid of cells, spheres are kept, capsules become a row of spheres.
-//! Mesh geometry is not converted yet (it is skipped and reported), so a robot whose URDF only
-//! has meshes needs a hand-written sphere file.
+//! spheres circumscribing a grid of cells, spheres are kept, capsules become a row of spheres,
+//! and STL/OBJ meshes are covered by farthest-point sampling of their surface ([`cover_mesh`];
+//! relative and `package://` file names are resolved against the URDF's folder by
+//! [`SphereModel::from_urdf_collision_in`]). A hand-written file overrides all of these.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
