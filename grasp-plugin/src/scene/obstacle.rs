@@ -27,6 +27,29 @@ pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// A parry triangle mesh usable as a solid: welded, checked for watertightness, re-oriented
+/// outward if it was wound inward, with the pseudo-normals (`TriMeshFlags::ORIENTED`) that make
+/// inside tests correct for points whose closest feature is an edge or a vertex.
+pub(crate) fn solid_trimesh(mesh: &TriangleMesh) -> Result<TriMesh, ObstacleError> {
+    if mesh.vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
+        return Err(ObstacleError::InvalidGeometry("mesh has non-finite vertices".into()));
+    }
+    let mut m = mesh.welded();
+    if let Some(d) = m.watertight_defect() {
+        return Err(ObstacleError::NotWatertight(d));
+    }
+    let volume = m.signed_volume();
+    if volume.abs() < 1e-18 {
+        return Err(ObstacleError::InvalidGeometry("mesh encloses no volume".into()));
+    }
+    if volume < 0.0 {
+        m.flip_orientation();
+    }
+    let vertices: Vec<DVec3> = m.vertices.iter().map(to_dvec).collect();
+    TriMesh::with_flags(vertices, m.triangles, TriMeshFlags::ORIENTED)
+        .map_err(|e| ObstacleError::InvalidGeometry(format!("{e:?}")))
+}
+
 /// The geometry of an obstacle, as described to users (sizes in the obstacle's local frame).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObstacleGeometry {
@@ -237,37 +260,11 @@ impl Obstacle {
         mesh: &TriangleMesh,
         pose: Isometry3<f64>,
     ) -> Result<Self, ObstacleError> {
-        if mesh
-            .vertices
-            .iter()
-            .any(|v| !v.iter().all(|c| c.is_finite()))
-        {
-            return Err(ObstacleError::InvalidGeometry(
-                "mesh has non-finite vertices".into(),
-            ));
-        }
-        let mut m = mesh.welded();
-        if let Some(d) = m.watertight_defect() {
-            return Err(ObstacleError::NotWatertight(d));
-        }
-        let volume = m.signed_volume();
-        if volume.abs() < 1e-18 {
-            return Err(ObstacleError::InvalidGeometry(
-                "mesh encloses no volume".into(),
-            ));
-        }
-        if volume < 0.0 {
-            m.flip_orientation();
-        }
-        let vertices: Vec<DVec3> = m.vertices.iter().map(to_dvec).collect();
+        let tri = solid_trimesh(mesh)?;
         let geometry = ObstacleGeometry::Mesh {
-            vertices: vertices.len(),
-            triangles: m.triangles.len(),
+            vertices: tri.vertices().len(),
+            triangles: tri.indices().len(),
         };
-        // ORIENTED computes the vertex/edge pseudo-normals that make `is_inside` correct for
-        // points whose closest feature is an edge or a vertex.
-        let tri = TriMesh::with_flags(vertices, m.triangles, TriMeshFlags::ORIENTED)
-            .map_err(|e| ObstacleError::InvalidGeometry(format!("{e:?}")))?;
         Ok(Self::build(
             name,
             pose,

@@ -1,0 +1,5 @@
+//! Grasp data: antipodal sampling, contact-wrench quality, and (to come) dataset files and the
+//! generation pipeline.
+
+pub mod antipodal;
+pub mod quality;
