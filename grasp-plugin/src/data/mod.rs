@@ -3,3 +3,4 @@
 
 pub mod antipodal;
 pub mod quality;
+pub mod pairs;
