@@ -66,6 +66,18 @@ pub fn try_ur5e() -> Result<Robot, RobotError> {
         ])
 }
 
+/// Names accepted by [`by_name`] (the scene files' `model` values).
+pub const NAMES: &[&str] = &["panda", "ur5e"];
+
+/// The built-in robot with this model name (`"panda"`, `"ur5e"`), as scene files name them.
+pub fn by_name(name: &str) -> Option<Robot> {
+    match name {
+        "panda" => try_panda().ok(),
+        "ur5e" => try_ur5e().ok(),
+        _ => None,
+    }
+}
+
 /// Franka Emika Panda with the Franka Hand (see module docs for frames).
 pub fn panda() -> Robot {
     // The embedded files are fixed at compile time and parsed by the test suite, so this cannot

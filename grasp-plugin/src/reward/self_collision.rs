@@ -1,0 +1,219 @@
+//! Self-collision clearance `d_self`: the minimum pairwise clearance
+//! `‖c_i − c_j‖ − ρ_i − ρ_j` among the collision spheres of one arm (gripper included), over the
+//! sphere pairs that *can* separate.
+//!
+//! A sphere model covers each link conservatively, so neighbouring links' spheres overlap at the
+//! joint between them in every configuration. Counting those pairs would make `d_self` negative
+//! everywhere and the term useless. The ignored pairs are computed once per robot:
+//!
+//! 1. **Same body**: both spheres hang off the same chain frame (the gripper's spheres count as
+//!    part of the last frame, the flange's). They never move relative to each other.
+//! 2. **Adjacent bodies**: their chain frames are connected by exactly one joint (frame indices
+//!    differ by one).
+//! 3. **Overlapping at home**: the pair overlaps at the robot's home configuration, which is
+//!    collision-free by construction for a real robot, so the overlap is a modelling artefact.
+//! 4. **Almost always overlapping**: the pair overlaps in at least
+//!    [`ALWAYS_OVERLAP_FRACTION`] of [`RANDOM_CONFIGS`] uniform random configurations (seeded,
+//!    so the set is deterministic). This catches pairs two joints apart whose links are short
+//!    (e.g. the Panda's shoulder, where joints 1 and 2 share a centre) — the same rule as the
+//!    "always in collision" pass of the MoveIt setup assistant.
+//!
+//! Every other pair is checked. The rule is applied with the evaluator's gripper opening.
+
+use nalgebra::{Isometry3, Vector3};
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+
+use crate::robot::{Frame, KinScratch, Robot, RobotError};
+
+/// Number of random configurations of rule 4.
+pub const RANDOM_CONFIGS: usize = 1000;
+/// Overlap fraction from which a pair counts as always overlapping (rule 4).
+pub const ALWAYS_OVERLAP_FRACTION: f64 = 0.95;
+/// Fixed seed of rule 4: the ignore set is a property of the robot, not of an evaluator's seed.
+const IGNORE_SEED: u64 = 0x5e1f_c011;
+
+/// Why a sphere pair is not checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum IgnoreReason {
+    /// Rule 1.
+    SameBody,
+    /// Rule 2.
+    AdjacentBodies,
+    /// Rule 3.
+    OverlapAtHome,
+    /// Rule 4.
+    AlwaysOverlapping,
+}
+
+/// The checked sphere pairs of one robot, computed once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelfCollisionModel {
+    /// Pairs `(i, j)`, `i < j`, in [`Robot::sphere_centres`] order, that are checked.
+    pairs: Vec<(u32, u32)>,
+    /// How many pairs each rule removed, in [`IgnoreReason`] order.
+    ignored: [usize; 4],
+    /// Chain-frame index ("body") of every sphere.
+    bodies: Vec<usize>,
+}
+
+/// The body (chain frame) of every sphere of `robot`: arm spheres' frames, then the last frame for
+/// the gripper's spheres.
+pub fn sphere_bodies(robot: &Robot) -> Vec<usize> {
+    let last = robot.chain().num_frames().saturating_sub(1);
+    let mut b: Vec<usize> = robot.spheres().spheres().iter().map(|s| s.frame).collect();
+    b.resize(robot.num_spheres(), last);
+    b
+}
+
+impl SelfCollisionModel {
+    /// Applies rules 1–4 to `robot` with the gripper at `opening` metres.
+    pub fn new(robot: &Robot, opening: f64) -> Result<Self, RobotError> {
+        let n = robot.num_spheres();
+        let bodies = sphere_bodies(robot);
+        let radii = robot.sphere_radii();
+        let base = Frame::from_isometry(&Isometry3::identity());
+        let mut scratch = KinScratch::new(robot);
+        let mut c = vec![Vector3::zeros(); n];
+        let overlap =
+            |c: &[Vector3<f64>], i: usize, j: usize| (c[i] - c[j]).norm() < radii[i] + radii[j];
+
+        robot.sphere_centres_into(&base, robot.home(), opening, &mut scratch, &mut c)?;
+        let mut reason: Vec<Option<IgnoreReason>> = Vec::with_capacity(n * n.saturating_sub(1) / 2);
+        let mut candidates = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let r = if bodies[i] == bodies[j] {
+                    Some(IgnoreReason::SameBody)
+                } else if bodies[i].abs_diff(bodies[j]) == 1 {
+                    Some(IgnoreReason::AdjacentBodies)
+                } else if overlap(&c, i, j) {
+                    Some(IgnoreReason::OverlapAtHome)
+                } else {
+                    candidates.push((reason.len(), i, j));
+                    None
+                };
+                reason.push(r);
+            }
+        }
+        let mut counts = vec![0usize; candidates.len()];
+        let mut rng = StdRng::seed_from_u64(IGNORE_SEED);
+        let mut q = vec![0.0; robot.dof()];
+        for _ in 0..RANDOM_CONFIGS {
+            for (x, v) in q.iter_mut().zip(robot.chain().variables()) {
+                let (lo, hi) = v.sampling_range();
+                *x = if hi > lo {
+                    rng.random_range(lo..hi)
+                } else {
+                    lo
+                };
+            }
+            robot.sphere_centres_into(&base, &q, opening, &mut scratch, &mut c)?;
+            for (k, &(_, i, j)) in candidates.iter().enumerate() {
+                if overlap(&c, i, j) {
+                    counts[k] += 1;
+                }
+            }
+        }
+        let threshold = (ALWAYS_OVERLAP_FRACTION * RANDOM_CONFIGS as f64).ceil() as usize;
+        for (k, &(slot, _, _)) in candidates.iter().enumerate() {
+            if counts[k] >= threshold {
+                reason[slot] = Some(IgnoreReason::AlwaysOverlapping);
+            }
+        }
+        let mut pairs = Vec::new();
+        let mut ignored = [0usize; 4];
+        let mut slot = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                match reason[slot] {
+                    None => pairs.push((i as u32, j as u32)),
+                    Some(r) => ignored[r as usize] += 1,
+                }
+                slot += 1;
+            }
+        }
+        Ok(Self {
+            pairs,
+            ignored,
+            bodies,
+        })
+    }
+
+    /// The checked pairs `(i, j)`, `i < j`, indices into [`Robot::sphere_centres`].
+    pub fn pairs(&self) -> &[(u32, u32)] {
+        &self.pairs
+    }
+
+    /// How many pairs were ignored for `reason`.
+    pub fn ignored(&self, reason: IgnoreReason) -> usize {
+        self.ignored[reason as usize]
+    }
+
+    /// The body (chain frame) of every sphere, as used by rules 1 and 2.
+    pub fn bodies(&self) -> &[usize] {
+        &self.bodies
+    }
+
+    /// Whether the pair `(i, j)` (any order) is checked.
+    pub fn is_checked(&self, i: usize, j: usize) -> bool {
+        let (a, b) = (i.min(j) as u32, i.max(j) as u32);
+        self.pairs.binary_search(&(a, b)).is_ok()
+    }
+
+    /// `d_self` and the pair attaining it, from world sphere centres and radii; `None` when no
+    /// pair is checked (the term is then vacuous and scores +1, like Eq. 10 with no obstacles).
+    pub fn min_clearance(
+        &self,
+        centres: &[Vector3<f64>],
+        radii: &[f64],
+    ) -> Option<(f64, (usize, usize))> {
+        let mut best: Option<(f64, (usize, usize))> = None;
+        for &(i, j) in &self.pairs {
+            let (i, j) = (i as usize, j as usize);
+            let d = (centres[i] - centres[j]).norm() - radii[i] - radii[j];
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, (i, j)));
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::builtin;
+
+    #[test]
+    fn home_is_self_collision_free_and_rules_apply() {
+        for robot in [builtin::panda(), builtin::ur5e()] {
+            let g = robot.gripper().map_or(0.0, |g| g.max_opening);
+            let m = SelfCollisionModel::new(&robot, g).unwrap();
+            let n = robot.num_spheres();
+            let total: usize = m.pairs().len()
+                + [
+                    IgnoreReason::SameBody,
+                    IgnoreReason::AdjacentBodies,
+                    IgnoreReason::OverlapAtHome,
+                    IgnoreReason::AlwaysOverlapping,
+                ]
+                .iter()
+                .map(|r| m.ignored(*r))
+                .sum::<usize>();
+            assert_eq!(total, n * (n - 1) / 2);
+            assert!(!m.pairs().is_empty(), "{}", robot.name());
+            let c: Vec<Vector3<f64>> = robot
+                .sphere_centres(&Isometry3::identity(), robot.home(), g)
+                .unwrap()
+                .into_iter()
+                .map(|p| p.coords)
+                .collect();
+            let (d, _) = m.min_clearance(&c, &robot.sphere_radii()).unwrap();
+            assert!(d > 0.0, "{}: home d_self {d}", robot.name());
+            for &(i, j) in m.pairs() {
+                assert!(m.bodies()[i as usize].abs_diff(m.bodies()[j as usize]) >= 2);
+            }
+        }
+    }
+}
