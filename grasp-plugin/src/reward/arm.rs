@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::error::RewardError;
-use super::self_collision::SelfCollisionModel;
+use super::self_collision::{SelfCollisionModel, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
 use super::{EvaluatorOptions, RewardConfig};
 use crate::robot::{Frame, IkConfig, IkSolution, KinScratch, Robot, so3_log};
@@ -18,8 +18,8 @@ use crate::scene::{CloudIndex, Scene};
 pub struct Verdicts {
     /// `e_pos ≤ reach_pos` and `e_rot ≤ reach_rot` of the [`IkConfig`] (1 cm / 2° by default).
     pub reachable: bool,
-    /// `d_env > 0`: no sphere (arm or gripper) penetrates or touches an obstacle. True without
-    /// obstacles.
+    /// `d_env > 0`: no moving sphere (arm links past the base frame, and the gripper) penetrates
+    /// or touches an obstacle. True without obstacles.
     pub collision_free_env: bool,
     /// `d_self > 0` over the checked sphere pairs (see [`super::self_collision`]).
     pub collision_free_self: bool,
@@ -41,7 +41,8 @@ pub struct GraspMeasures {
     pub e_ik: f64,
     /// Whether IK met its early-exit tolerances.
     pub ik_converged: bool,
-    /// `d_env` (Eq. 10, all spheres incl. gripper, m); `None` when the scene has no obstacles.
+    /// `d_env` (Eq. 10, m): every sphere that moves with `q` (all links but the base frame's, and
+    /// the gripper) against every obstacle; `None` when the scene has no obstacles.
     pub d_env: Option<f64>,
     /// Name of the obstacle attaining `d_env`.
     pub env_obstacle: Option<String>,
@@ -110,6 +111,7 @@ pub(crate) struct ArmScratch {
     kin: KinScratch,
     centres: Vec<Vector3<f64>>,
     points: Vec<Point3<f64>>,
+    env_points: Vec<Point3<f64>>,
 }
 
 /// One robot at one base pose, with everything precomputed that does not depend on the grasp.
@@ -121,6 +123,9 @@ pub(crate) struct ArmModel {
     pub opening: f64,
     radii: Vec<f64>,
     n_arm: usize,
+    /// Indices of the spheres checked against obstacles: all but those on the base frame.
+    env_spheres: Vec<usize>,
+    env_radii: Vec<f64>,
     pub self_model: SelfCollisionModel,
     ik: IkConfig,
     salt: u64,
@@ -181,8 +186,17 @@ impl ArmModel {
             (_, None) => 0.0,
         };
         let self_model = SelfCollisionModel::new(&robot, opening).map_err(RewardError::Opening)?;
+        let radii = robot.sphere_radii();
+        // Base-frame spheres do not move with q: their obstacle clearance is a property of where
+        // the robot is mounted (a base sphere dips into the floor or table it stands on), a
+        // constant that would otherwise mask the grasp-dependent signal.
+        let env_spheres: Vec<usize> =
+            sphere_bodies(&robot).iter().enumerate().filter(|(_, b)| **b != 0).map(|(i, _)| i).collect();
+        let env_radii = env_spheres.iter().map(|&i| radii[i]).collect();
         Ok(Self {
-            radii: robot.sphere_radii(),
+            env_spheres,
+            env_radii,
+            radii,
             n_arm: robot.spheres().len(),
             base_frame: Frame::from_isometry(&base),
             base,
@@ -199,6 +213,7 @@ impl ArmModel {
             kin: KinScratch::new(&self.robot),
             centres: vec![Vector3::zeros(); self.robot.num_spheres()],
             points: vec![Point3::origin(); self.robot.num_spheres()],
+            env_points: vec![Point3::origin(); self.env_spheres.len()],
         }
     }
 
@@ -262,7 +277,10 @@ impl ArmModel {
         for (p, c) in scratch.points.iter_mut().zip(&scratch.centres) {
             *p = Point3::from(*c);
         }
-        let env = match ctx.scene.min_clearance(&scratch.points, &self.radii) {
+        for (p, &i) in scratch.env_points.iter_mut().zip(&self.env_spheres) {
+            *p = scratch.points[i];
+        }
+        let env = match ctx.scene.min_clearance(&scratch.env_points, &self.env_radii) {
             Ok(env) if !env.distance.is_nan() => env,
             _ => return worst(),
         };
@@ -311,7 +329,7 @@ impl ArmModel {
                     .obstacle
                     .and_then(|j| ctx.scene.obstacles().get(j))
                     .map(|o| o.name().to_string()),
-                env_sphere: env.sphere,
+                env_sphere: env.sphere.and_then(|k| self.env_spheres.get(k).copied()),
                 d_obj,
                 d_obj_min,
                 d_self,

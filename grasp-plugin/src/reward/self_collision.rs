@@ -12,11 +12,17 @@
 //!    differ by one).
 //! 3. **Overlapping at home**: the pair overlaps at the robot's home configuration, which is
 //!    collision-free by construction for a real robot, so the overlap is a modelling artefact.
-//! 4. **Almost always overlapping**: the pair overlaps in at least
-//!    [`ALWAYS_OVERLAP_FRACTION`] of [`RANDOM_CONFIGS`] uniform random configurations (seeded,
-//!    so the set is deterministic). This catches pairs two joints apart whose links are short
-//!    (e.g. the Panda's shoulder, where joints 1 and 2 share a centre) — the same rule as the
-//!    "always in collision" pass of the MoveIt setup assistant.
+//! 4. **Almost always in contact**: the pair's clearance is below [`NEAR_CONTACT_MARGIN`] (1 cm)
+//!    in at least [`ALWAYS_OVERLAP_FRACTION`] of [`RANDOM_CONFIGS`] uniform random
+//!    configurations (seeded, so the set is deterministic). This is the "always in collision"
+//!    pass of the MoveIt setup assistant with a margin: it catches pairs two joints apart on short
+//!    links whose distance is fixed by the kinematic structure, e.g. the Panda's link-5 and
+//!    link-7 spheres at the wrist, which sit 1.5 mm apart in every configuration and would
+//!    otherwise pin `d_self` near zero for every grasp.
+//! 5. **Invariant**: the pair's clearance varies by less than [`INVARIANT_RANGE`] (1 mm) over
+//!    the same random configurations. Spheres on the axis of the joint between two bodies keep a
+//!    fixed distance whatever `q` is; such a pair carries no information and would only cap
+//!    `d_self` (hence `r_self`) at a constant.
 //!
 //! Every other pair is checked. The rule is applied with the evaluator's gripper opening.
 
@@ -28,8 +34,12 @@ use crate::robot::{Frame, KinScratch, Robot, RobotError};
 
 /// Number of random configurations of rule 4.
 pub const RANDOM_CONFIGS: usize = 1000;
-/// Overlap fraction from which a pair counts as always overlapping (rule 4).
+/// Fraction of random configurations from which a pair counts as always in contact (rule 4).
 pub const ALWAYS_OVERLAP_FRACTION: f64 = 0.95;
+/// Clearance (m) below which a pair counts as in contact for rule 4.
+pub const NEAR_CONTACT_MARGIN: f64 = 0.01;
+/// Clearance range (m) under which a pair counts as invariant (rule 5).
+pub const INVARIANT_RANGE: f64 = 1e-3;
 /// Fixed seed of rule 4: the ignore set is a property of the robot, not of an evaluator's seed.
 const IGNORE_SEED: u64 = 0x5e1f_c011;
 
@@ -43,7 +53,9 @@ pub enum IgnoreReason {
     /// Rule 3.
     OverlapAtHome,
     /// Rule 4.
-    AlwaysOverlapping,
+    AlwaysInContact,
+    /// Rule 5.
+    Invariant,
 }
 
 /// The checked sphere pairs of one robot, computed once.
@@ -52,7 +64,7 @@ pub struct SelfCollisionModel {
     /// Pairs `(i, j)`, `i < j`, in [`Robot::sphere_centres`] order, that are checked.
     pairs: Vec<(u32, u32)>,
     /// How many pairs each rule removed, in [`IgnoreReason`] order.
-    ignored: [usize; 4],
+    ignored: [usize; 5],
     /// Chain-frame index ("body") of every sphere.
     bodies: Vec<usize>,
 }
@@ -97,6 +109,7 @@ impl SelfCollisionModel {
             }
         }
         let mut counts = vec![0usize; candidates.len()];
+        let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); candidates.len()];
         let mut rng = StdRng::seed_from_u64(IGNORE_SEED);
         let mut q = vec![0.0; robot.dof()];
         for _ in 0..RANDOM_CONFIGS {
@@ -110,19 +123,23 @@ impl SelfCollisionModel {
             }
             robot.sphere_centres_into(&base, &q, opening, &mut scratch, &mut c)?;
             for (k, &(_, i, j)) in candidates.iter().enumerate() {
-                if overlap(&c, i, j) {
+                let d = (c[i] - c[j]).norm() - radii[i] - radii[j];
+                if d < NEAR_CONTACT_MARGIN {
                     counts[k] += 1;
                 }
+                range[k] = (range[k].0.min(d), range[k].1.max(d));
             }
         }
         let threshold = (ALWAYS_OVERLAP_FRACTION * RANDOM_CONFIGS as f64).ceil() as usize;
         for (k, &(slot, _, _)) in candidates.iter().enumerate() {
             if counts[k] >= threshold {
-                reason[slot] = Some(IgnoreReason::AlwaysOverlapping);
+                reason[slot] = Some(IgnoreReason::AlwaysInContact);
+            } else if range[k].1 - range[k].0 < INVARIANT_RANGE {
+                reason[slot] = Some(IgnoreReason::Invariant);
             }
         }
         let mut pairs = Vec::new();
-        let mut ignored = [0usize; 4];
+        let mut ignored = [0usize; 5];
         let mut slot = 0;
         for i in 0..n {
             for j in i + 1..n {
@@ -196,7 +213,8 @@ mod tests {
                     IgnoreReason::SameBody,
                     IgnoreReason::AdjacentBodies,
                     IgnoreReason::OverlapAtHome,
-                    IgnoreReason::AlwaysOverlapping,
+                    IgnoreReason::AlwaysInContact,
+                    IgnoreReason::Invariant,
                 ]
                 .iter()
                 .map(|r| m.ignored(*r))
