@@ -339,3 +339,40 @@ fn a_given_cloud_is_used() {
     let g2 = ev2.evaluate_at(&top(), &g.q).unwrap();
     assert!(m(&g2).d_obj_min < 0.0 && !g2.verdicts.collision_free_object);
 }
+
+#[test]
+fn self_clearance_is_the_minimum_over_checked_pairs() {
+    let ev = evaluator(0);
+    let robot = ev.robot();
+    let model = ev.self_collision();
+    let radii = robot.sphere_radii();
+    let mut rng = StdRng::seed_from_u64(21);
+    let (mut colliding, n) = (0, 400);
+    for _ in 0..n {
+        let q: Vec<f64> = robot
+            .chain()
+            .variables()
+            .iter()
+            .map(|v| {
+                let (lo, hi) = v.sampling_range();
+                rng.random_range(lo..hi)
+            })
+            .collect();
+        let g = ev.evaluate_at(&top(), &q).unwrap();
+        let c = robot.sphere_centres(ev.base(), &q, ev.gripper_opening()).unwrap();
+        let brute = model
+            .pairs()
+            .iter()
+            .map(|&(i, j)| (c[i as usize] - c[j as usize]).norm() - radii[i as usize] - radii[j as usize])
+            .fold(f64::INFINITY, f64::min);
+        let d = m(&g).d_self.unwrap();
+        assert!((d - brute).abs() < 1e-12, "{d} vs {brute}");
+        let (i, j) = m(&g).self_pair.unwrap();
+        assert!(model.is_checked(i, j) && model.bodies()[i].abs_diff(model.bodies()[j]) >= 2);
+        assert_eq!(g.verdicts.collision_free_self, d > 0.0);
+        colliding += (d <= 0.0) as usize;
+    }
+    // Real self-collisions exist among random configurations, but they are the exception once
+    // the modelling overlaps are ignored (about 4 % for the Panda).
+    assert!(colliding > 0 && colliding < n / 8, "{colliding} of {n}");
+}

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::error::RewardError;
-use super::self_collision::{SelfCollisionModel, sphere_bodies};
+use super::self_collision::{SelfCollisionModel, default_ignored_links, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
 use super::{EvaluatorOptions, RewardConfig};
 use crate::robot::{Frame, IkConfig, IkSolution, KinScratch, Robot, so3_log};
@@ -185,7 +185,9 @@ impl ArmModel {
             (None, Some(g)) => g.max_opening,
             (_, None) => 0.0,
         };
-        let self_model = SelfCollisionModel::new(&robot, opening).map_err(RewardError::Opening)?;
+        let ignore = options.self_collision_ignore.clone().unwrap_or_else(|| default_ignored_links(robot.name()));
+        let self_model =
+            SelfCollisionModel::with_ignored_links(&robot, opening, &ignore).map_err(RewardError::Opening)?;
         let radii = robot.sphere_radii();
         // Base-frame spheres do not move with q: their obstacle clearance is a property of where
         // the robot is mounted (a base sphere dips into the floor or table it stands on), a

@@ -28,6 +28,9 @@ pub struct EvaluatorOptions {
     /// Gripper opening (m) for the gripper spheres; `None`: fully open (`max_opening`), the
     /// state in which a grasp is approached.
     pub gripper_opening: Option<f64>,
+    /// Link-name pairs excluded from `d_self` (rule 6 of [`super::self_collision`]); `None`: the
+    /// robot's defaults from [`super::self_collision::default_ignored_links`].
+    pub self_collision_ignore: Option<Vec<(String, String)>>,
 }
 
 impl Default for EvaluatorOptions {
@@ -38,6 +41,7 @@ impl Default for EvaluatorOptions {
             seed: 0,
             cloud: CloudSource::default(),
             gripper_opening: None,
+            self_collision_ignore: None,
         }
     }
 }

@@ -51,5 +51,5 @@ pub use error::RewardError;
 pub use evaluator::{
     ArmPlacement, EvaluatorOptions, SingleArmEvaluator, resolve_cloud, robot_for_placement,
 };
-pub use self_collision::{IgnoreReason, SelfCollisionModel};
+pub use self_collision::{IgnoreReason, SelfCollisionModel, default_ignored_links};
 pub use terms::{ArmMeasures, SingleArmTerms};

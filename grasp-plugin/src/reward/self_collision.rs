@@ -24,6 +24,13 @@
 //!    fixed distance whatever `q` is; such a pair carries no information and would only cap
 //!    `d_self` (hence `r_self`) at a constant.
 //!
+//! 6. **Listed link pairs**: pairs of links named in an explicit ignore list (the gripper's
+//!    spheres go by the pseudo-link name [`GRIPPER_LINK`]). [`default_ignored_links`] ships the
+//!    list for the built-in Panda: its sphere file over-covers the elbow and the wrist, so the
+//!    link-5 spheres overlap link 3 in 47 % and link 7 in 26 % of random configurations — poses
+//!    the real arm's joint-4 and joint-6 limits are designed to keep apart. Without the list,
+//!    half of all Panda configurations would score as self-colliding.
+//!
 //! Every other pair is checked. The rule is applied with the evaluator's gripper opening.
 
 use nalgebra::{Isometry3, Vector3};
@@ -40,6 +47,19 @@ pub const ALWAYS_OVERLAP_FRACTION: f64 = 0.95;
 pub const NEAR_CONTACT_MARGIN: f64 = 0.01;
 /// Clearance range (m) under which a pair counts as invariant (rule 5).
 pub const INVARIANT_RANGE: f64 = 1e-3;
+/// The pseudo-link name of the gripper's spheres in ignore lists.
+pub const GRIPPER_LINK: &str = "gripper";
+
+/// The link pairs of rule 6 for a robot by name: the built-in Panda's elbow and wrist pairs,
+/// nothing for other robots (the UR5e's long links need no list).
+pub fn default_ignored_links(robot_name: &str) -> Vec<(String, String)> {
+    let pairs: &[(&str, &str)] = match robot_name {
+        "panda" => &[("panda_link3", "panda_link5"), ("panda_link5", "panda_link7"), ("panda_link5", GRIPPER_LINK)],
+        _ => &[],
+    };
+    pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect()
+}
+
 /// Fixed seed of rule 4: the ignore set is a property of the robot, not of an evaluator's seed.
 const IGNORE_SEED: u64 = 0x5e1f_c011;
 
@@ -56,6 +76,8 @@ pub enum IgnoreReason {
     AlwaysInContact,
     /// Rule 5.
     Invariant,
+    /// Rule 6.
+    Listed,
 }
 
 /// The checked sphere pairs of one robot, computed once.
@@ -64,7 +86,7 @@ pub struct SelfCollisionModel {
     /// Pairs `(i, j)`, `i < j`, in [`Robot::sphere_centres`] order, that are checked.
     pairs: Vec<(u32, u32)>,
     /// How many pairs each rule removed, in [`IgnoreReason`] order.
-    ignored: [usize; 5],
+    ignored: [usize; 6],
     /// Chain-frame index ("body") of every sphere.
     bodies: Vec<usize>,
 }
@@ -79,9 +101,27 @@ pub fn sphere_bodies(robot: &Robot) -> Vec<usize> {
 }
 
 impl SelfCollisionModel {
-    /// Applies rules 1–4 to `robot` with the gripper at `opening` metres.
+    /// Applies rules 1–6 to `robot` with the gripper at `opening` metres, with the default link
+    /// list of [`default_ignored_links`].
     pub fn new(robot: &Robot, opening: f64) -> Result<Self, RobotError> {
+        Self::with_ignored_links(robot, opening, &default_ignored_links(robot.name()))
+    }
+
+    /// Like [`SelfCollisionModel::new`] with an explicit rule-6 list of link-name pairs (either
+    /// order; names that match no sphere are ignored).
+    pub fn with_ignored_links(robot: &Robot, opening: f64, links: &[(String, String)]) -> Result<Self, RobotError> {
         let n = robot.num_spheres();
+        let names: Vec<&str> = robot
+            .spheres()
+            .spheres()
+            .iter()
+            .map(|s| s.link.as_str())
+            .chain(std::iter::repeat(GRIPPER_LINK))
+            .take(n)
+            .collect();
+        let listed = |i: usize, j: usize| {
+            links.iter().any(|(a, b)| (names[i] == a && names[j] == b) || (names[i] == b && names[j] == a))
+        };
         let bodies = sphere_bodies(robot);
         let radii = robot.sphere_radii();
         let base = Frame::from_isometry(&Isometry3::identity());
@@ -99,6 +139,8 @@ impl SelfCollisionModel {
                     Some(IgnoreReason::SameBody)
                 } else if bodies[i].abs_diff(bodies[j]) == 1 {
                     Some(IgnoreReason::AdjacentBodies)
+                } else if listed(i, j) {
+                    Some(IgnoreReason::Listed)
                 } else if overlap(&c, i, j) {
                     Some(IgnoreReason::OverlapAtHome)
                 } else {
@@ -139,7 +181,7 @@ impl SelfCollisionModel {
             }
         }
         let mut pairs = Vec::new();
-        let mut ignored = [0usize; 5];
+        let mut ignored = [0usize; 6];
         let mut slot = 0;
         for i in 0..n {
             for j in i + 1..n {
@@ -215,6 +257,7 @@ mod tests {
                     IgnoreReason::OverlapAtHome,
                     IgnoreReason::AlwaysInContact,
                     IgnoreReason::Invariant,
+                    IgnoreReason::Listed,
                 ]
                 .iter()
                 .map(|r| m.ignored(*r))
