@@ -147,6 +147,11 @@ fn deterministic_bounded_and_nan_safe() {
     assert!(out.iter().all(|r| r.is_finite()));
     assert_eq!(out[1], -ev.bound());
     assert_eq!(out[2], a[0].reward);
+    let se3 = [tote_pair(), bad, pairs[0]].map(|[x, y]| [manifolds::SE3::from_isometry(&x), manifolds::SE3::from_isometry(&y)]);
+    let mut out2 = vec![0.0; 3];
+    Potential::<[manifolds::SE3; 2]>::reward(&ev, &se3, &mut out2);
+    assert_eq!(out2[1], -ev.bound());
+    assert!((out2[0] - out[0]).abs() < 1e-6 && (out2[2] - out[2]).abs() < 1e-6);
 }
 
 #[test]

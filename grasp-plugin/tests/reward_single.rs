@@ -275,6 +275,13 @@ fn potential_matches_the_evaluation_totals() {
     Potential::<Isometry3<f64>>::reward(&ev, &poses, &mut out);
     let totals: Vec<f64> = ev.evaluate(&poses).iter().map(|g| g.reward).collect();
     assert_eq!(out, totals);
+    // The same through the manifolds crate's SE(3) state.
+    let se3: Vec<manifolds::SE3> = poses.iter().map(manifolds::SE3::from_isometry).collect();
+    let mut out2 = vec![0.0; poses.len()];
+    Potential::<manifolds::SE3>::reward(&ev, &se3, &mut out2);
+    for (a, b) in out.iter().zip(&out2) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
 }
 
 #[test]
