@@ -1,7 +1,9 @@
 //! Dual-arm reward (Eq. 15): assignment by IK residual, swap invariance, inter-arm clearance,
 //! bounds, determinism, non-finite input and construction errors, on the built-in dual-arm scene.
 
-use grasp_plugin::reward::{DualArmEvaluator, DualEvaluation, DualPlacement, EvaluatorOptions, RewardError};
+use grasp_plugin::reward::{
+    DualArmEvaluator, DualEvaluation, DualPlacement, EvaluatorOptions, RewardError,
+};
 use grasp_plugin::robot::{IkConfig, dual_assign};
 use grasp_plugin::scene::{Scene, builtin};
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -14,7 +16,10 @@ fn scene() -> Scene {
 }
 
 fn evaluator(seed: u64) -> DualArmEvaluator {
-    let opts = EvaluatorOptions { seed, ..Default::default() };
+    let opts = EvaluatorOptions {
+        seed,
+        ..Default::default()
+    };
     DualArmEvaluator::from_scene(&scene(), DualPlacement::Scene, &opts).unwrap()
 }
 
@@ -23,7 +28,10 @@ fn pose(at: Point3<f64>, z: Vector3<f64>, x: Vector3<f64>) -> Isometry3<f64> {
     let z = z.normalize();
     let x = (x - z * x.dot(&z)).normalize();
     let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, z.cross(&x), z]));
-    Isometry3::from_parts(Translation3::from(at.coords), UnitQuaternion::from_rotation_matrix(&r))
+    Isometry3::from_parts(
+        Translation3::from(at.coords),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
 
 /// Top-down grasps on the tote (yaw 0.2) at local y = ±0.08, closing along the tote's long axis;
@@ -35,15 +43,29 @@ fn tote_pair() -> [Isometry3<f64>; 2] {
     );
     let long = tote.rotation * Vector3::x();
     let at = |y: f64| tote * Point3::new(0.0, y, 0.0) + Vector3::new(0.0, 0.0, 0.075 - 0.03 + 0.15);
-    [pose(at(0.08), -Vector3::z(), long), pose(at(-0.08), -Vector3::z(), long)]
+    [
+        pose(at(0.08), -Vector3::z(), long),
+        pose(at(-0.08), -Vector3::z(), long),
+    ]
 }
 
 fn random_pairs(n: usize, seed: u64) -> Vec<[Isometry3<f64>; 2]> {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut one = || {
-        let t = Vector3::new(rng.random_range(0.2..1.0), rng.random_range(-0.6..0.6), rng.random_range(0.45..1.0));
-        let a = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-        Isometry3::from_parts(Translation3::from(t), UnitQuaternion::from_scaled_axis(a * 2.0))
+        let t = Vector3::new(
+            rng.random_range(0.2..1.0),
+            rng.random_range(-0.6..0.6),
+            rng.random_range(0.45..1.0),
+        );
+        let a = Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        Isometry3::from_parts(
+            Translation3::from(t),
+            UnitQuaternion::from_scaled_axis(a * 2.0),
+        )
     };
     (0..n).map(|_| [one(), one()]).collect()
 }
@@ -51,15 +73,24 @@ fn random_pairs(n: usize, seed: u64) -> Vec<[Isometry3<f64>; 2]> {
 fn check_eq_15(e: &DualEvaluation, ev: &DualArmEvaluator) {
     let c = ev.config();
     let expected = c.weights.inter * e.r_inter + e.arms[0].reward.min(e.arms[1].reward);
-    assert!((e.reward - expected).abs() < 1e-12, "{} vs {expected}", e.reward);
+    assert!(
+        (e.reward - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        e.reward
+    );
     assert!(e.reward.abs() <= ev.bound());
     assert!((-1.0..=1.0).contains(&e.r_inter));
     if let Some(d) = e.d_inter {
         assert!((e.r_inter - (d / c.scales.inter).tanh()).abs() < 1e-12);
         assert_eq!(e.collision_free_inter, d > 0.0);
     }
-    assert_eq!(e.feasible, e.collision_free_inter && e.arms[0].verdicts.feasible && e.arms[1].verdicts.feasible);
-    assert!(e.ik_total <= e.other_ik_total);
+    assert_eq!(
+        e.feasible,
+        e.collision_free_inter && e.arms[0].verdicts.feasible && e.arms[1].verdicts.feasible
+    );
+    if let Some(other) = e.other_ik_total {
+        assert!(e.ik_total <= other);
+    }
 }
 
 #[test]
@@ -71,7 +102,11 @@ fn tote_pair_is_evaluated_with_breakdowns_and_is_swap_invariant() {
     for x in &e {
         check_eq_15(x, &ev);
         assert!(!x.non_finite && x.arms.iter().all(|g| g.measures.is_some()));
-        assert!(x.arms.iter().all(|g| g.verdicts.reachable), "{:?}", x.arms.iter().map(|g| g.verdicts).collect::<Vec<_>>());
+        assert!(
+            x.arms.iter().all(|g| g.verdicts.reachable),
+            "{:?}",
+            x.arms.iter().map(|g| g.verdicts).collect::<Vec<_>>()
+        );
         assert!(x.d_inter.unwrap() > 0.0);
     }
     // Arm 0 ("left", at y = +0.65) takes the +y grasp whichever order the pair comes in.
@@ -85,14 +120,20 @@ fn tote_pair_is_evaluated_with_breakdowns_and_is_swap_invariant() {
 
 #[test]
 fn assignment_picks_the_lower_total_residual() {
-    let ev = evaluator(1);
+    let ev = evaluator(1).with_exhaustive_assignment(true);
     // Each pose is within reach of the near arm only (UR5e reach ≈ 0.85 m).
     let near_left = pose(Point3::new(0.55, 0.3, 0.75), -Vector3::z(), Vector3::x());
     let near_right = pose(Point3::new(0.55, -0.3, 0.75), -Vector3::z(), Vector3::x());
     let e = ev.evaluate_one(&[near_right, near_left]);
     check_eq_15(&e, &ev);
     assert!(e.swapped && e.pose_of_arm == [1, 0], "{e:?}");
-    assert!(e.ik_total + 0.1 < e.other_ik_total, "{} vs {}", e.ik_total, e.other_ik_total);
+    let other = e.other_ik_total.unwrap();
+    assert!(e.ik_total + 0.1 < other, "{} vs {other}", e.ik_total);
+    // The default (early-out) evaluator makes the same choice without solving the far arm.
+    let fast = evaluator(1).evaluate_one(&[near_right, near_left]);
+    assert_eq!(fast.pose_of_arm, [1, 0]);
+    assert_eq!(fast.other_ik_total, None);
+    assert_eq!(fast.reward, e.reward);
     let sum = e.arms[0].measures.as_ref().unwrap().e_ik + e.arms[1].measures.as_ref().unwrap().e_ik;
     assert!((sum - e.ik_total).abs() < 1e-9);
     // The robot module's assignment agrees.
@@ -101,14 +142,17 @@ fn assignment_picks_the_lower_total_residual() {
     assert_eq!(r.swapped, e.swapped);
 
     // Over random pairs the chosen assignment is never the worse one, and swapping the pair
-    // never changes the reward.
+    // never changes the reward or which pose each arm gets, with or without the early-out.
     let pairs = random_pairs(12, 3);
     let swapped: Vec<_> = pairs.iter().map(|[a, b]| [*b, *a]).collect();
-    for (x, y) in ev.evaluate(&pairs).iter().zip(ev.evaluate(&swapped)) {
-        check_eq_15(x, &ev);
-        assert_eq!(x.reward, y.reward);
-        if x.ik_total != x.other_ik_total {
+    for ev in [evaluator(1), ev] {
+        let (xs, ys) = (ev.evaluate(&pairs), ev.evaluate(&swapped));
+        for (i, (x, y)) in xs.iter().zip(&ys).enumerate() {
+            check_eq_15(x, &ev);
+            assert_eq!(x.reward, y.reward);
             assert_eq!(x.pose_of_arm, [y.pose_of_arm[1], y.pose_of_arm[0]]);
+            let chosen = |e: &DualEvaluation, k: usize| pairs[i][e.pose_of_arm[k]];
+            assert_eq!(chosen(x, 0), swapped[i][y.pose_of_arm[0]]);
         }
     }
 }
@@ -129,7 +173,10 @@ fn arms_reaching_into_the_same_spot_collide_with_each_other() {
 fn deterministic_bounded_and_nan_safe() {
     let pairs = random_pairs(16, 8);
     let a = evaluator(5).evaluate(&pairs);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let b = pool.install(|| evaluator(5).evaluate(&pairs));
     assert_eq!(a, b);
     let ev = evaluator(5);
@@ -147,7 +194,12 @@ fn deterministic_bounded_and_nan_safe() {
     assert!(out.iter().all(|r| r.is_finite()));
     assert_eq!(out[1], -ev.bound());
     assert_eq!(out[2], a[0].reward);
-    let se3 = [tote_pair(), bad, pairs[0]].map(|[x, y]| [manifolds::SE3::from_isometry(&x), manifolds::SE3::from_isometry(&y)]);
+    let se3 = [tote_pair(), bad, pairs[0]].map(|[x, y]| {
+        [
+            manifolds::SE3::from_isometry(&x),
+            manifolds::SE3::from_isometry(&y),
+        ]
+    });
     let mut out2 = vec![0.0; 3];
     Potential::<[manifolds::SE3; 2]>::reward(&ev, &se3, &mut out2);
     assert_eq!(out2[1], -ev.bound());
@@ -157,12 +209,37 @@ fn deterministic_bounded_and_nan_safe() {
 #[test]
 fn construction_errors() {
     let single = builtin::load("single_arm_shelf").unwrap();
-    let e = DualArmEvaluator::from_scene(&single, DualPlacement::Scene, &EvaluatorOptions::default()).unwrap_err();
-    assert!(matches!(e, RewardError::PlacementCount { expected: 2, found: 1, .. }), "{e}");
-    let e = DualArmEvaluator::from_scene(&scene(), DualPlacement::Indices([1, 1]), &EvaluatorOptions::default()).unwrap_err();
+    let e =
+        DualArmEvaluator::from_scene(&single, DualPlacement::Scene, &EvaluatorOptions::default())
+            .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RewardError::PlacementCount {
+                expected: 2,
+                found: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = DualArmEvaluator::from_scene(
+        &scene(),
+        DualPlacement::Indices([1, 1]),
+        &EvaluatorOptions::default(),
+    )
+    .unwrap_err();
     assert_eq!(e, RewardError::SamePlacement(1));
-    let e = DualArmEvaluator::from_scene(&scene(), DualPlacement::Indices([0, 2]), &EvaluatorOptions::default()).unwrap_err();
-    assert!(matches!(e, RewardError::PlacementIndex { index: 2, found: 2 }));
+    let e = DualArmEvaluator::from_scene(
+        &scene(),
+        DualPlacement::Indices([0, 2]),
+        &EvaluatorOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(
+        e,
+        RewardError::PlacementIndex { index: 2, found: 2 }
+    ));
     let mut opts = EvaluatorOptions::default();
     opts.reward.weights.inter = -0.5;
     let e = DualArmEvaluator::from_scene(&scene(), DualPlacement::Scene, &opts).unwrap_err();

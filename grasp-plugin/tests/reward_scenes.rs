@@ -3,13 +3,16 @@
 use std::path::PathBuf;
 
 use grasp_plugin::reward::{
-    ArmPlacement, DualArmEvaluator, DualPlacement, EvaluatorOptions, RewardConfig, SingleArmEvaluator,
+    ArmPlacement, DualArmEvaluator, DualPlacement, EvaluatorOptions, RewardConfig,
+    SingleArmEvaluator,
 };
 use grasp_plugin::scene::Scene;
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 fn scene_file(name: &str) -> Scene {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes").join(format!("{name}.toml"));
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(format!("{name}.toml"));
     Scene::load(&p).unwrap()
 }
 
@@ -17,13 +20,18 @@ fn pose(at: Point3<f64>, z: Vector3<f64>, x: Vector3<f64>) -> Isometry3<f64> {
     let z = z.normalize();
     let x = (x - z * x.dot(&z)).normalize();
     let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, z.cross(&x), z]));
-    Isometry3::from_parts(Translation3::from(at.coords), UnitQuaternion::from_rotation_matrix(&r))
+    Isometry3::from_parts(
+        Translation3::from(at.coords),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
 }
 
 #[test]
 fn single_arm_shelf_file() {
     let scene = scene_file("single_arm_shelf");
-    let ev = SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap();
+    let ev =
+        SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default())
+            .unwrap();
     // No cloud in the file: 2,048 samples of the can's surface stand in for it.
     assert!(scene.point_cloud().is_none());
     assert_eq!(ev.cloud_len(), 2048);
@@ -37,7 +45,12 @@ fn single_arm_shelf_file() {
         println!("{}", serde_json::to_string(g).unwrap());
         let m = g.measures.as_ref().unwrap();
         assert!(g.reward.is_finite() && g.reward.abs() <= ev.bound());
-        assert!(m.d_env.is_some() && scene.obstacle_index(m.env_obstacle.as_deref().unwrap()).is_some());
+        assert!(
+            m.d_env.is_some()
+                && scene
+                    .obstacle_index(m.env_obstacle.as_deref().unwrap())
+                    .is_some()
+        );
         assert_eq!(g.q.len(), 7);
     }
     assert!(e[0].verdicts.reachable, "{:?}", e[0]);
@@ -47,14 +60,21 @@ fn single_arm_shelf_file() {
         &EvaluatorOptions::default(),
     )
     .unwrap();
-    assert_eq!(same.evaluate(&[front, top]), e, "file and embedded copy must agree");
+    assert_eq!(
+        same.evaluate(&[front, top]),
+        e,
+        "file and embedded copy must agree"
+    );
 }
 
 #[test]
 fn dual_arm_box_file_with_a_config_file() {
     let scene = scene_file("dual_arm_box");
     let config = RewardConfig::from_toml_str("[weights]\ninter = 2.0\n").unwrap();
-    let opts = EvaluatorOptions { reward: config, ..Default::default() };
+    let opts = EvaluatorOptions {
+        reward: config,
+        ..Default::default()
+    };
     let ev = DualArmEvaluator::from_scene(&scene, DualPlacement::Scene, &opts).unwrap();
     assert_eq!(ev.robot(0).name(), "ur5e");
     let tote = Isometry3::from_parts(
@@ -63,7 +83,10 @@ fn dual_arm_box_file_with_a_config_file() {
     );
     let long = tote.rotation * Vector3::x();
     let at = |y: f64| tote * Point3::new(0.0, y, 0.0) + Vector3::new(0.0, 0.0, 0.195);
-    let pair = [pose(at(0.08), -Vector3::z(), long), pose(at(-0.08), -Vector3::z(), long)];
+    let pair = [
+        pose(at(0.08), -Vector3::z(), long),
+        pose(at(-0.08), -Vector3::z(), long),
+    ];
     let e = ev.evaluate_one(&pair);
     println!("{}", serde_json::to_string(&e).unwrap());
     assert!(!e.non_finite && e.reward.is_finite() && e.reward.abs() <= ev.bound());

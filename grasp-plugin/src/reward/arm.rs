@@ -185,15 +185,22 @@ impl ArmModel {
             (None, Some(g)) => g.max_opening,
             (_, None) => 0.0,
         };
-        let ignore = options.self_collision_ignore.clone().unwrap_or_else(|| default_ignored_links(robot.name()));
-        let self_model =
-            SelfCollisionModel::with_ignored_links(&robot, opening, &ignore).map_err(RewardError::Opening)?;
+        let ignore = options
+            .self_collision_ignore
+            .clone()
+            .unwrap_or_else(|| default_ignored_links(robot.name()));
+        let self_model = SelfCollisionModel::with_ignored_links(&robot, opening, &ignore)
+            .map_err(RewardError::Opening)?;
         let radii = robot.sphere_radii();
         // Base-frame spheres do not move with q: their obstacle clearance is a property of where
         // the robot is mounted (a base sphere dips into the floor or table it stands on), a
         // constant that would otherwise mask the grasp-dependent signal.
-        let env_spheres: Vec<usize> =
-            sphere_bodies(&robot).iter().enumerate().filter(|(_, b)| **b != 0).map(|(i, _)| i).collect();
+        let env_spheres: Vec<usize> = sphere_bodies(&robot)
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| **b != 0)
+            .map(|(i, _)| i)
+            .collect();
         let env_radii = env_spheres.iter().map(|&i| radii[i]).collect();
         Ok(Self {
             env_spheres,
@@ -282,7 +289,10 @@ impl ArmModel {
         for (p, &i) in scratch.env_points.iter_mut().zip(&self.env_spheres) {
             *p = scratch.points[i];
         }
-        let env = match ctx.scene.min_clearance(&scratch.env_points, &self.env_radii) {
+        let env = match ctx
+            .scene
+            .min_clearance(&scratch.env_points, &self.env_radii)
+        {
             Ok(env) if !env.distance.is_nan() => env,
             _ => return worst(),
         };

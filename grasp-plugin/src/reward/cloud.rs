@@ -237,7 +237,7 @@ mod tests {
             height: 0.1,
         });
         for p in sample_object_surface(&o, 300, 1).unwrap().points() {
-            let l = p - Vector3::new(1.0, 2.0, 3.0);
+            let l = p.coords - Vector3::new(1.0, 2.0, 3.0);
             let rho = l.xy().norm();
             assert!((rho - 0.03).abs() < 1e-12 || (l.z.abs() - 0.05).abs() < 1e-12);
         }

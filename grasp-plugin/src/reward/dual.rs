@@ -47,8 +47,9 @@ pub struct DualEvaluation {
     pub swapped: bool,
     /// Sum of the two IK residuals `e_IK` of the chosen assignment.
     pub ik_total: f64,
-    /// The same sum for the assignment not chosen.
-    pub other_ik_total: f64,
+    /// The same sum for the assignment not chosen; `None` when it was not solved because the
+    /// first assignment tried already converged for both arms (see [`DualArmEvaluator`]).
+    pub other_ik_total: Option<f64>,
     /// `arms[k]`: arm `k`'s evaluation of its assigned pose (Eq. 14 breakdown and verdicts).
     pub arms: [GraspEvaluation; 2],
     /// `d_inter > 0`.
@@ -71,7 +72,7 @@ impl DualEvaluation {
             pose_of_arm: [0, 1],
             swapped: false,
             ik_total: f64::MAX,
-            other_ik_total: f64::MAX,
+            other_ik_total: None,
             arms: [
                 GraspEvaluation::worst(config),
                 GraspEvaluation::worst(config),
@@ -85,17 +86,25 @@ impl DualEvaluation {
 
 /// The dual-arm feasibility reward (paper Eq. 15).
 ///
-/// For a pair `(H_0, H_1)` it solves IK for all four (arm, pose) combinations, keeps the
-/// assignment with the lower total `e_IK` (the paper's rule; a tie keeps the input order), then
-/// evaluates each arm at its IK configuration (Eq. 14), the inter-arm clearance over all sphere
-/// pairs (Eq. 13) and `w_inter r_inter + min over arms of r_single`.
+/// For a pair `(H_0, H_1)` it assigns the poses to the arms by the lower total `e_IK` (the
+/// paper's rule), then evaluates each arm at its IK configuration (Eq. 14), the inter-arm
+/// clearance over all sphere pairs (Eq. 13) and `w_inter r_inter + min over arms of r_single`.
 ///
-/// IK is seeded per (seed, arm, pose bits), so each (arm, pose) solve is independent of its
-/// partner: swapping a pair yields the same assignment of poses to arms and the same reward.
+/// **Assignment.** The assignment sending each pose to the nearer base is solved first. If IK
+/// converges for both arms (`e_pos ≤ tol_pos`, `e_rot ≤ tol_rot`: 0.1 mm / 0.06° by default), it
+/// is kept without solving the other one — the other could only win by less than the
+/// convergence tolerance (`e_IK ≤ 2·10⁻⁴` per arm by default), and skipping its two solves,
+/// which are the expensive ones when a pose is out of the far arm's reach, halves the cost.
+/// Otherwise (or with [`DualArmEvaluator::with_exhaustive_assignment`]) both assignments are
+/// solved and the lower total wins; a tie keeps the first one.
+///
+/// IK is seeded per (seed, arm, pose bits) and the first assignment depends only on geometry, so
+/// swapping a pair yields the same assignment of poses to arms and the same reward.
 #[derive(Debug, Clone)]
 pub struct DualArmEvaluator {
     arms: [ArmModel; 2],
     ctx: Arc<SceneContext>,
+    exhaustive: bool,
 }
 
 type PairScratch = [ArmScratch; 2];
@@ -115,7 +124,17 @@ impl DualArmEvaluator {
             ArmModel::new(r0, bases[0], options, 1, "arm 0")?,
             ArmModel::new(r1, bases[1], options, 2, "arm 1")?,
         ];
-        Ok(Self { arms, ctx })
+        Ok(Self {
+            arms,
+            ctx,
+            exhaustive: false,
+        })
+    }
+
+    /// Always solve both assignments (the paper's rule verbatim, at twice the IK cost).
+    pub fn with_exhaustive_assignment(mut self, exhaustive: bool) -> Self {
+        self.exhaustive = exhaustive;
+        self
     }
 
     /// Like [`DualArmEvaluator::new`] with both robots built from the scene placements' model
@@ -185,21 +204,38 @@ impl DualArmEvaluator {
         if !pair.iter().all(pose_is_finite) {
             return DualEvaluation::worst(config);
         }
-        // sol[arm][pose]
+        // Try first the assignment that sends each pose to the nearer base: it depends on the
+        // geometry only, not on the input order, which keeps the result swap-invariant.
+        let dist = |a: usize, p: usize| {
+            (pair[p].translation.vector - self.arms[a].base.translation.vector).norm()
+        };
+        let first: [usize; 2] = if dist(0, 0) + dist(1, 1) <= dist(0, 1) + dist(1, 0) {
+            [0, 1]
+        } else {
+            [1, 0]
+        };
+        let second = [first[1], first[0]];
         let solve = |a: usize, p: usize| self.arms[a].solve(&pair[p], None);
-        let (Some(s00), Some(s01), Some(s10), Some(s11)) =
-            (solve(0, 0), solve(0, 1), solve(1, 0), solve(1, 1))
-        else {
+        let (Some(f0), Some(f1)) = (solve(0, first[0]), solve(1, first[1])) else {
             return DualEvaluation::worst(config);
         };
-        let straight = s00.weighted + s11.weighted;
-        let crossed = s01.weighted + s10.weighted;
-        let swapped = crossed < straight;
-        let (pose_of_arm, sols, ik_total, other_ik_total) = if swapped {
-            ([1, 0], [s01, s10], crossed, straight)
+        let first_total = f0.weighted + f1.weighted;
+        let early = !self.exhaustive && f0.converged && f1.converged;
+        let (pose_of_arm, sols, ik_total, other_ik_total) = if early {
+            (first, [f0, f1], first_total, None)
         } else {
-            ([0, 1], [s00, s11], straight, crossed)
+            let (Some(g0), Some(g1)) = (solve(0, second[0]), solve(1, second[1])) else {
+                return DualEvaluation::worst(config);
+            };
+            let second_total = g0.weighted + g1.weighted;
+            // Ties keep the geometric first choice (again for swap invariance).
+            if second_total < first_total {
+                (second, [g0, g1], second_total, Some(first_total))
+            } else {
+                (first, [f0, f1], first_total, Some(second_total))
+            }
         };
+        let swapped = pose_of_arm == [1, 0];
         let [s0, s1] = s;
         let e0 = self.arms[0].assess(
             &self.ctx,

@@ -13,8 +13,10 @@ use super::self_collision::SelfCollisionModel;
 use crate::robot::{IkConfig, Robot, builtin};
 use crate::scene::{PointCloud, RobotPlacement, RobotSource, Scene};
 
-/// Everything an evaluator needs besides the robot(s) and the scene.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything an evaluator needs besides the robot(s) and the scene. The default is the
+/// default IK and reward configs, seed 0, the scene's cloud or 2,048 surface samples, the
+/// gripper fully open and the robot's default self-collision list.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct EvaluatorOptions {
     /// IK settings. Its `seed` is ignored: IK starts are seeded from [`EvaluatorOptions::seed`],
     /// the arm and the pose itself (see [`SingleArmEvaluator`]).
@@ -31,19 +33,6 @@ pub struct EvaluatorOptions {
     /// Link-name pairs excluded from `d_self` (rule 6 of [`super::self_collision`]); `None`: the
     /// robot's defaults from [`super::self_collision::default_ignored_links`].
     pub self_collision_ignore: Option<Vec<(String, String)>>,
-}
-
-impl Default for EvaluatorOptions {
-    fn default() -> Self {
-        Self {
-            ik: IkConfig::default(),
-            reward: RewardConfig::default(),
-            seed: 0,
-            cloud: CloudSource::default(),
-            gripper_opening: None,
-            self_collision_ignore: None,
-        }
-    }
 }
 
 /// Where the single arm stands.

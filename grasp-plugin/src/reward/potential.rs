@@ -35,7 +35,10 @@ impl Potential<SE3> for SingleArmEvaluator {
 /// Grasp pairs on `manifolds::SE3` (the state of `Power<SE3Space, 2>` and friends).
 impl Potential<[SE3; 2]> for DualArmEvaluator {
     fn reward(&self, states: &[[SE3; 2]], out: &mut [f64]) {
-        let pairs: Vec<[Isometry3<f64>; 2]> = states.iter().map(|[a, b]| [a.to_isometry(), b.to_isometry()]).collect();
+        let pairs: Vec<[Isometry3<f64>; 2]> = states
+            .iter()
+            .map(|[a, b]| [a.to_isometry(), b.to_isometry()])
+            .collect();
         self.rewards_into(&pairs, out);
     }
 }

@@ -54,10 +54,17 @@ pub const GRIPPER_LINK: &str = "gripper";
 /// nothing for other robots (the UR5e's long links need no list).
 pub fn default_ignored_links(robot_name: &str) -> Vec<(String, String)> {
     let pairs: &[(&str, &str)] = match robot_name {
-        "panda" => &[("panda_link3", "panda_link5"), ("panda_link5", "panda_link7"), ("panda_link5", GRIPPER_LINK)],
+        "panda" => &[
+            ("panda_link3", "panda_link5"),
+            ("panda_link5", "panda_link7"),
+            ("panda_link5", GRIPPER_LINK),
+        ],
         _ => &[],
     };
-    pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect()
+    pairs
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect()
 }
 
 /// Fixed seed of rule 4: the ignore set is a property of the robot, not of an evaluator's seed.
@@ -109,7 +116,11 @@ impl SelfCollisionModel {
 
     /// Like [`SelfCollisionModel::new`] with an explicit rule-6 list of link-name pairs (either
     /// order; names that match no sphere are ignored).
-    pub fn with_ignored_links(robot: &Robot, opening: f64, links: &[(String, String)]) -> Result<Self, RobotError> {
+    pub fn with_ignored_links(
+        robot: &Robot,
+        opening: f64,
+        links: &[(String, String)],
+    ) -> Result<Self, RobotError> {
         let n = robot.num_spheres();
         let names: Vec<&str> = robot
             .spheres()
@@ -120,7 +131,9 @@ impl SelfCollisionModel {
             .take(n)
             .collect();
         let listed = |i: usize, j: usize| {
-            links.iter().any(|(a, b)| (names[i] == a && names[j] == b) || (names[i] == b && names[j] == a))
+            links
+                .iter()
+                .any(|(a, b)| (names[i] == a && names[j] == b) || (names[i] == b && names[j] == a))
         };
         let bodies = sphere_bodies(robot);
         let radii = robot.sphere_radii();

@@ -127,7 +127,11 @@ impl Robot {
         let chain = urdf::chain_from_model(&model, source_name, base_link, tip_link)?;
         let (spheres, _skipped) =
             SphereModel::from_urdf_collision_in(&model, source_name, &chain, urdf_dir)?;
-        let name = if model.name.is_empty() { source_name.to_string() } else { model.name.clone() };
+        let name = if model.name.is_empty() {
+            source_name.to_string()
+        } else {
+            model.name.clone()
+        };
         Ok(Self::new(&name, chain).with_spheres(spheres))
     }
 

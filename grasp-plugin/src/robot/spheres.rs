@@ -372,12 +372,21 @@ const MAX_MESH_SPHERES: usize = 32;
 /// is then the distance to the farthest point assigned to it. The union contains every sample
 /// point, hence the surface up to the sampling spacing; for a solid whose thickness is at most
 /// twice the radius it contains the interior too, which holds for arm links.
-pub fn cover_mesh(mesh: &TriangleMesh, scale: &Vector3<f64>, pose: &Frame) -> Vec<(Vector3<f64>, f64)> {
+pub fn cover_mesh(
+    mesh: &TriangleMesh,
+    scale: &Vector3<f64>,
+    pose: &Frame,
+) -> Vec<(Vector3<f64>, f64)> {
     let vertex = |i: u32| -> Vector3<f64> { mesh.vertices[i as usize].coords.component_mul(scale) };
     let mut points: Vec<Vector3<f64>> = (0..mesh.vertices.len() as u32).map(vertex).collect();
     for t in &mesh.triangles {
         let [a, b, c] = t.map(vertex);
-        points.extend([(a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5, (a + b + c) / 3.0]);
+        points.extend([
+            (a + b) * 0.5,
+            (b + c) * 0.5,
+            (c + a) * 0.5,
+            (a + b + c) / 3.0,
+        ]);
     }
     if points.is_empty() {
         return Vec::new();
@@ -393,7 +402,10 @@ pub fn cover_mesh(mesh: &TriangleMesh, scale: &Vector3<f64>, pose: &Frame) -> Ve
     let mut centres = vec![(lo + hi) * 0.5];
     let mut nearest: Vec<f64> = points.iter().map(|p| (p - centres[0]).norm()).collect();
     while centres.len() < MAX_MESH_SPHERES {
-        let (far, &d) = nearest.iter().enumerate().fold((0, &0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        let (far, &d) = nearest
+            .iter()
+            .enumerate()
+            .fold((0, &0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
         if d <= target {
             break;
         }
@@ -405,11 +417,10 @@ pub fn cover_mesh(mesh: &TriangleMesh, scale: &Vector3<f64>, pose: &Frame) -> Ve
     }
     let mut radii = vec![0.0f64; centres.len()];
     for p in &points {
-        let (k, d) = centres
-            .iter()
-            .map(|c| (p - c).norm())
-            .enumerate()
-            .fold((0, f64::INFINITY), |acc, x| if x.1 < acc.1 { x } else { acc });
+        let (k, d) = centres.iter().map(|c| (p - c).norm()).enumerate().fold(
+            (0, f64::INFINITY),
+            |acc, x| if x.1 < acc.1 { x } else { acc },
+        );
         radii[k] = radii[k].max(d);
     }
     centres
@@ -471,7 +482,10 @@ mod tests {
         let n = 12;
         for i in 0..=n {
             for j in 0..=n {
-                let (u, v) = (2.0 * i as f64 / n as f64 - 1.0, 2.0 * j as f64 / n as f64 - 1.0);
+                let (u, v) = (
+                    2.0 * i as f64 / n as f64 - 1.0,
+                    2.0 * j as f64 / n as f64 - 1.0,
+                );
                 for p in [
                     Vector3::new(h.x, u * h.y, v * h.z),
                     Vector3::new(-h.x, u * h.y, v * h.z),
@@ -485,7 +499,10 @@ mod tests {
                     // centroids, so allow the sampling gap: the farthest a face point lies from
                     // those samples is under a quarter of the face diagonal.
                     let slack = 0.25 * (2.0 * h).norm();
-                    assert!(spheres.iter().any(|(c, r)| (w - c).norm() <= r + slack), "{p:?} uncovered");
+                    assert!(
+                        spheres.iter().any(|(c, r)| (w - c).norm() <= r + slack),
+                        "{p:?} uncovered"
+                    );
                 }
             }
         }
@@ -511,7 +528,8 @@ mod tests {
         </robot>"#;
         let model = crate::robot::urdf::parse_urdf_str(xml, "r.urdf").unwrap();
         let chain = crate::robot::urdf::chain_from_model(&model, "r.urdf", "base", "l2").unwrap();
-        let (spheres, skipped) = SphereModel::from_urdf_collision_in(&model, "r.urdf", &chain, Some(&urdf_dir)).unwrap();
+        let (spheres, skipped) =
+            SphereModel::from_urdf_collision_in(&model, "r.urdf", &chain, Some(&urdf_dir)).unwrap();
         assert!(spheres.spheres().iter().all(|s| s.link == "l1") && !spheres.is_empty());
         assert_eq!(skipped.len(), 1, "{skipped:?}");
         assert!(skipped[0].contains("missing.stl"));
