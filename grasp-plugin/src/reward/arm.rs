@@ -24,7 +24,7 @@ pub struct Verdicts {
     /// `d_self > 0` over the checked sphere pairs (see [`super::self_collision`]).
     pub collision_free_self: bool,
     /// `d_obj_min > 0`: no *arm* sphere (the robot's sphere model, i.e. every link sphere; the
-    /// gripper's palm and finger spheres excluded, as in Eq. 11b) touches a cloud point.
+    /// gripper's palm and finger spheres excluded, as in Eq. 12b) touches a cloud point.
     pub collision_free_object: bool,
     /// All of the above.
     pub feasible: bool,
@@ -41,14 +41,14 @@ pub struct GraspMeasures {
     pub e_ik: f64,
     /// Whether IK met its early-exit tolerances.
     pub ik_converged: bool,
-    /// `d_env` (Eq. 10, m): every sphere that moves with `q` (all links but the base frame's, and
+    /// `d_env` (Eq. 11, m): every sphere that moves with `q` (all links but the base frame's, and
     /// the gripper) against every obstacle; `None` when the scene has no obstacles.
     pub d_env: Option<f64>,
     /// Name of the obstacle attaining `d_env`.
     pub env_obstacle: Option<String>,
     /// Index (in [`Robot::sphere_centres`] order) of the sphere attaining `d_env`.
     pub env_sphere: Option<usize>,
-    /// `d_obj` (Eq. 11b): BottomKMean over arm spheres (gripper excluded) and cloud points (m).
+    /// `d_obj` (Eq. 12b): BottomKMean over arm spheres (gripper excluded) and cloud points (m).
     pub d_obj: f64,
     /// The smallest arm-sphere–cloud-point clearance (k = 1), used for the verdict.
     pub d_obj_min: f64,

@@ -1,4 +1,4 @@
-//! Where the object point cloud `P` of Eq. 11 comes from.
+//! Where the object point cloud `P` of Eq. 12 comes from.
 //!
 //! The paper evaluates arm–object clearance against the *observed* cloud. Scene files may carry
 //! one (`point_cloud`), but the shipped example scenes describe the object only by its primitive

@@ -53,7 +53,7 @@ pub struct RewardConfig {
     pub weights: TermWeights,
     /// Term scales.
     pub scales: TermScales,
-    /// `k` of the BottomKMean arm–object clearance (Eq. 11b).
+    /// `k` of the BottomKMean arm–object clearance (Eq. 12b).
     pub bottom_k: usize,
 }
 

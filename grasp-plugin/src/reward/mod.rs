@@ -1,24 +1,29 @@
 #![warn(missing_docs)]
 
-//! Grasp feasibility rewards (paper Sec. IV-C, Eqs. 10–15).
+//! Grasp feasibility rewards (paper Sec. IV-C, Eqs. 11–15).
 //!
 //! A grasp pose (the gripper-base frame in the world, GraspGen convention) is resolved to a joint
 //! configuration by multi-start IK; at that configuration the collision spheres give the
 //! clearances
-//! * `d_env` (Eq. 10): every sphere, gripper included, against the scene's obstacles;
-//! * `d_obj` (Eq. 11b): BottomKMean over the arm's link spheres, gripper excluded, against the
+//! * `d_env` (Eq. 11): every sphere that moves with `q` (all but the base frame's, gripper
+//!   included) against the scene's obstacles;
+//! * `d_obj` (Eq. 12b): BottomKMean over the arm's link spheres, gripper excluded, against the
 //!   object point cloud;
 //! * `d_self`: the closest pair of the arm's own spheres that can separate
 //!   ([`self_collision`]);
 //! * `d_inter` (Eq. 13, dual arm): every sphere of one arm against every sphere of the other;
 //!
-//! and the IK residual `e_IK = w_pos e_pos + w_rot e_rot` (Eq. 12). Each becomes a term in
+//! and the IK residual `e_IK = w_pos e_pos + w_rot e_rot` (Sec. IV-C, "Grasp Reachability",
+//! unnumbered). Each becomes a term in
 //! `[−1, 1]` via `tanh(d / s)` or `tanh(−e_IK / s_IK)` ([`terms`]); the single-arm reward is their
 //! weighted sum (Eq. 14), the dual-arm reward `w_inter r_inter + min over arms` (Eq. 15).
 //!
 //! [`SingleArmEvaluator`] and [`DualArmEvaluator`] return full breakdowns
 //! ([`GraspEvaluation`], [`DualEvaluation`]) with binary verdicts ([`Verdicts`]) and implement
 //! [`smc_core::Potential`]. See `docs/rewards.md`.
+//!
+//! Equation numbers count the numbered equations of `steer2grasp.tex` in order (the scene and
+//! robot modules' docs are one lower: their "Eq. 10"/"Eq. 11b" are Eqs. 11/12b here).
 //!
 //! # Example
 //! ```

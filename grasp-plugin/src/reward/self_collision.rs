@@ -29,7 +29,7 @@
 //!    list for the built-in Panda: its sphere file over-covers the elbow and the wrist, so the
 //!    link-5 spheres overlap link 3 in 47 % and link 7 in 26 % of random configurations — poses
 //!    the real arm's joint-4 and joint-6 limits are designed to keep apart. Without the list,
-//!    half of all Panda configurations would score as self-colliding.
+//!    64 % of random Panda configurations would score as self-colliding (3.6 % with it).
 //!
 //! Every other pair is checked. The rule is applied with the evaluator's gripper opening.
 
@@ -234,7 +234,7 @@ impl SelfCollisionModel {
     }
 
     /// `d_self` and the pair attaining it, from world sphere centres and radii; `None` when no
-    /// pair is checked (the term is then vacuous and scores +1, like Eq. 10 with no obstacles).
+    /// pair is checked (the term is then vacuous and scores +1, like Eq. 11 with no obstacles).
     pub fn min_clearance(
         &self,
         centres: &[Vector3<f64>],

@@ -1,4 +1,4 @@
-//! The reward terms and their aggregation (paper Eqs. 10–15), as pure functions of distances and
+//! The reward terms and their aggregation (paper Eqs. 11–15), as pure functions of distances and
 //! residuals, so that the steering, the local refinement and the evaluation share one definition.
 
 use serde::{Deserialize, Serialize};
@@ -20,9 +20,9 @@ pub fn ik_score(e_ik: f64, s_ik: f64) -> f64 {
 pub struct ArmMeasures {
     /// Weighted IK residual `e_IK = w_t e_pos + w_R e_rot`.
     pub ik_residual: f64,
-    /// `d_env` (Eq. 10): min over spheres and obstacles of `SDF(c) − ρ` (m); `+∞` without obstacles.
+    /// `d_env` (Eq. 11): min over spheres and obstacles of `SDF(c) − ρ` (m); `+∞` without obstacles.
     pub env_clearance: f64,
-    /// `d_obj` (Eq. 11b): BottomKMean of arm-sphere–cloud-point clearances, gripper excluded (m).
+    /// `d_obj` (Eq. 12b): BottomKMean of arm-sphere–cloud-point clearances, gripper excluded (m).
     pub obj_clearance: f64,
     /// `d_self`: min clearance between non-adjacent spheres of the arm (m).
     pub self_clearance: f64,
