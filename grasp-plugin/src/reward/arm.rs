@@ -39,7 +39,8 @@ pub struct GraspMeasures {
     pub e_rot: f64,
     /// `e_IK = w_pos e_pos + w_rot e_rot` with the [`IkConfig`] weights.
     pub e_ik: f64,
-    /// Whether IK met its early-exit tolerances.
+    /// Whether IK met its early-exit tolerances (always false from `evaluate_at`, which runs no
+    /// IK).
     pub ik_converged: bool,
     /// `d_env` (Eq. 11, m): every sphere that moves with `q` (all links but the base frame's, and
     /// the gripper) against every obstacle; `None` when the scene has no obstacles.

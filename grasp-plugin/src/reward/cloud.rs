@@ -79,6 +79,19 @@ pub fn sample_object_surface(
     if n == 0 {
         return Err(RewardError::EmptyCloud);
     }
+    let dims: Vec<f64> = match &object.geometry {
+        ObjectGeometry::Box { half_extents } => half_extents.iter().copied().collect(),
+        ObjectGeometry::Cylinder { radius, height } => vec![*radius, *height],
+        ObjectGeometry::Sphere { radius } => vec![*radius],
+        ObjectGeometry::Mesh { .. } => Vec::new(),
+    };
+    // Scene files guarantee positive sizes, but a SceneObject can be built by hand; a zero or
+    // negative size would make the samplers' ranges empty.
+    if dims.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        return Err(RewardError::CloudSampling(format!(
+            "object dimensions {dims:?} must be positive and finite"
+        )));
+    }
     let mut rng = StdRng::seed_from_u64(seed);
     let local: Vec<Point3<f64>> = match &object.geometry {
         ObjectGeometry::Box { half_extents } => sample_box(half_extents, n, &mut rng),

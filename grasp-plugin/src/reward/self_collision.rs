@@ -233,13 +233,18 @@ impl SelfCollisionModel {
         self.pairs.binary_search(&(a, b)).is_ok()
     }
 
-    /// `d_self` and the pair attaining it, from world sphere centres and radii; `None` when no
-    /// pair is checked (the term is then vacuous and scores +1, like Eq. 11 with no obstacles).
+    /// `d_self` and the pair attaining it, from world sphere centres and radii (both in
+    /// [`Robot::sphere_centres`] order, one per sphere of the robot); `None` when no pair is
+    /// checked (the term is then vacuous and scores +1, like Eq. 11 with no obstacles) or when the
+    /// slices do not have one entry per sphere.
     pub fn min_clearance(
         &self,
         centres: &[Vector3<f64>],
         radii: &[f64],
     ) -> Option<(f64, (usize, usize))> {
+        if centres.len() != self.bodies.len() || radii.len() != self.bodies.len() {
+            return None;
+        }
         let mut best: Option<(f64, (usize, usize))> = None;
         for &(i, j) in &self.pairs {
             let (i, j) = (i as usize, j as usize);
