@@ -1,6 +1,6 @@
 //! Clearance queries as the steering calls them once per particle:
-//! - `min_clearance`: 60 collision spheres vs. 4 walls + a table + a floor (paper Eq. 10);
-//! - `bottom_k_mean`: 60 spheres vs. a 2,048-point observed cloud (paper Eq. 11b), with the
+//! - `min_clearance`: 60 collision spheres vs. 4 walls + a table + a floor (paper Eq. 11);
+//! - `bottom_k_mean`: 60 spheres vs. a 2,048-point observed cloud (paper Eq. 12b), with the
 //!   k-d tree and with brute force for comparison.
 
 use std::hint::black_box;

@@ -1,4 +1,4 @@
-//! BottomKMean (paper Eq. 11b) against a brute-force computation.
+//! BottomKMean (paper Eq. 12b) against a brute-force computation.
 
 use grasp_plugin::scene::cloud_index::{self, CloudIndex};
 use grasp_plugin::scene::{ClearanceError, PointCloud};

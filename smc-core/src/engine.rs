@@ -6,7 +6,7 @@
 //!
 //! 1. draw `N` states at level `T`;
 //! 2. for each level `t = T − 1, …, 0`: take one prior reverse step to `x_t`; at a steering event,
-//!    score `x̂_0(x_t)`, multiply each weight by its incremental potential (paper Eqs. 5–7),
+//!    score `x̂_0(x_t)`, multiply each weight by its incremental potential (paper Eqs. 5, 7 and 8),
 //!    accumulate the normalising-constant estimate, and resample (then rejuvenate duplicates)
 //!    when the schedule says so;
 //! 3. return the particles, their weights, the rewards of the last event, the genealogy and

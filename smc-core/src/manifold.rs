@@ -35,7 +35,7 @@ pub trait Manifold: Send + Sync {
     fn local(&self, x: &Self::Point, y: &Self::Point, out: &mut [f64]);
 
     /// `x ⊕ (std · ε)` with `ε ~ N(0, I)` in the tangent space at `x`: the paper's rejuvenation
-    /// move, Eq. (8), when `std = γ σ_t`.
+    /// move, Eq. (9), when `std = γ σ_t`.
     fn perturb(&self, x: &Self::Point, std: f64, rng: &mut dyn Rng) -> Self::Point {
         let dim = self.tangent_dim();
         let mut fill = |v: &mut [f64]| {

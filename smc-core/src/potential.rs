@@ -35,7 +35,7 @@ where
 /// particle's ancestry.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum PotentialForm {
-    /// `G = exp((r_t − r_prev)/τ)` with `r_prev = 0` at the first event (paper Eq. 6). Needs no
+    /// `G = exp((r_t − r_prev)/τ)` with `r_prev = 0` at the first event (paper Eq. 7). Needs no
     /// final correction: the product telescopes to `exp(r_last/τ)`.
     #[default]
     Difference,

@@ -28,6 +28,6 @@ pub trait Prior {
     /// (cleared first). At `t = 0` it is the identity.
     fn denoise(&self, t: usize, states: &[Self::State], out: &mut Vec<Self::State>);
 
-    /// The noise scale `σ_t` at level `t`, used to size rejuvenation moves (paper Eq. 8).
+    /// The noise scale `σ_t` at level `t`, used to size rejuvenation moves (paper Eq. 9).
     fn noise_scale(&self, t: usize) -> f64;
 }

@@ -1,7 +1,7 @@
 //! Moves applied to the population after resampling.
 //!
 //! Resampling with replacement leaves duplicates; a rejuvenation move spreads them out. The
-//! paper's move (Eq. 8) perturbs each duplicate in its tangent space by `γ σ_t ε`. Such a move is
+//! paper's move (Eq. 9) perturbs each duplicate in its tangent space by `γ σ_t ε`. Such a move is
 //! not invariant for the target, so it trades a little bias for diversity; a move that is (an MCMC
 //! kernel) or a local refinement are other implementations of the same trait.
 

@@ -101,7 +101,7 @@ impl Frame {
 pub use manifolds::so3::log_matrix as so3_log;
 
 /// Rotation residual `Log(R_target · R(q)ᵀ)` and its norm (the angle between the two
-/// orientations), the rotational half of the paper's Eq. (9) residual.
+/// orientations), the rotational half of the paper's Eq. (10) residual.
 #[inline]
 pub fn rotation_residual(target: &Matrix3<f64>, current: &Matrix3<f64>) -> Vector3<f64> {
     so3_log(&(target * current.transpose()))

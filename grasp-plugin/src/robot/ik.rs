@@ -1,4 +1,4 @@
-//! Multi-start damped-least-squares inverse kinematics (paper Eq. 9) and dual-arm assignment
+//! Multi-start damped-least-squares inverse kinematics (paper Eq. 10) and dual-arm assignment
 //! (paper Sec. IV-C).
 //!
 //! For a target tool pose `(R_c, t_c)` the residual is

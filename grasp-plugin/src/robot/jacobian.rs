@@ -4,7 +4,7 @@
 //! caller passes as `base` (world coordinates when `base` is the robot's base pose): `ω_i` is the
 //! world angular velocity produced by a unit rate of variable `i` and `v_i` the velocity of the
 //! *tool origin* (not of the world origin as in the Lynch–Park "spatial" Jacobian). That is the
-//! linearisation of the paper's Eq. (9) residual `e(q) = [t_c − t(q); Log(R_c R(q)ᵀ)]`:
+//! linearisation of the paper's Eq. (10) residual `e(q) = [t_c − t(q); Log(R_c R(q)ᵀ)]`:
 //! `e(q + δ) ≈ e(q) − J δ` for small `e`, because `Ṙ Rᵀ = [ω]×` is a left (world-frame) increment.
 //!
 //! Revolute joint with world axis `z` through point `p`: `[z × (t − p); z]`.

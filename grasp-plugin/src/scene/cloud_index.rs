@@ -1,5 +1,5 @@
 //! A small k-d tree over an observed point cloud and the sphere-to-cloud clearance
-//! `d_obj = BottomKMean_k { ‖c_i − p_j‖ − ρ_i }` over all sphere/point pairs (paper Eq. 11b).
+//! `d_obj = BottomKMean_k { ‖c_i − p_j‖ − ρ_i }` over all sphere/point pairs (paper Eq. 12b).
 //!
 //! The tree is built once per scene. A query keeps one global max-heap of the `k` smallest
 //! values seen so far across all spheres; a node is skipped when the distance to its bounding
@@ -121,7 +121,7 @@ impl CloudIndex {
     }
 
     /// Mean of the `k` smallest values of `‖c_i − p_j‖ − ρ_i` over all spheres `i` and cloud
-    /// points `j` (paper Eq. 11b). `k` larger than the number of pairs is clamped to it.
+    /// points `j` (paper Eq. 12b). `k` larger than the number of pairs is clamped to it.
     /// Returns `+inf` with no spheres and NaN if a centre or radius is not finite.
     pub fn bottom_k_mean(
         &self,

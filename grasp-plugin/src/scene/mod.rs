@@ -3,8 +3,8 @@
 //! - [`file`](mod@file): the TOML/JSON schema ([`SceneFile`]) and its validation.
 //! - [`model`]: the compiled [`Scene`] (robot placements, obstacles, object, cloud).
 //! - [`obstacle`]: [`Obstacle`] shapes backed by parry, with world AABBs.
-//! - [`sdf`]: signed distances and the sphere clearance of paper Eq. 10.
-//! - [`cloud_index`]: k-d tree and the bottom-k cloud clearance of paper Eq. 11b.
+//! - [`sdf`]: signed distances and the sphere clearance of paper Eq. 11.
+//! - [`cloud_index`]: k-d tree and the bottom-k cloud clearance of paper Eq. 12b.
 //! - [`mesh_io`], [`cloud_io`]: STL/OBJ and PLY/NPY readers and writers.
 //! - [`builtin`]: the example scenes, embedded.
 //!

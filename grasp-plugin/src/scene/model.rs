@@ -345,7 +345,7 @@ impl Scene {
         sdf::nearest_obstacle_batch(&self.obstacles, points)
     }
 
-    /// `min_{i, j} SDF_j(c_i) − ρ_i` over collision spheres and obstacles (paper Eq. 10).
+    /// `min_{i, j} SDF_j(c_i) − ρ_i` over collision spheres and obstacles (paper Eq. 11).
     pub fn min_clearance(
         &self,
         centers: &[Point3<f64>],
@@ -355,7 +355,7 @@ impl Scene {
     }
 
     /// `d_obj`: bottom-`k` mean of `‖c_i − p_j‖ − ρ_i` against the observed cloud (paper
-    /// Eq. 11b); `None` if the scene has no point cloud.
+    /// Eq. 12b); `None` if the scene has no point cloud.
     pub fn object_clearance(
         &self,
         centers: &[Point3<f64>],

@@ -25,7 +25,7 @@ pub enum ClearanceError {
     ZeroK,
 }
 
-/// The smallest sphere clearance `SDF(c_i) - ρ_i` over spheres and obstacles (paper Eq. 10).
+/// The smallest sphere clearance `SDF(c_i) - ρ_i` over spheres and obstacles (paper Eq. 11).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
     /// The clearance in metres (negative means penetration). `+inf` with no obstacles or no
@@ -85,7 +85,7 @@ pub fn nearest_obstacle_batch(
         .collect()
 }
 
-/// `min_{i, j} SDF_j(c_i) - ρ_i` over spheres `i` and obstacles `j` (paper Eq. 10).
+/// `min_{i, j} SDF_j(c_i) - ρ_i` over spheres `i` and obstacles `j` (paper Eq. 11).
 pub fn min_clearance(
     obstacles: &[Obstacle],
     centers: &[Point3<f64>],
