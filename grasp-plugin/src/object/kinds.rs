@@ -480,6 +480,19 @@ impl ObjectSpec {
     /// Validates and builds the watertight, outward-oriented mesh (local frame, base on z = 0).
     pub fn mesh(&self) -> Result<TriangleMesh, ObjectError> {
         self.validate()?;
+        // Valid parameters only fail the sweep through floating-point extremes (sizes whose
+        // volume underflows or overflows); prefix the kind so the message still says which
+        // object was at fault.
+        self.build().map_err(|e| match e {
+            ObjectError::InvalidParameter { field, message } => ObjectError::InvalidParameter {
+                field: format!("{}.{field}", self.kind()),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    fn build(&self) -> Result<TriangleMesh, ObjectError> {
         match self {
             ObjectSpec::Box(p) => {
                 let [x, y, z] = p.size;
