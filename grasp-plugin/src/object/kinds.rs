@@ -15,6 +15,9 @@ use super::ObjectError;
 use super::sweep::{SweepEnds, SweepLoop, append, finite_positive, sweep, translate};
 use crate::scene::mesh_io::TriangleMesh;
 
+/// A lathe profile: `(offset, z)` points.
+type Profile = Vec<(f64, f64)>;
+
 fn default_segments() -> usize {
     48
 }
@@ -615,9 +618,7 @@ fn bottle_profile(p: &BottleParams) -> Vec<(f64, f64)> {
 }
 
 /// The bowl's outer profile (pole to rim) and inner profile (pole to rim), without poles.
-///
-/// Public within the crate so that tests can rebuild the outer and inner solids.
-pub(crate) fn bowl_profiles(p: &BowlParams) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn bowl_profiles(p: &BowlParams) -> (Profile, Profile) {
     let (r, h, t) = (p.radius, p.depth, p.wall_thickness);
     let half_pi = std::f64::consts::FRAC_PI_2;
     let mut outer = Vec::with_capacity(p.rings);

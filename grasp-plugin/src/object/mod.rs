@@ -195,7 +195,7 @@ impl Object {
         // A relative threshold: the volume scale is the cube of the bounding-box size.
         let (lo, hi) = aabb_of(&mesh);
         let extent = (hi - lo).amax();
-        if !(props.volume.abs() > 1e-12 * extent.powi(3)) {
+        if props.volume.is_nan() || props.volume.abs() <= 1e-12 * extent.powi(3) {
             return Err(ObjectError::NoVolume {
                 source_name: source_name.to_string(),
                 volume: props.volume,

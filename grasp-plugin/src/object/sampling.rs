@@ -131,7 +131,7 @@ impl SurfaceSampler {
             normals.push(normal);
             cumulative.push(total);
         }
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(ObjectError::invalid(
                 "mesh",
                 "has no triangle with positive area",

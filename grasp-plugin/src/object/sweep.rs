@@ -175,13 +175,13 @@ pub fn sweep(
             ));
         }
     }
-    if let SweepEnds::Caps { bottom, top } = ends {
-        if !(bottom.is_finite() && top.is_finite()) {
-            return Err(ObjectError::invalid(
-                "sweep.caps",
-                format!("cap centres must be finite, got ({bottom}, {top})"),
-            ));
-        }
+    if let SweepEnds::Caps { bottom, top } = ends
+        && !(bottom.is_finite() && top.is_finite())
+    {
+        return Err(ObjectError::invalid(
+            "sweep.caps",
+            format!("cap centres must be finite, got ({bottom}, {top})"),
+        ));
     }
 
     let n = loop_shape.ring_len();
@@ -215,7 +215,7 @@ pub fn sweep(
         }
     }
     let volume = mesh.signed_volume();
-    if !(volume.abs() > 0.0) {
+    if volume.is_nan() || volume == 0.0 {
         return Err(ObjectError::invalid("sweep.profile", "encloses no volume"));
     }
     if volume < 0.0 {

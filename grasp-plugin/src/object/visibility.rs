@@ -163,10 +163,10 @@ impl Occluder {
                     if Some(i) == skip {
                         continue;
                     }
-                    if let Some(t) = segment_triangle(from, &d, &self.tris[i]) {
-                        if t > 0.0 && t < t_max {
-                            return true;
-                        }
+                    if segment_triangle(from, &d, &self.tris[i])
+                        .is_some_and(|t| t > 0.0 && t < t_max)
+                    {
+                        return true;
                     }
                 }
             } else {
