@@ -29,6 +29,12 @@ fn bench(c: &mut Criterion) {
             let mut rng = StdRng::seed_from_u64(0);
             b.iter(|| o.sample_partial_view(&cam, &opts, &mut rng).unwrap())
         });
+        c.bench_function(&format!("occluder_build/{name}"), |b| {
+            b.iter(|| Occluder::new(o.mesh()).unwrap())
+        });
+        c.bench_function(&format!("sampler_build/{name}"), |b| {
+            b.iter(|| SurfaceSampler::new(o.mesh()).unwrap())
+        });
         // 2048 occlusion queries, BVH vs brute force, towards surface points.
         let occ = Occluder::new(o.mesh()).unwrap();
         let pts = o

@@ -132,6 +132,23 @@ fn cylinder_volume_is_the_inscribed_prism() {
         assert!(rel_close(o.volume(), k(n) * r * r * h, 1e-12), "n = {n}");
         let com = o.center_of_mass();
         assert!(com.x.abs() < 1e-15 && com.y.abs() < 1e-15 && (com.z - h / 2.0).abs() < 1e-15);
+        // Prism inertia: polar area moment of the n-gon J = n r⁴ sin θ (2 + cos θ) / 12.
+        let th = TAU / n as f64;
+        let j = n as f64 * r.powi(4) * th.sin() * (2.0 + th.cos()) / 12.0;
+        let area = k(n) * r * r;
+        let rho = DEFAULT_DENSITY;
+        let i = o.inertia();
+        let (izz, ixx) = (rho * h * j, rho * (h * j / 2.0 + area * h.powi(3) / 12.0));
+        assert!(rel_close(i[(2, 2)], izz, 1e-10), "n = {n}: {i}");
+        assert!(
+            rel_close(i[(0, 0)], ixx, 1e-10) && rel_close(i[(1, 1)], ixx, 1e-10),
+            "n = {n}: {i}"
+        );
+        assert!(
+            i[(0, 1)].abs() < 1e-12 * izz
+                && i[(0, 2)].abs() < 1e-12 * izz
+                && i[(1, 2)].abs() < 1e-12 * izz
+        );
     }
 }
 
@@ -171,6 +188,14 @@ fn sphere_volume_is_bracketed_and_converges() {
         assert!(err < last_err / 3.0, "({n},{m}): error {err} vs {last_err}");
         last_err = err;
         assert!((o.center_of_mass() - c).norm() < 1e-12);
+        if n == 96 {
+            // Solid-ball inertia 2/5 m r², up to the faceting error.
+            let i = o.inertia();
+            let ball = 0.4 * o.mass() * r * r;
+            for a in 0..3 {
+                assert!(rel_close(i[(a, a)], ball, 5e-3), "{i} vs {ball}");
+            }
+        }
     }
     assert!(last_err < 2e-3, "{last_err}");
 }

@@ -34,7 +34,7 @@ pub mod visibility;
 
 use std::path::Path;
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 use rand::Rng;
 
 pub use kinds::{
@@ -122,6 +122,9 @@ pub struct MassProperties {
     pub center_of_mass: Point3<f64>,
     /// Total surface area, m².
     pub surface_area: f64,
+    /// Second moment of the volume about the centre of mass, `∫ (x − c)(x − c)ᵀ dV`, m⁵.
+    /// Multiply by the density for the covariance of the mass distribution.
+    pub second_moment: Matrix3<f64>,
 }
 
 impl MassProperties {
@@ -130,23 +133,33 @@ impl MassProperties {
         let mut volume = 0.0;
         let mut moment = Vector3::zeros();
         let mut area = 0.0;
+        let mut second = Matrix3::zeros();
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| mesh.vertices[i as usize].coords);
             let cross = b.cross(&c);
-            let v = a.dot(&cross) / 6.0;
+            let det = a.dot(&cross);
+            let v = det / 6.0;
             volume += v;
             moment += v * (a + b + c) / 4.0;
             area += 0.5 * (b - a).cross(&(c - a)).norm();
+            // ∫ x xᵀ over the tetrahedron (0, a, b, c) = det/120 · (Σ vᵢvᵢᵀ + s sᵀ), s = a+b+c.
+            let s = a + b + c;
+            second += det / 120.0
+                * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
         }
         let center_of_mass = if volume != 0.0 {
             Point3::from(moment / volume)
         } else {
             Point3::origin()
         };
+        // Parallel-axis shift from the origin to the centre of mass.
+        let cm = center_of_mass.coords;
+        let second_moment = second - volume * cm * cm.transpose();
         MassProperties {
             volume,
             center_of_mass,
             surface_area: area,
+            second_moment,
         }
     }
 }
@@ -244,6 +257,18 @@ impl Object {
         self.props.center_of_mass
     }
 
+    /// Inertia tensor about the centre of mass in object axes, kg·m²
+    /// (`density · (tr(C) I − C)` with `C` the volume's second moment).
+    pub fn inertia(&self) -> Matrix3<f64> {
+        let c = self.props.second_moment;
+        self.density * (Matrix3::identity() * c.trace() - c)
+    }
+
+    /// Volume, centre of mass, area and second moment.
+    pub fn mass_properties(&self) -> &MassProperties {
+        &self.props
+    }
+
     /// Surface area, m².
     pub fn surface_area(&self) -> f64 {
         self.props.surface_area
@@ -311,6 +336,12 @@ mod tests {
         assert!((o.mass() - 48.0).abs() < 1e-12);
         assert!((o.center_of_mass() - Point3::new(1.0, 0.0, 0.0)).norm() < 1e-12);
         assert!((o.surface_area() - 8.0 * (0.02 + 0.06 + 0.03)).abs() < 1e-12);
+        // Box inertia m (b² + c²) / 12 etc. with full edges 0.2, 0.4, 0.6; off-diagonals zero
+        // (the offset along x checks the parallel-axis shift).
+        let (a2, b2, c2) = (0.04, 0.16, 0.36);
+        let expected =
+            Matrix3::from_diagonal(&Vector3::new(b2 + c2, a2 + c2, a2 + b2)) * (48.0 / 12.0);
+        assert!((o.inertia() - expected).norm() < 1e-12, "{}", o.inertia());
     }
 
     #[test]
