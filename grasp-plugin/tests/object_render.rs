@@ -344,7 +344,7 @@ fn render_kind_pictures() {
         let path = dir.join(format!("{name}.png"));
         let canvas = render(specs, &path);
         // Every tile shows its object: a reasonable share of non-background pixels.
-        for i in 0..specs.len() {
+        for (i, spec) in specs.iter().enumerate() {
             let (x0, y0) = ((i % COLS) * TILE, (i / COLS) * TILE);
             let filled = (y0..y0 + TILE)
                 .flat_map(|y| (x0..x0 + TILE).map(move |x| (x, y)))
@@ -353,7 +353,7 @@ fn render_kind_pictures() {
             assert!(
                 filled > TILE * TILE / 20,
                 "{name} tile {i} ({}): {filled} pixels",
-                specs[i].kind()
+                spec.kind()
             );
         }
         let bytes = std::fs::read(&path).unwrap();

@@ -43,7 +43,7 @@ pub use kinds::{
 };
 pub use random::{DualArmKind, SingleArmKind, random_dual_arm, random_single_arm};
 pub use sampling::{SampleOptions, SurfaceSampler, sample_surface};
-pub use visibility::{Occluder, sample_partial_view};
+pub use visibility::{Occluder, random_camera, sample_partial_view};
 
 use crate::scene::cloud_io::{CloudError, PointCloud};
 use crate::scene::mesh_io::{self, MeshError, TriangleMesh, WatertightDefect};

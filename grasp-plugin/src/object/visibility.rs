@@ -15,7 +15,7 @@
 //! is added after the visibility test (the sensor sees the true surface, then errs).
 
 use nalgebra::{Point3, Vector3};
-use rand::Rng;
+use rand::{Rng, RngExt};
 
 use super::ObjectError;
 use super::sampling::{SampleOptions, SurfaceSampler, noise};
@@ -341,6 +341,44 @@ pub fn sample_partial_view(
     Ok(PointCloud::new(points, Some(normals))?)
 }
 
+/// A random camera position looking at `target`, as dataset generators place virtual depth
+/// cameras: distance uniform in `distance` (metres), azimuth uniform in [0, 2π), elevation
+/// (angle above the XY plane) uniform in `elevation` (radians, within [−π/2, π/2]). Uniform in
+/// angle, not in solid angle: views near the poles are denser, which suits tabletop scenes
+/// where cameras look down at moderate angles.
+pub fn random_camera(
+    target: &Point3<f64>,
+    distance: (f64, f64),
+    elevation: (f64, f64),
+    rng: &mut dyn Rng,
+) -> Result<Point3<f64>, ObjectError> {
+    if !target.iter().all(|x| x.is_finite()) {
+        return Err(ObjectError::invalid(
+            "camera.target",
+            format!("must be finite, got {target:?}"),
+        ));
+    }
+    let (d0, d1) = distance;
+    if !(d0.is_finite() && d1.is_finite() && d0 > 0.0 && d0 <= d1) {
+        return Err(ObjectError::invalid(
+            "camera.distance",
+            format!("must be finite with 0 < min <= max, got ({d0}, {d1})"),
+        ));
+    }
+    let (e0, e1) = elevation;
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    if !(e0.is_finite() && e1.is_finite() && -half_pi <= e0 && e0 <= e1 && e1 <= half_pi) {
+        return Err(ObjectError::invalid(
+            "camera.elevation",
+            format!("must satisfy -pi/2 <= min <= max <= pi/2, got ({e0}, {e1})"),
+        ));
+    }
+    let d = rng.random_range(d0..=d1);
+    let azimuth = rng.random_range(0.0..std::f64::consts::TAU);
+    let e = rng.random_range(e0..=e1);
+    Ok(target + d * Vector3::new(e.cos() * azimuth.cos(), e.cos() * azimuth.sin(), e.sin()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -379,6 +417,41 @@ mod tests {
         }
         // Both outcomes must occur, or the comparison proves nothing.
         assert!(blocked > 300 && blocked < 2700, "{blocked}");
+    }
+
+    #[test]
+    fn random_cameras_respect_their_ranges() {
+        let target = Point3::new(0.1, -0.2, 0.05);
+        let mut rng = StdRng::seed_from_u64(9);
+        for _ in 0..500 {
+            let c = random_camera(&target, (0.4, 0.8), (0.2, 1.0), &mut rng).unwrap();
+            let v = c - target;
+            let (d, e) = (v.norm(), (v.z / v.norm()).asin());
+            assert!((0.4 - 1e-12..=0.8 + 1e-12).contains(&d), "{d}");
+            assert!((0.2 - 1e-12..=1.0 + 1e-12).contains(&e), "{e}");
+        }
+        let a = random_camera(
+            &target,
+            (0.5, 0.5),
+            (0.3, 0.3),
+            &mut StdRng::seed_from_u64(1),
+        )
+        .unwrap();
+        let b = random_camera(
+            &target,
+            (0.5, 0.5),
+            (0.3, 0.3),
+            &mut StdRng::seed_from_u64(1),
+        )
+        .unwrap();
+        assert_eq!(a, b);
+        assert!(random_camera(&target, (0.0, 1.0), (0.0, 1.0), &mut rng).is_err());
+        assert!(random_camera(&target, (1.0, 0.5), (0.0, 1.0), &mut rng).is_err());
+        let e = random_camera(&target, (0.5, 1.0), (0.0, 2.0), &mut rng)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("camera.elevation"), "{e}");
+        assert!(random_camera(&target, (0.5, f64::NAN), (0.0, 1.0), &mut rng).is_err());
     }
 
     #[test]
