@@ -644,7 +644,7 @@ fn mug_mesh(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
 }
 
 /// The handle shell alone (in the mug frame).
-pub(crate) fn mug_handle(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
+fn mug_handle(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
     let w = p.handle_width;
     // Centre-line half extents of the frame: local x is vertical, local y is the reach.
     let a = 0.5 * p.handle_height - 0.5 * w;

@@ -12,7 +12,7 @@
 //! and the sampling API. [`load_object`] gives the same for a user STL/OBJ file.
 //!
 //! ```
-//! use grasp_plugin::object::{Object, ObjectSpec, SampleOptions, random};
+//! use grasp_plugin::object::{Object, ObjectSpec, SampleOptions, random, random_camera};
 //! use rand::{SeedableRng, rngs::StdRng};
 //! let mut rng = StdRng::seed_from_u64(7);
 //! let spec = random::random_single_arm(Some(random::SingleArmKind::Mug), &mut rng);
@@ -20,6 +20,16 @@
 //! assert!(mug.mass() > 0.0);
 //! let cloud = mug.sample_surface(&SampleOptions::new(1024), &mut rng).unwrap();
 //! assert_eq!(cloud.len(), 1024);
+//!
+//! // A noisy partial view from a random camera 0.5-0.8 m away, 10-60 degrees up.
+//! let cam = random_camera(&mug.center_of_mass(), (0.5, 0.8), (0.17, 1.05), &mut rng).unwrap();
+//! let opts = SampleOptions::new(512).with_noise(0.001);
+//! let view = mug.sample_partial_view(&[cam], &opts, &mut rng).unwrap();
+//! assert_eq!(view.normals().unwrap().len(), 512);
+//!
+//! // Specs are plain serde data, tagged by `kind`.
+//! let spec: ObjectSpec = toml::from_str("kind = \"sphere\"\nradius = 0.05\n").unwrap();
+//! assert_eq!(spec.kind(), "sphere");
 //! ```
 //!
 //! See `docs/objects.md`.
