@@ -1,5 +1,6 @@
-//! Robotic grasping plugin for the steer2grasp engine (robots, scenes, rewards, priors).
+//! Robotic grasping plugin for the steer2grasp engine: robots, scenes, objects, rewards.
 
+pub mod object;
 pub mod reward;
 pub mod robot;
 pub mod scene;
