@@ -12,6 +12,7 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 
 use super::error::RewardError;
+use crate::object::sampling::SampleOptions;
 use crate::scene::{ObjectGeometry, PointCloud, Scene, SceneObject};
 
 /// Default number of surface samples when a cloud has to be synthesised: the paper's clouds are
@@ -102,15 +103,11 @@ pub fn sample_object_surface(
             .map(|_| Point3::from(unit_vector(&mut rng) * *radius))
             .collect(),
         ObjectGeometry::Mesh { mesh, .. } => {
-            let tris: Vec<[Point3<f64>; 3]> = mesh
-                .triangles
-                .iter()
-                .filter_map(|t| {
-                    let v = |i: u32| mesh.vertices.get(i as usize).copied();
-                    Some([v(t[0])?, v(t[1])?, v(t[2])?])
-                })
-                .collect();
-            sample_triangles(&tris, n, &mut rng)?
+            // The object library's area-weighted sampler; its normals are not needed here.
+            crate::object::sampling::sample_surface(mesh, &SampleOptions::new(n), &mut rng)
+                .map_err(|e| RewardError::CloudSampling(format!("object mesh: {e}")))?
+                .points()
+                .to_vec()
         }
     };
     let world = local.iter().map(|p| object.pose * p).collect();
@@ -185,34 +182,6 @@ fn sample_cylinder(r: f64, height: f64, n: usize, rng: &mut StdRng) -> Vec<Point
             }
         })
         .collect()
-}
-
-fn sample_triangles(
-    tris: &[[Point3<f64>; 3]],
-    n: usize,
-    rng: &mut StdRng,
-) -> Result<Vec<Point3<f64>>, RewardError> {
-    let areas: Vec<f64> = tris
-        .iter()
-        .map(|[a, b, c]| 0.5 * (b - a).cross(&(c - a)).norm())
-        .collect();
-    let total: f64 = areas.iter().sum();
-    if !(total.is_finite() && total > 0.0) {
-        return Err(RewardError::CloudSampling(
-            "the object mesh has no area".into(),
-        ));
-    }
-    Ok((0..n)
-        .map(|_| {
-            let [a, b, c] = tris[pick(&areas, total, rng)];
-            let (mut u, mut v) = (rng.random_range(0.0..=1.0), rng.random_range(0.0..=1.0));
-            // Reflect the upper half of the unit square onto the triangle.
-            if u + v > 1.0 {
-                (u, v) = (1.0 - u, 1.0 - v);
-            }
-            a + (b - a) * u + (c - a) * v
-        })
-        .collect())
 }
 
 #[cfg(test)]
