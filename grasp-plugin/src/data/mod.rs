@@ -4,3 +4,4 @@
 pub mod antipodal;
 pub mod quality;
 pub mod pairs;
+pub mod dataset;
