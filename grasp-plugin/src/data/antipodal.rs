@@ -80,6 +80,17 @@ impl SolidObject {
         Some(Contact { point, normal: n.normalize() })
     }
 
+    /// The first point where a ray from outside the object, from `origin` along the unit `dir`,
+    /// enters it, within `max_len`; with the outward normal there.
+    pub fn entry(&self, origin: &Point3<f64>, dir: &Vector3<f64>, max_len: f64) -> Option<Contact> {
+        let ray = Ray::new(to_dvec(origin), to_dvec(&Point3::from(*dir)));
+        let hit = self.mesh.cast_local_ray_and_get_normal(&ray, max_len, true)?;
+        let n = Vector3::new(hit.normal.x, hit.normal.y, hit.normal.z);
+        // Entering the solid, the outward normal points against the ray.
+        let n = if n.dot(dir) > 0.0 { -n } else { n };
+        Some(Contact { point: origin + dir * hit.time_of_impact, normal: n.normalize() })
+    }
+
     /// Whether the gripper at `pose` with its jaws `width` apart intersects the object (touching
     /// surfaces or a gripper box inside the object).
     pub fn collides_with(&self, gripper: &Gripper, pose: &Isometry3<f64>, width: f64) -> bool {

@@ -5,3 +5,5 @@ pub mod antipodal;
 pub mod quality;
 pub mod pairs;
 pub mod dataset;
+pub mod labels;
+pub mod generate;
