@@ -2,3 +2,5 @@
 
 pub mod robot;
 pub mod scene;
+
+pub mod physics;

@@ -1,0 +1,385 @@
+//! Object shapes → rapier colliders, with mass and centre of mass.
+//!
+//! A [`HoldObject`] is prepared once (hulls and decompositions are the expensive part) and then
+//! shared by every simulation of that object: its parts are reference-counted shapes, so
+//! cloning them into a fresh world per grasp costs a pointer copy.
+//!
+//! # Cost of the mesh modes
+//! * Primitives (box, sphere, cylinder): exact and fastest in the narrow phase.
+//! * [`MeshMode::ConvexHull`]: one hull, computed in well under a millisecond for a few thousand
+//!   vertices; correct only for convex objects (a mug becomes a solid cylinder).
+//! * [`MeshMode::Decompose`]: parry's VHACD. It voxelises the mesh (`resolution³` voxels), so
+//!   preparation costs tens of milliseconds at the default resolution 32 and grows roughly
+//!   cubically with it; every part is one more convex collider in each simulation.
+//! * [`ObjectShape::Compound`]: parts given directly, e.g. a tray as a plate plus four walls —
+//!   exact and cheap when the object is built procedurally.
+
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use rapier3d_f64::math::{Matrix, Pose, Rotation, Vector};
+use rapier3d_f64::parry::mass_properties::MassProperties;
+use rapier3d_f64::parry::shape::SharedShape;
+use rapier3d_f64::parry::transformation::vhacd::{VHACD, VHACDParameters};
+use serde::{Deserialize, Serialize};
+
+use super::PhysicsError;
+use super::convert::{iso_is_finite, point_to, pose_to, vec_from};
+use crate::scene::mesh_io::TriangleMesh;
+
+/// VHACD parameters exposed by the hold test (the rest keep parry's defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DecompositionParams {
+    /// Voxel grid resolution along the longest axis (default 32; parry's default is 64).
+    ///
+    /// Grasp contacts need the outer surface to within a few millimetres: 32 voxels resolve a
+    /// 30 cm object to ~1 cm before the exact hulls of the parts are recomputed from the mesh
+    /// vertices, at 1/8 of the voxelisation cost of 64.
+    pub resolution: u32,
+    /// Largest allowed concavity of a part, relative to the object size (default 0.01).
+    pub concavity: f64,
+    /// Most convex parts (default 16): each part is one collider per simulation, so this bounds
+    /// the narrow-phase cost.
+    pub max_convex_hulls: u32,
+}
+
+impl Default for DecompositionParams {
+    fn default() -> Self {
+        Self {
+            resolution: 32,
+            concavity: 0.01,
+            max_convex_hulls: 16,
+        }
+    }
+}
+
+/// How a triangle mesh becomes colliders.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshMode {
+    /// Convex hull if the mesh is closed and fills at least 98 % of its hull's volume,
+    /// otherwise a convex decomposition with default parameters.
+    #[default]
+    Auto,
+    /// The convex hull of the vertices.
+    ConvexHull,
+    /// A VHACD convex decomposition.
+    Decompose(DecompositionParams),
+}
+
+/// An object's geometry in the object frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObjectShape {
+    /// A box centred at the origin.
+    Cuboid {
+        /// Half extents along x, y, z (m).
+        half_extents: Vector3<f64>,
+    },
+    /// A sphere centred at the origin.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A cylinder centred at the origin with its axis along `z` (object frame).
+    Cylinder {
+        /// Half of the height (m).
+        half_height: f64,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A triangle mesh (vertices in the object frame).
+    Mesh {
+        /// The mesh.
+        mesh: TriangleMesh,
+        /// How it becomes colliders.
+        mode: MeshMode,
+    },
+    /// Several shapes, each placed in the object frame. Parts must not overlap (their volumes
+    /// are added to compute the density).
+    Compound(Vec<(Isometry3<f64>, ObjectShape)>),
+}
+
+/// A prepared object: convex collider parts plus mass properties, ready to be put into worlds.
+#[derive(Clone)]
+pub struct HoldObject {
+    parts: Vec<(Pose, SharedShape)>,
+    mass_properties: MassProperties,
+    volume: f64,
+}
+
+impl std::fmt::Debug for HoldObject {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HoldObject")
+            .field("parts", &self.parts.len())
+            .field("mass", &self.mass())
+            .field("com", &self.com())
+            .field("volume", &self.volume)
+            .finish()
+    }
+}
+
+impl HoldObject {
+    /// Prepares an object of total `mass` (kg). The density is uniform unless `com` (object
+    /// frame) is given; then the centre of mass is moved there and the inertia is taken about
+    /// the new point (parallel-axis theorem), the best estimate without the true distribution.
+    pub fn new(
+        shape: &ObjectShape,
+        mass: f64,
+        com: Option<Point3<f64>>,
+    ) -> Result<Self, PhysicsError> {
+        if !mass.is_finite() || mass <= 0.0 {
+            return Err(PhysicsError::InvalidObject(format!(
+                "mass must be finite and > 0, got {mass}"
+            )));
+        }
+        if let Some(c) = com
+            && !c.iter().all(|x| x.is_finite())
+        {
+            return Err(PhysicsError::NonFinite {
+                what: "object centre of mass",
+            });
+        }
+        let mut parts = Vec::new();
+        collect_parts(shape, &Pose::IDENTITY, &mut parts)?;
+        // Unit-density mass properties: their mass is the volume.
+        let unit: MassProperties = parts
+            .iter()
+            .map(|(pose, s)| s.mass_properties(1.0).transform_by(pose))
+            .sum();
+        let volume = unit.mass();
+        if !volume.is_finite() || volume <= 1e-12 {
+            return Err(PhysicsError::InvalidObject(format!(
+                "object volume {volume} m³ is not positive"
+            )));
+        }
+        let density = mass / volume;
+        let inertia_com = unit.reconstruct_inertia_matrix() * density;
+        let mut mprops = MassProperties::with_inertia_matrix(unit.local_com, mass, inertia_com);
+        if let Some(c) = com {
+            let d = point_to(&c) - unit.local_com;
+            let shift = (Matrix::IDENTITY * d.length_squared()
+                - Matrix::from_cols(d * d.x, d * d.y, d * d.z))
+                * mass;
+            mprops = MassProperties::with_inertia_matrix(point_to(&c), mass, inertia_com + shift);
+        }
+        Ok(Self {
+            parts,
+            mass_properties: mprops,
+            volume,
+        })
+    }
+
+    /// A box of half extents `h` (m) and `mass` (kg).
+    pub fn cuboid(half_extents: Vector3<f64>, mass: f64) -> Result<Self, PhysicsError> {
+        Self::new(&ObjectShape::Cuboid { half_extents }, mass, None)
+    }
+
+    /// A sphere of `radius` (m) and `mass` (kg).
+    pub fn sphere(radius: f64, mass: f64) -> Result<Self, PhysicsError> {
+        Self::new(&ObjectShape::Sphere { radius }, mass, None)
+    }
+
+    /// A cylinder along `z` of `half_height` and `radius` (m) and `mass` (kg).
+    pub fn cylinder(half_height: f64, radius: f64, mass: f64) -> Result<Self, PhysicsError> {
+        Self::new(
+            &ObjectShape::Cylinder {
+                half_height,
+                radius,
+            },
+            mass,
+            None,
+        )
+    }
+
+    /// A triangle mesh of `mass` (kg), converted as `mode` says, with an optional centre of mass.
+    pub fn from_mesh(
+        mesh: &TriangleMesh,
+        mode: MeshMode,
+        mass: f64,
+        com: Option<Point3<f64>>,
+    ) -> Result<Self, PhysicsError> {
+        Self::new(
+            &ObjectShape::Mesh {
+                mesh: mesh.clone(),
+                mode,
+            },
+            mass,
+            com,
+        )
+    }
+
+    /// Total mass (kg).
+    pub fn mass(&self) -> f64 {
+        self.mass_properties.mass()
+    }
+
+    /// Centre of mass in the object frame (m).
+    pub fn com(&self) -> Point3<f64> {
+        Point3::from(vec_from(self.mass_properties.local_com))
+    }
+
+    /// Volume of the collider parts (m³).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+
+    /// Number of convex collider parts (one collider each per simulation).
+    pub fn num_parts(&self) -> usize {
+        self.parts.len()
+    }
+
+    pub(crate) fn parts(&self) -> &[(Pose, SharedShape)] {
+        &self.parts
+    }
+
+    pub(crate) fn mass_properties(&self) -> MassProperties {
+        self.mass_properties
+    }
+}
+
+fn positive(what: &str, v: f64) -> Result<(), PhysicsError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(PhysicsError::InvalidObject(format!(
+            "{what} must be finite and > 0, got {v}"
+        )))
+    }
+}
+
+/// Flattens `shape` (placed at `at`) into convex parts.
+fn collect_parts(
+    shape: &ObjectShape,
+    at: &Pose,
+    out: &mut Vec<(Pose, SharedShape)>,
+) -> Result<(), PhysicsError> {
+    match shape {
+        ObjectShape::Cuboid { half_extents: h } => {
+            for (i, v) in h.iter().enumerate() {
+                positive(["half extent x", "half extent y", "half extent z"][i], *v)?;
+            }
+            out.push((*at, SharedShape::cuboid(h.x, h.y, h.z)));
+        }
+        ObjectShape::Sphere { radius } => {
+            positive("sphere radius", *radius)?;
+            out.push((*at, SharedShape::ball(*radius)));
+        }
+        ObjectShape::Cylinder {
+            half_height,
+            radius,
+        } => {
+            positive("cylinder half height", *half_height)?;
+            positive("cylinder radius", *radius)?;
+            // rapier's cylinder axis is y; rotate it onto z (+90° about x maps y to z).
+            let to_z = Pose::from_rotation(Rotation::from_axis_angle(
+                Vector::X,
+                std::f64::consts::FRAC_PI_2,
+            ));
+            out.push((*at * to_z, SharedShape::cylinder(*half_height, *radius)));
+        }
+        ObjectShape::Mesh { mesh, mode } => mesh_parts(mesh, *mode, at, out)?,
+        ObjectShape::Compound(children) => {
+            if children.is_empty() {
+                return Err(PhysicsError::InvalidObject("empty compound".into()));
+            }
+            for (iso, child) in children {
+                if !iso_is_finite(iso) {
+                    return Err(PhysicsError::NonFinite {
+                        what: "compound part pose",
+                    });
+                }
+                // Re-normalise: a slightly non-unit quaternion from user data would skew parts.
+                let iso = Isometry3::from_parts(
+                    iso.translation,
+                    UnitQuaternion::new_normalize(*iso.rotation.quaternion()),
+                );
+                collect_parts(child, &(*at * pose_to(&iso)), out)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn mesh_parts(
+    mesh: &TriangleMesh,
+    mode: MeshMode,
+    at: &Pose,
+    out: &mut Vec<(Pose, SharedShape)>,
+) -> Result<(), PhysicsError> {
+    if mesh.vertices.len() < 4 || mesh.triangles.is_empty() {
+        return Err(PhysicsError::InvalidObject(format!(
+            "mesh needs ≥ 4 vertices and ≥ 1 triangle, has {} and {}",
+            mesh.vertices.len(),
+            mesh.triangles.len()
+        )));
+    }
+    if !mesh.vertices.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+        return Err(PhysicsError::NonFinite {
+            what: "mesh vertex",
+        });
+    }
+    let n = mesh.vertices.len();
+    if let Some(t) = mesh
+        .triangles
+        .iter()
+        .find(|t| t.iter().any(|&i| i as usize >= n))
+    {
+        return Err(PhysicsError::InvalidObject(format!(
+            "triangle {t:?} indexes past the {n} vertices"
+        )));
+    }
+    let points: Vec<Vector> = mesh.vertices.iter().map(point_to).collect();
+    let hull = || {
+        SharedShape::convex_hull(&points).ok_or_else(|| {
+            PhysicsError::InvalidObject("mesh vertices are degenerate (no 3D convex hull)".into())
+        })
+    };
+    let params = match mode {
+        MeshMode::ConvexHull => {
+            out.push((*at, hull()?));
+            return Ok(());
+        }
+        MeshMode::Auto => {
+            let h = hull()?;
+            let hull_volume = h.mass_properties(1.0).mass();
+            let mesh_volume = mesh.signed_volume().abs();
+            if mesh.is_watertight() && mesh_volume >= 0.98 * hull_volume {
+                out.push((*at, h));
+                return Ok(());
+            }
+            DecompositionParams::default()
+        }
+        MeshMode::Decompose(p) => p,
+    };
+    if params.resolution < 4 || params.resolution > 256 {
+        return Err(PhysicsError::InvalidObject(format!(
+            "decomposition resolution must be in 4..=256, got {}",
+            params.resolution
+        )));
+    }
+    if !(params.concavity.is_finite() && (0.0..=1.0).contains(&params.concavity))
+        || params.max_convex_hulls == 0
+    {
+        return Err(PhysicsError::InvalidObject(format!(
+            "decomposition parameters out of range: {params:?}"
+        )));
+    }
+    let vhacd_params = VHACDParameters {
+        resolution: params.resolution,
+        concavity: params.concavity,
+        max_convex_hulls: params.max_convex_hulls,
+        ..VHACDParameters::default()
+    };
+    let decomposition = VHACD::decompose(&vhacd_params, &points, &mesh.triangles, true);
+    let before = out.len();
+    for (vertices, _) in decomposition.compute_exact_convex_hulls(&points, &mesh.triangles) {
+        if let Some(part) = SharedShape::convex_hull(&vertices) {
+            out.push((*at, part));
+        }
+    }
+    if out.len() == before {
+        return Err(PhysicsError::InvalidObject(
+            "convex decomposition produced no parts".into(),
+        ));
+    }
+    Ok(())
+}
