@@ -52,7 +52,12 @@ pub struct HoldConfig {
     /// penetration stays well below a millimetre. Larger steps are faster but let thin walls
     /// (tray rims) be squeezed through.
     pub dt: f64,
-    /// Solver iterations (substeps) per step (default 4, rapier's default).
+    /// Solver iterations (substeps) per step (default 16; rapier's default is 4).
+    ///
+    /// Grasps far from the centre of mass (a 60 cm tray held at one rim) load the contacts
+    /// through a long lever; with 4 substeps per 1/240 s step the solver does not converge there
+    /// and the object creeps out of a grip that holds it (a 14 cm drift that drops to 3 mm with
+    /// 16 substeps, and stays at 1–3 mm with 32 or with a 4× smaller step).
     pub solver_iterations: usize,
     /// Natural frequency of rapier's soft contacts, in Hz (default 1000 Hz; rapier's default is
     /// 30 Hz with damping ratio 10).
@@ -123,7 +128,7 @@ impl Default for HoldConfig {
             closing_speed: 0.1,
             finger_mass: 0.05,
             dt: 1.0 / 240.0,
-            solver_iterations: 4,
+            solver_iterations: 16,
             friction_model: FrictionModelChoice::Coulomb,
             contact_frequency: 1000.0,
             contact_damping_ratio: 1.0,
