@@ -9,8 +9,8 @@
 //! * [`MeshMode::ConvexHull`]: one hull, computed in well under a millisecond for a few thousand
 //!   vertices; correct only for convex objects (a mug becomes a solid cylinder).
 //! * [`MeshMode::Decompose`]: parry's VHACD. It voxelises the mesh (`resolution³` voxels), so
-//!   preparation costs tens of milliseconds at the default resolution 32 and grows roughly
-//!   cubically with it; every part is one more convex collider in each simulation.
+//!   preparation costs ~30 ms at the default resolution 64 for a simple non-convex object and
+//!   grows steeply with it; every part is one more convex collider in each simulation.
 //! * [`ObjectShape::Compound`]: parts given directly, e.g. a tray as a plate plus four walls —
 //!   exact and cheap when the object is built procedurally.
 
@@ -29,11 +29,12 @@ use crate::scene::mesh_io::TriangleMesh;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DecompositionParams {
-    /// Voxel grid resolution along the longest axis (default 32; parry's default is 64).
+    /// Voxel grid resolution along the longest axis (default 64, parry's default).
     ///
-    /// Grasp contacts need the outer surface to within a few millimetres: 32 voxels resolve a
-    /// 30 cm object to ~1 cm before the exact hulls of the parts are recomputed from the mesh
-    /// vertices, at 1/8 of the voxelisation cost of 64.
+    /// Measured on a 30 cm U channel with 1 cm walls: at 32 the wall's part comes out 2.1 cm
+    /// thick and wedge-shaped (a gripper on it slips under a 3 N pull); at 64 it is 1.15 cm and
+    /// holds, prepared in ~30 ms; 128 costs ~3× more without a better wall. Walls thinner than
+    /// about two voxels are fattened: give procedural objects as [`ObjectShape::Compound`].
     pub resolution: u32,
     /// Largest allowed concavity of a part, relative to the object size (default 0.01).
     pub concavity: f64,
@@ -45,7 +46,7 @@ pub struct DecompositionParams {
 impl Default for DecompositionParams {
     fn default() -> Self {
         Self {
-            resolution: 32,
+            resolution: 64,
             concavity: 0.01,
             max_convex_hulls: 16,
         }
