@@ -4,8 +4,8 @@
 use std::f64::consts::PI;
 
 use grasp_plugin::physics::{
-    FailureReason, HoldConfig, HoldObject, HoldResult, ObjectShape, PullDirection,
-    hold_test_dual, hold_test_single,
+    FailureReason, HoldConfig, HoldObject, HoldResult, ObjectShape, PullDirection, hold_test_dual,
+    hold_test_single,
 };
 use grasp_plugin::robot::Gripper;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -31,7 +31,10 @@ fn tray() -> HoldObject {
     let cuboid = |x: f64, y: f64, z: f64| ObjectShape::Cuboid {
         half_extents: Vector3::new(x, y, z),
     };
-    let mut parts = vec![(Isometry3::translation(0.0, 0.0, 0.0025), cuboid(0.3, 0.2, 0.0025))];
+    let mut parts = vec![(
+        Isometry3::translation(0.0, 0.0, 0.0025),
+        cuboid(0.3, 0.2, 0.0025),
+    )];
     for s in [1.0, -1.0] {
         parts.push((
             Isometry3::translation(s * 0.295, 0.0, 0.025),
@@ -81,7 +84,10 @@ fn box_across_opposite_faces_holds() {
         let r = hold_test_single(&object, &g, &from_below_at(&g, Vector3::zeros()), &cfg).unwrap();
         assert_all_pulls_held(&r, 0.005);
         let w = r.grippers[0].closed_width;
-        assert!((w - 0.04).abs() < 5e-4, "jaws should stop on the faces, width {w}");
+        assert!(
+            (w - 0.04).abs() < 5e-4,
+            "jaws should stop on the faces, width {w}"
+        );
         assert!(!r.grippers[0].closed_on_nothing && !r.grippers[0].open_collision);
     }
 }

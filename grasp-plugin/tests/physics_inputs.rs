@@ -95,12 +95,14 @@ fn non_positive_or_nan_mass_is_an_error() {
     }
     assert!(HoldObject::sphere(-0.01, 1.0).is_err());
     assert!(HoldObject::cylinder(0.05, f64::NAN, 1.0).is_err());
-    assert!(HoldObject::new(
-        &grasp_plugin::physics::ObjectShape::Sphere { radius: 0.02 },
-        1.0,
-        Some(Point3::new(f64::NAN, 0.0, 0.0))
-    )
-    .is_err());
+    assert!(
+        HoldObject::new(
+            &grasp_plugin::physics::ObjectShape::Sphere { radius: 0.02 },
+            1.0,
+            Some(Point3::new(f64::NAN, 0.0, 0.0))
+        )
+        .is_err()
+    );
 }
 
 #[test]

@@ -25,7 +25,14 @@ fn u_channel(a: f64, h: f64, t: f64, hy: f64) -> TriangleMesh {
         (-a, h),
     ];
     // Triangulation of the U polygon by hand (6 = 8 − 2 triangles, all inside the U).
-    let cap: [[u32; 3]; 6] = [[0, 1, 4], [1, 2, 3], [1, 3, 4], [0, 4, 5], [0, 5, 6], [0, 6, 7]];
+    let cap: [[u32; 3]; 6] = [
+        [0, 1, 4],
+        [1, 2, 3],
+        [1, 3, 4],
+        [0, 4, 5],
+        [0, 5, 6],
+        [0, 6, 7],
+    ];
     let n = poly.len() as u32;
     let mut vertices = Vec::new();
     for y in [-hy, hy] {

@@ -56,7 +56,7 @@ pub struct HoldConfig {
     ///
     /// Grasps far from the centre of mass (a 60 cm tray held at one rim) load the contacts
     /// through a long lever; with 4 substeps per 1/240 s step the solver does not converge there
-    /// and the object creeps out of a grip that holds it (a 14 cm drift that drops to 3 mm with
+    /// and the object creeps out of a grip that holds it (a 16 cm drift that drops to 3 mm with
     /// 16 substeps, and stays at 1–3 mm with 32 or with a 4× smaller step).
     pub solver_iterations: usize,
     /// Natural frequency of rapier's soft contacts, in Hz (default 1000 Hz; rapier's default is
@@ -201,7 +201,10 @@ impl HoldConfig {
         if total / self.dt > 1.0e6 {
             return Err(PhysicsError::InvalidConfig {
                 field: "dt",
-                message: format!("{total} s of simulation at dt = {} is over 10^6 steps", self.dt),
+                message: format!(
+                    "{total} s of simulation at dt = {} is over 10^6 steps",
+                    self.dt
+                ),
             });
         }
         Ok(())

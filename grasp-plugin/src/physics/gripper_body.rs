@@ -75,8 +75,7 @@ pub fn validate_gripper(g: &Gripper) -> Result<(), PhysicsError> {
             g.max_opening
         )));
     }
-    if g
-        .palm
+    if g.palm
         .half_extents
         .iter()
         .chain(g.finger_half_extents.iter())
@@ -98,9 +97,7 @@ pub fn open_collision(
     tolerance: f64,
 ) -> Result<bool, PhysicsError> {
     if !iso_is_finite(pose) {
-        return Err(PhysicsError::NonFinite {
-            what: "grasp pose",
-        });
+        return Err(PhysicsError::NonFinite { what: "grasp pose" });
     }
     let gripper_pose = pose_to(pose);
     for solid in gripper.solids(width)? {

@@ -9,8 +9,8 @@ use super::convert::{iso_is_finite, vec_to};
 use super::gripper_body::{open_collision, validate_gripper};
 use super::world::HoldWorld;
 use super::{
-    FailureReason, GripperOutcome, HoldConfig, HoldObject, HoldResult, PhysicsError,
-    PullDirection, PullOutcome,
+    FailureReason, GripperOutcome, HoldConfig, HoldObject, HoldResult, PhysicsError, PullDirection,
+    PullOutcome,
 };
 use crate::robot::Gripper;
 
@@ -99,9 +99,7 @@ pub fn hold_test(
     for p in placements {
         validate_gripper(p.gripper)?;
         if !iso_is_finite(&p.pose) {
-            return Err(PhysicsError::NonFinite {
-                what: "grasp pose",
-            });
+            return Err(PhysicsError::NonFinite { what: "grasp pose" });
         }
         let q = p.pose.rotation.quaternion();
         if q.norm() < 1e-9 {

@@ -313,7 +313,11 @@ fn mesh_parts(
             mesh.triangles.len()
         )));
     }
-    if !mesh.vertices.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+    if !mesh
+        .vertices
+        .iter()
+        .all(|p| p.iter().all(|x| x.is_finite()))
+    {
         return Err(PhysicsError::NonFinite {
             what: "mesh vertex",
         });

@@ -88,4 +88,3 @@ impl HoldWorld {
         Point3::from(vec_from(self.world.bodies[self.object].center_of_mass()))
     }
 }
-
