@@ -1,7 +1,9 @@
-//! Robotic grasping plugin for the steer2grasp engine: robots, scenes, objects, rewards.
+//! Robotic grasping plugin for the steer2grasp engine: robots, scenes, objects, grasp data,
+//! physics, rewards.
 
+pub mod data;
 pub mod object;
+pub mod physics;
 pub mod reward;
 pub mod robot;
 pub mod scene;
-pub mod data;

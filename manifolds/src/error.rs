@@ -4,10 +4,11 @@ use std::fmt;
 
 /// Default tolerance for accepting a matrix as a rotation or rigid transform.
 ///
-/// Loose enough for matrices that went through `f32` (network outputs, file formats carry about
-/// 1e-7 of orthonormality error), tight enough to reject anything that is not meant to be a
-/// rotation. Use the `*_with_tolerance` constructors to choose another value.
-pub const DEFAULT_TOLERANCE: f64 = 1e-6;
+/// Loose enough for matrices that went through `f32` (network outputs and file formats carry
+/// about 1e-7 of error per entry, so `‖mᵀm − I‖_F` reaches a few 1e-7 and, in the tails, 1e-6:
+/// hence a tenfold margin above that), tight enough to reject anything that is not meant to be
+/// a rotation. Use the `*_with_tolerance` constructors to choose another value.
+pub const DEFAULT_TOLERANCE: f64 = 1e-5;
 
 /// Why a matrix could not be turned into a group element.
 #[derive(Clone, Debug, PartialEq)]
