@@ -7,3 +7,5 @@ pub mod pairs;
 pub mod dataset;
 pub mod labels;
 pub mod generate;
+pub mod physics_labels;
+pub mod pipeline;

@@ -1,0 +1,140 @@
+//! `steer2grasp`: the command-line front end of the grasping plugin.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use grasp_plugin::data::generate::{GeneratorConfig, HoldTest};
+use grasp_plugin::data::physics_labels::PhysicsHoldTest;
+use grasp_plugin::data::pipeline::{self, ArmKind, DatasetPlan};
+use grasp_plugin::robot::Gripper;
+
+/// Inference-time steering of grasp diffusion models with twisted SMC.
+#[derive(Parser)]
+#[command(name = "steer2grasp", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate grasp datasets on random procedural objects (antipodal sampling, analytic and
+    /// physics labels), one JSON file per object; rerunning resumes.
+    Data(DataArgs),
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ArmChoice {
+    /// Single grasps on 4–25 cm objects.
+    Single,
+    /// Grasp pairs on 30–100 cm objects.
+    Dual,
+    /// Both datasets, in OUT/single and OUT/dual.
+    Both,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum GripperChoice {
+    /// Franka Hand (Panda), 0–80 mm.
+    FrankaHand,
+    /// Robotiq 2F-85 (UR5e), 0–85 mm.
+    Robotiq2f85,
+}
+
+#[derive(Args)]
+struct DataArgs {
+    /// Output folder.
+    #[arg(long, default_value = "data")]
+    out: PathBuf,
+    /// Which dataset(s).
+    #[arg(long, value_enum, default_value = "both")]
+    arm: ArmChoice,
+    /// Objects in the single-arm dataset.
+    #[arg(long, default_value_t = 120)]
+    single_objects: usize,
+    /// Objects in the dual-arm dataset.
+    #[arg(long, default_value_t = 48)]
+    dual_objects: usize,
+    /// Every N-th object is held out for validation (0: none).
+    #[arg(long, default_value_t = 6)]
+    holdout_every: usize,
+    /// Seed of the whole run; the same seed writes the same files.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Gripper.
+    #[arg(long, value_enum, default_value = "franka-hand")]
+    gripper: GripperChoice,
+    /// Positive grasps kept per object.
+    #[arg(long, default_value_t = 80)]
+    max_positives: usize,
+    /// Pairs kept per dual-arm object.
+    #[arg(long, default_value_t = 100)]
+    max_pairs: usize,
+    /// Skip the physics hold test and label by the analytic closing test only (much faster).
+    #[arg(long)]
+    no_physics: bool,
+}
+
+fn progress(len: usize, label: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>7} [{bar:40}] {pos}/{len} objects, {elapsed} elapsed, ETA {eta} {msg}")
+            .expect("valid progress template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(label.to_owned());
+    bar
+}
+
+fn data(args: &DataArgs) -> Result<(), String> {
+    let gripper = match args.gripper {
+        GripperChoice::FrankaHand => Gripper::franka_hand(),
+        GripperChoice::Robotiq2f85 => Gripper::robotiq_2f85(),
+    };
+    let physics = PhysicsHoldTest::default();
+    let hold: Option<&dyn HoldTest> = if args.no_physics { None } else { Some(&physics) };
+    let config = GeneratorConfig { max_positives: args.max_positives, max_pairs: args.max_pairs, ..GeneratorConfig::default() };
+    let mut runs = Vec::new();
+    if args.arm != ArmChoice::Dual {
+        runs.push((ArmKind::Single, args.single_objects));
+    }
+    if args.arm != ArmChoice::Single {
+        runs.push((ArmKind::Dual, args.dual_objects));
+    }
+    for (arm, objects) in runs {
+        let out = if args.arm == ArmChoice::Both { args.out.join(arm.name()) } else { args.out.clone() };
+        let plan = DatasetPlan { out: out.clone(), arm, objects, holdout_every: args.holdout_every, seed: args.seed, config };
+        let bar = progress(objects, arm.name());
+        let start = Instant::now();
+        let summary = pipeline::run(&plan, &gripper, hold, &|e| {
+            bar.set_message(format!("last: {} ({})", e.id, e.kind));
+            bar.inc(1);
+        })
+        .map_err(|e| e.to_string())?;
+        bar.finish_and_clear();
+        println!("{} dataset in {} ({:.0} s):", arm.name(), out.display(), start.elapsed().as_secs_f64());
+        println!("{summary}");
+        for f in &summary.failures {
+            eprintln!("warning: {f}");
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Data(args) => data(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
