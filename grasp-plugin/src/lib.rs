@@ -2,3 +2,4 @@
 
 pub mod robot;
 pub mod scene;
+pub mod prior;

@@ -1,0 +1,176 @@
+//! Training data: a small data-set trait and the batches that share object clouds across many
+//! grasps.
+//!
+//! The encoder dominates the cost of a training step and scales with points per cloud, so a batch
+//! holds a few objects, each with many grasps: the encoder runs once per object and its
+//! embedding is broadcast to that object's grasps.
+
+use std::borrow::Cow;
+
+use burn::prelude::*;
+use manifolds::SE3;
+use rand::RngExt;
+use rand::rngs::StdRng;
+
+use super::error::PriorError;
+use super::frame::ObjectFrame;
+
+/// One object of a data set: its cloud and its annotated grasps.
+#[derive(Clone, Debug, Default)]
+pub struct ObjectGrasps {
+    /// Object point cloud, world frame, metres.
+    pub cloud: Vec<[f32; 3]>,
+    /// Single-arm grasp poses (gripper frame in the world frame).
+    pub grasps: Vec<SE3>,
+    /// Success label of each grasp (`labels.len() == grasps.len()`).
+    pub labels: Vec<bool>,
+    /// Successful dual-arm grasp pairs.
+    pub pairs: Vec<[SE3; 2]>,
+}
+
+/// A source of objects with grasps. Kept minimal so a file-backed data set plugs in by
+/// implementing two methods.
+pub trait GraspDataset {
+    /// Number of objects.
+    fn num_objects(&self) -> usize;
+    /// Object `i` (`i < num_objects()`); borrowed when in memory, owned when loaded lazily.
+    fn object(&self, i: usize) -> Cow<'_, ObjectGrasps>;
+}
+
+/// The simplest data set: everything in memory.
+#[derive(Clone, Debug, Default)]
+pub struct InMemoryDataset {
+    /// The objects.
+    pub objects: Vec<ObjectGrasps>,
+}
+
+impl GraspDataset for InMemoryDataset {
+    fn num_objects(&self) -> usize {
+        self.objects.len()
+    }
+
+    fn object(&self, i: usize) -> Cow<'_, ObjectGrasps> {
+        Cow::Borrowed(&self.objects[i])
+    }
+}
+
+/// Which grasps a batch draws from each object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BatchContent {
+    /// Successful single grasps only (generative training).
+    Positives,
+    /// All single grasps with their labels (discriminator training).
+    Labelled,
+    /// Dual-arm pairs (generative training of the pair prior).
+    Pairs,
+}
+
+/// Shape of a batch.
+#[derive(Clone, Copy, Debug)]
+pub struct BatchShape {
+    /// Objects per batch.
+    pub objects: usize,
+    /// Points sampled per cloud.
+    pub points: usize,
+    /// Grasps (or pairs) sampled per object.
+    pub grasps_per_object: usize,
+}
+
+/// A training batch: `objects` clouds, each followed by `grasps_per_object` grasps.
+#[derive(Clone, Debug)]
+pub struct GraspBatch {
+    /// Centred, κ-scaled clouds, `[objects · points · 3]` row-major.
+    pub clouds: Vec<f32>,
+    /// Points per cloud.
+    pub points: usize,
+    /// The object frame (centroid, κ) of every object in the batch.
+    pub frames: Vec<ObjectFrame>,
+    /// Grasps per object; grasp `i` belongs to object `i / grasps_per_object`.
+    pub grasps_per_object: usize,
+    /// World-frame grasps (empty for pair batches).
+    pub grasps: Vec<SE3>,
+    /// Labels of `grasps` (all true for positive batches).
+    pub labels: Vec<bool>,
+    /// World-frame pairs (pair batches only).
+    pub pairs: Vec<[SE3; 2]>,
+}
+
+impl GraspBatch {
+    /// Draws a batch: objects uniformly among those that have the requested grasps, points and
+    /// grasps uniformly with replacement (so small objects and few grasps still fill the shape).
+    pub fn sample(
+        dataset: &dyn GraspDataset,
+        content: BatchContent,
+        shape: BatchShape,
+        kappa: f64,
+        rng: &mut StdRng,
+    ) -> Result<Self, PriorError> {
+        if shape.objects == 0 || shape.points == 0 || shape.grasps_per_object == 0 {
+            return Err(PriorError::InvalidConfig("batch dimensions must be positive".into()));
+        }
+        let usable: Vec<usize> = (0..dataset.num_objects())
+            .filter(|&i| {
+                let o = dataset.object(i);
+                !o.cloud.is_empty()
+                    && match content {
+                        BatchContent::Positives => o.labels.iter().zip(&o.grasps).any(|(l, _)| *l),
+                        BatchContent::Labelled => !o.grasps.is_empty() && o.labels.len() == o.grasps.len(),
+                        BatchContent::Pairs => !o.pairs.is_empty(),
+                    }
+            })
+            .collect();
+        if usable.is_empty() {
+            return Err(PriorError::InvalidDataset(format!("no object has grasps usable for {content:?} batches")));
+        }
+        let g = shape.grasps_per_object;
+        let mut batch = GraspBatch {
+            clouds: Vec::with_capacity(shape.objects * shape.points * 3),
+            points: shape.points,
+            frames: Vec::with_capacity(shape.objects),
+            grasps_per_object: g,
+            grasps: Vec::new(),
+            labels: Vec::new(),
+            pairs: Vec::new(),
+        };
+        for _ in 0..shape.objects {
+            let obj = dataset.object(usable[rng.random_range(0..usable.len())]);
+            let frame = ObjectFrame::of_cloud(&obj.cloud, kappa)?;
+            let picked: Vec<[f32; 3]> =
+                (0..shape.points).map(|_| obj.cloud[rng.random_range(0..obj.cloud.len())]).collect();
+            batch.clouds.extend(frame.normalize_cloud(&picked));
+            batch.frames.push(frame);
+            match content {
+                BatchContent::Positives => {
+                    let pos: Vec<&SE3> = obj.grasps.iter().zip(&obj.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
+                    for _ in 0..g {
+                        batch.grasps.push(*pos[rng.random_range(0..pos.len())]);
+                        batch.labels.push(true);
+                    }
+                }
+                BatchContent::Labelled => {
+                    for _ in 0..g {
+                        let k = rng.random_range(0..obj.grasps.len());
+                        batch.grasps.push(obj.grasps[k]);
+                        batch.labels.push(obj.labels[k]);
+                    }
+                }
+                BatchContent::Pairs => {
+                    for _ in 0..g {
+                        batch.pairs.push(obj.pairs[rng.random_range(0..obj.pairs.len())]);
+                    }
+                }
+            }
+        }
+        Ok(batch)
+    }
+
+    /// Number of objects.
+    pub fn num_objects(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// The clouds as a `[objects, points, 3]` tensor.
+    pub fn cloud_tensor(&self, device: &Device) -> Tensor<3> {
+        Tensor::from_data(TensorData::new(self.clouds.clone(), [self.num_objects(), self.points, 3]), device)
+    }
+}

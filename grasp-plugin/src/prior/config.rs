@@ -1,0 +1,224 @@
+//! Serde configurations of the networks and samplers.
+//!
+//! A configuration fully determines a network's architecture, so it is stored beside every
+//! weight file and checked on load: loading weights into a model built from another
+//! configuration is refused with a clear error instead of a shape panic.
+
+use serde::{Deserialize, Serialize};
+
+use super::error::PriorError;
+
+/// PointNet object encoder: a shared per-point MLP followed by a max-pool over points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PointNetConfig {
+    /// Output widths of the shared per-point layers (the input width is 3); the last one is the
+    /// embedding size. GraspGen's design: 64 → 128 → 256.
+    pub widths: Vec<usize>,
+}
+
+impl Default for PointNetConfig {
+    fn default() -> Self {
+        Self { widths: vec![64, 128, 256] }
+    }
+}
+
+impl PointNetConfig {
+    /// The embedding size (the last width).
+    pub fn embedding_dim(&self) -> usize {
+        self.widths.last().copied().unwrap_or(0)
+    }
+
+    fn validate(&self) -> Result<(), PriorError> {
+        if self.widths.is_empty() || self.widths.contains(&0) {
+            return Err(PriorError::InvalidConfig("PointNet widths must be non-empty and positive".into()));
+        }
+        Ok(())
+    }
+}
+
+/// The DDPM compositional schedule: scaled-linear betas on translation dimensions, squared-cosine
+/// on rotation dimensions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DdpmScheduleConfig {
+    /// Number of diffusion steps `T`, for training and sampling alike.
+    pub num_steps: usize,
+    /// First translation beta (scaled-linear: linear in `√β`).
+    pub beta_start: f64,
+    /// Last translation beta.
+    pub beta_end: f64,
+    /// Offset `s` of the squared-cosine schedule (Nichol & Dhariwal use 0.008).
+    pub cosine_offset: f64,
+    /// Cap on the squared-cosine betas, so the last step stays invertible.
+    pub max_beta: f64,
+}
+
+impl Default for DdpmScheduleConfig {
+    fn default() -> Self {
+        // With only 10 steps the betas must be large for ᾱ_T to reach ~0: these give
+        // ᾱ_10 ≈ 0.012 on translations (and ≈ 2e-5 on rotations).
+        Self { num_steps: 10, beta_start: 0.05, beta_end: 0.7, cosine_offset: 0.008, max_beta: 0.999 }
+    }
+}
+
+/// GraspGen-style ε-network and sampler.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraspGenConfig {
+    /// Object encoder.
+    pub pointnet: PointNetConfig,
+    /// Width of the sinusoidal time features.
+    pub time_features: usize,
+    /// Width of the learned time embedding.
+    pub time_dim: usize,
+    /// Width of the learned embedding of the noisy sample.
+    pub sample_dim: usize,
+    /// Hidden widths of the head MLP that predicts ε (its output width is 6).
+    pub head: Vec<usize>,
+    /// Noise schedule.
+    pub schedule: DdpmScheduleConfig,
+    /// Translation scale κ (1/m): a data-set constant that maps object-centred translations
+    /// into roughly [−1, 1]; points are scaled by the same κ.
+    pub kappa: f64,
+}
+
+impl Default for GraspGenConfig {
+    fn default() -> Self {
+        Self {
+            pointnet: PointNetConfig::default(),
+            time_features: 64,
+            time_dim: 128,
+            sample_dim: 128,
+            head: vec![512, 512],
+            schedule: DdpmScheduleConfig::default(),
+            kappa: 5.0,
+        }
+    }
+}
+
+impl GraspGenConfig {
+    /// Checks ranges the network and schedule rely on.
+    pub fn validate(&self) -> Result<(), PriorError> {
+        self.pointnet.validate()?;
+        positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
+        if self.time_features % 2 != 0 {
+            return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
+        }
+        let s = &self.schedule;
+        if s.num_steps == 0 {
+            return Err(PriorError::InvalidConfig("num_steps must be at least 1".into()));
+        }
+        let betas_ok = |b: f64| b > 0.0 && b < 1.0;
+        if !betas_ok(s.beta_start) || !betas_ok(s.beta_end) || !betas_ok(s.max_beta) || s.cosine_offset < 0.0 {
+            return Err(PriorError::InvalidConfig("betas must lie in (0, 1) and the cosine offset be ≥ 0".into()));
+        }
+        positive_scale(self.kappa)
+    }
+}
+
+/// Grasp discriminator: object embedding + pose embedding → logit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DiscriminatorConfig {
+    /// Object encoder (the discriminator has its own).
+    pub pointnet: PointNetConfig,
+    /// Width of the pose embedding.
+    pub pose_dim: usize,
+    /// Hidden widths of the head MLP (its output width is 1).
+    pub head: Vec<usize>,
+    /// Translation scale κ, as for [`GraspGenConfig::kappa`].
+    pub kappa: f64,
+}
+
+impl Default for DiscriminatorConfig {
+    fn default() -> Self {
+        Self { pointnet: PointNetConfig::default(), pose_dim: 128, head: vec![256, 256], kappa: 5.0 }
+    }
+}
+
+impl DiscriminatorConfig {
+    /// Checks ranges the network relies on.
+    pub fn validate(&self) -> Result<(), PriorError> {
+        self.pointnet.validate()?;
+        positive_widths(&[self.pose_dim], &self.head)?;
+        positive_scale(self.kappa)
+    }
+}
+
+/// DAGDiff-style dual-arm score network and annealed Langevin sampler.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DagDiffConfig {
+    /// Object encoder.
+    pub pointnet: PointNetConfig,
+    /// Width of the sinusoidal noise-level features.
+    pub time_features: usize,
+    /// Width of the learned noise-level embedding.
+    pub time_dim: usize,
+    /// Width of the learned embedding of the noisy pair.
+    pub sample_dim: usize,
+    /// Hidden widths of the score head (its output width is 12).
+    pub head: Vec<usize>,
+    /// Largest noise level σ_max (translations in κ-scaled units, rotations in radians).
+    pub sigma_max: f64,
+    /// Smallest noise level σ_min, also used by the noise-free steps.
+    pub sigma_min: f64,
+    /// Number of annealed (noisy) Langevin steps.
+    pub langevin_steps: usize,
+    /// Number of noise-free steps at σ_min that finish the chain.
+    pub noise_free_steps: usize,
+    /// Langevin step size as a fraction of σ_t²: `η_t = step_scale · σ_t²`.
+    pub step_scale: f64,
+    /// Translation scale κ, as for [`GraspGenConfig::kappa`].
+    pub kappa: f64,
+}
+
+impl Default for DagDiffConfig {
+    fn default() -> Self {
+        Self {
+            pointnet: PointNetConfig::default(),
+            time_features: 32,
+            time_dim: 64,
+            sample_dim: 128,
+            head: vec![256, 256],
+            sigma_max: 1.0,
+            sigma_min: 0.01,
+            langevin_steps: 200,
+            noise_free_steps: 25,
+            step_scale: 0.5,
+            kappa: 5.0,
+        }
+    }
+}
+
+impl DagDiffConfig {
+    /// Checks ranges the network and sampler rely on.
+    pub fn validate(&self) -> Result<(), PriorError> {
+        self.pointnet.validate()?;
+        positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
+        if self.time_features % 2 != 0 {
+            return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
+        }
+        if !(self.sigma_min > 0.0 && self.sigma_max > self.sigma_min && self.sigma_max.is_finite()) {
+            return Err(PriorError::InvalidConfig("need 0 < sigma_min < sigma_max".into()));
+        }
+        if self.langevin_steps < 2 {
+            return Err(PriorError::InvalidConfig("need at least 2 Langevin steps".into()));
+        }
+        if !(self.step_scale > 0.0 && self.step_scale.is_finite()) {
+            return Err(PriorError::InvalidConfig("step_scale must be positive".into()));
+        }
+        positive_scale(self.kappa)
+    }
+}
+
+fn positive_widths(widths: &[usize], head: &[usize]) -> Result<(), PriorError> {
+    if widths.contains(&0) || head.contains(&0) {
+        return Err(PriorError::InvalidConfig("layer widths must be positive".into()));
+    }
+    Ok(())
+}
+
+fn positive_scale(kappa: f64) -> Result<(), PriorError> {
+    if kappa > 0.0 && kappa.is_finite() {
+        Ok(())
+    } else {
+        Err(PriorError::InvalidConfig(format!("kappa must be positive and finite, got {kappa}")))
+    }
+}

@@ -1,0 +1,93 @@
+//! Grasp discriminator: how likely a grasp on an object succeeds.
+//!
+//! ```text
+//!   cloud [B, P, 3] ─ PointNet ─ object embedding [B, 256] ─ repeat per grasp ─┐
+//!   pose features [n, 12] ─ Linear 12→128 ─ SiLU ─ pose embedding [n, 128] ────┴─ concat ─ MLP 256 → 256 → 1 ─ logit
+//! ```
+//! `sigmoid(logit)` is the grasp confidence; training minimises binary cross-entropy on labelled
+//! grasps.
+
+use burn::nn::Linear;
+use burn::prelude::*;
+use burn::tensor::activation::{log_sigmoid, sigmoid, silu};
+use manifolds::SE3;
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+
+use super::batch::GraspBatch;
+use super::config::DiscriminatorConfig;
+use super::error::PriorError;
+use super::frame::{ObjectFrame, POSE_FEATURES};
+use super::graspgen::read_rows;
+use super::layers::{Mlp, matrix, repeat_rows, seeded_linear};
+use super::pointnet::PointNet;
+
+/// The discriminator network.
+#[derive(Module, Debug)]
+pub struct Discriminator {
+    /// Object encoder.
+    pub encoder: PointNet,
+    /// Pose features → pose embedding.
+    pub pose_embed: Linear,
+    /// Concatenated embeddings → logit.
+    pub head: Mlp,
+}
+
+impl Discriminator {
+    /// A freshly initialised discriminator; the same `seed` gives the same weights.
+    pub fn new(config: &DiscriminatorConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
+        config.validate()?;
+        let mut rng = StdRng::seed_from_u64(seed);
+        let encoder = PointNet::new(&config.pointnet, &mut rng, device);
+        let pose_embed = seeded_linear(POSE_FEATURES, config.pose_dim, &mut rng, device);
+        let mut widths = vec![config.pointnet.embedding_dim() + config.pose_dim];
+        widths.extend_from_slice(&config.head);
+        widths.push(1);
+        Ok(Self { encoder, pose_embed, head: Mlp::new(&widths, &mut rng, device) })
+    }
+
+    /// Logits `[n, 1]` for object embeddings `[n, E]` (or `[1, E]`, broadcast) and pose features
+    /// `[n, 12]`.
+    pub fn forward(&self, object: Tensor<2>, poses: Tensor<2>) -> Tensor<2> {
+        let [n, _] = poses.dims();
+        let [_, e] = object.dims();
+        let pose = silu(self.pose_embed.forward(poses));
+        self.head.forward(Tensor::cat(vec![object.expand([n, e]), pose], 1))
+    }
+
+    /// Mean binary cross-entropy of the batch's labelled grasps, written with `log σ` for
+    /// numerical stability: `−[y log σ(z) + (1 − y) log σ(−z)]`.
+    pub fn loss(&self, batch: &GraspBatch, device: &Device) -> Tensor<1> {
+        let n = batch.grasps.len();
+        let mut feats = Vec::with_capacity(n * POSE_FEATURES);
+        for (i, pose) in batch.grasps.iter().enumerate() {
+            feats.extend(batch.frames[i / batch.grasps_per_object].pose_features(pose));
+        }
+        let y: Vec<f32> = batch.labels.iter().map(|&l| if l { 1.0 } else { 0.0 }).collect();
+        let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
+        let z = self.forward(object, matrix(feats, n, POSE_FEATURES, device));
+        let y = matrix(y, n, 1, device);
+        let ll = y.clone() * log_sigmoid(z.clone()) + (y.neg() + 1.0) * log_sigmoid(z.neg());
+        ll.mean().neg()
+    }
+
+    /// Confidence `sigmoid(logit)` in `[0, 1]` of every grasp on one object (world frame).
+    pub fn confidence(
+        &self,
+        config: &DiscriminatorConfig,
+        cloud: &[[f32; 3]],
+        grasps: &[SE3],
+    ) -> Result<Vec<f64>, PriorError> {
+        let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
+        if grasps.is_empty() {
+            return Ok(Vec::new());
+        }
+        let device = super::inference_device();
+        let net = self.valid().no_grad();
+        let points = Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
+        let object = net.encoder.forward(points);
+        let feats: Vec<f32> = grasps.iter().flat_map(|g| frame.pose_features(g)).collect();
+        let p = sigmoid(net.forward(object, matrix(feats, grasps.len(), POSE_FEATURES, &device)));
+        Ok(read_rows::<1>(p).into_iter().map(|r| r[0]).collect())
+    }
+}

@@ -1,0 +1,328 @@
+//! GraspGen-style single-arm prior: a DDPM over the 6-vector chart `[κ (t − c), Log(R)/π]`.
+//!
+//! ```text
+//!   cloud [1, P, 3] ─ PointNet ─────────────── object embedding  [n, 256] ─┐
+//!   level t ─ sinusoidal(64) ─ Linear 64→128 ─ SiLU ─ time embedding [n, 128] ─┼─ concat ─ MLP 512 → 512 → 6 ─ ε̂
+//!   x_t [n, 6] ─ Linear 6→128 ─ SiLU ──────── sample embedding [n, 128] ─┘
+//! ```
+//! The encoder runs once per object; its embedding is broadcast to all of that object's grasps.
+//! Sampling: `x_T ~ N(0, I)`, then for `t = T..1` the DDPM ancestral step with the clipped
+//! prediction `x̂0 = clip((x_t − √(1−ᾱ_t) ε̂) / √ᾱ_t, −1, 1)` (paper Eq. 1a), per dimension.
+
+use burn::nn::Linear;
+use burn::prelude::*;
+use burn::tensor::activation::silu;
+use manifolds::SE3;
+use nalgebra::Vector6;
+use rand::{Rng, RngExt};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, StandardNormal};
+use smc_core::{Manifold, Prior};
+
+use super::batch::GraspBatch;
+use super::config::GraspGenConfig;
+use super::error::PriorError;
+use super::frame::ObjectFrame;
+use super::layers::{Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::pointnet::PointNet;
+use super::schedule::DdpmSchedule;
+
+/// Half-width of the chart box that samples and `x̂0` predictions are clipped to.
+pub const CLIP: f64 = 1.0;
+
+/// The ε-prediction network.
+#[derive(Module, Debug)]
+pub struct EpsNet {
+    /// Object encoder.
+    pub encoder: PointNet,
+    /// Sinusoidal time features → time embedding.
+    pub time_embed: Linear,
+    /// Noisy sample → sample embedding.
+    pub sample_embed: Linear,
+    /// Concatenated embeddings → ε̂.
+    pub head: Mlp,
+}
+
+impl EpsNet {
+    /// A freshly initialised network; the same `seed` gives the same weights.
+    pub fn new(config: &GraspGenConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
+        config.validate()?;
+        let mut rng = StdRng::seed_from_u64(seed);
+        let encoder = PointNet::new(&config.pointnet, &mut rng, device);
+        let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
+        let sample_embed = seeded_linear(6, config.sample_dim, &mut rng, device);
+        let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
+        widths.extend_from_slice(&config.head);
+        widths.push(6);
+        let head = Mlp::new(&widths, &mut rng, device);
+        Ok(Self { encoder, time_embed, sample_embed, head })
+    }
+
+    /// ε̂ for `n` samples: `object` is `[n, E]` (or `[1, E]`, broadcast), `time` the sinusoidal
+    /// features `[n, F]` (or `[1, F]`), `x` the noisy charts `[n, 6]`.
+    pub fn forward(&self, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
+        let [n, _] = x.dims();
+        let sample = silu(self.sample_embed.forward(x));
+        let time = silu(self.time_embed.forward(time));
+        let [_, td] = time.dims();
+        let [_, e] = object.dims();
+        let time = time.expand([n, td]);
+        let object = object.expand([n, e]);
+        self.head.forward(Tensor::cat(vec![object, time, sample], 1))
+    }
+
+    /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
+    /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
+    pub fn loss(
+        &self,
+        batch: &GraspBatch,
+        config: &GraspGenConfig,
+        schedule: &DdpmSchedule,
+        rng: &mut StdRng,
+        device: &Device,
+    ) -> Tensor<1> {
+        let n = batch.grasps.len();
+        let mut xt = Vec::with_capacity(n * 6);
+        let mut eps = Vec::with_capacity(n * 6);
+        let mut levels = Vec::with_capacity(n);
+        for (i, pose) in batch.grasps.iter().enumerate() {
+            let x0 = batch.frames[i / batch.grasps_per_object].encode(pose);
+            let t = rng.random_range(1..=schedule.num_steps());
+            let ab = schedule.alpha_bar(t);
+            for d in 0..6 {
+                let e: f64 = StandardNormal.sample(&mut *rng);
+                xt.push((ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e) as f32);
+                eps.push(e as f32);
+            }
+            levels.push(t as f64);
+        }
+        let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
+        let time = sinusoidal_rows(&levels, config.time_features, device);
+        let pred = self.forward(object, time, matrix(xt, n, 6, device));
+        let diff = pred - matrix(eps, n, 6, device);
+        (diff.clone() * diff).mean()
+    }
+}
+
+/// Anything that predicts the noise of chart vectors at a level, already conditioned on one
+/// object: the trained network, or an analytic stand-in in tests.
+pub trait NoisePredictor {
+    /// ε̂(x, t) for every `x` in `xs`, written into `out` (cleared first).
+    fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>);
+}
+
+/// An [`EpsNet`] conditioned on one object: the encoder has run once and its embedding is kept.
+#[derive(Debug)]
+pub struct ConditionedEpsNet {
+    net: EpsNet,
+    embedding: Tensor<2>,
+    time_features: usize,
+    device: Device,
+}
+
+impl ConditionedEpsNet {
+    /// Runs the encoder on the normalised cloud (`[P·3]`, row-major) once.
+    pub fn new(net: EpsNet, config: &GraspGenConfig, normalized_cloud: Vec<f32>, device: &Device) -> Self {
+        let p = normalized_cloud.len() / 3;
+        let points = Tensor::<3>::from_data(TensorData::new(normalized_cloud, [1, p, 3]), device);
+        let embedding = net.encoder.forward(points);
+        Self { net, embedding, time_features: config.time_features, device: device.clone() }
+    }
+}
+
+impl NoisePredictor for ConditionedEpsNet {
+    fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
+        out.clear();
+        if xs.is_empty() {
+            return;
+        }
+        let flat: Vec<f32> = xs.iter().flat_map(|x| x.iter().map(|&v| v as f32)).collect();
+        let x = matrix(flat, xs.len(), 6, &self.device);
+        let time = sinusoidal_row(t as f64, self.time_features, &self.device);
+        let eps = self.net.forward(self.embedding.clone(), time, x);
+        out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
+    }
+}
+
+/// Reads a `[n, W]` tensor back as rows of `f64`.
+///
+/// Read-back from the CPU backend of an `f32` tensor the crate itself built cannot fail short of
+/// a backend bug, so failure is an internal invariant violation rather than a user error.
+pub(crate) fn read_rows<const W: usize>(t: Tensor<2>) -> Vec<[f64; W]> {
+    let data = t.try_into_vec_as::<f32>().expect("reading an f32 tensor back from the CPU backend");
+    data.chunks_exact(W)
+        .map(|c| {
+            let mut row = [0.0; W];
+            for (r, &v) in row.iter_mut().zip(c) {
+                *r = v as f64;
+            }
+            row
+        })
+        .collect()
+}
+
+/// One particle of the single-arm prior: the diffusion's own 6-vector and its world pose.
+///
+/// The DDPM state lives in the Euclidean chart and, while noisy, often has a rotation part of
+/// norm > 1 (angle > π) and translations far outside the object. Storing only an [`SE3`] would
+/// wrap those angles at every step and change the diffusion, so the chart vector is the state
+/// and `pose` is its decoding, kept in sync, for rewards to read.
+#[derive(Clone, Copy, Debug)]
+pub struct GraspGenState {
+    /// The chart vector `[κ (t − c), Log(R)/π]` the diffusion runs on.
+    pub chart: Vector6<f64>,
+    /// The world-frame pose the chart decodes to.
+    pub pose: SE3,
+}
+
+/// The single-arm prior conditioned on one object, implementing [`smc_core::Prior`].
+#[derive(Debug)]
+pub struct GraspGenPrior<P: NoisePredictor = ConditionedEpsNet> {
+    predictor: P,
+    schedule: DdpmSchedule,
+    frame: ObjectFrame,
+}
+
+impl GraspGenPrior<ConditionedEpsNet> {
+    /// Conditions a trained network on an object cloud (world frame, metres). The network is
+    /// switched to inference mode; the encoder runs here, once.
+    pub fn new(net: &EpsNet, config: &GraspGenConfig, cloud: &[[f32; 3]]) -> Result<Self, PriorError> {
+        config.validate()?;
+        let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
+        let device = super::inference_device();
+        let net = net.valid().no_grad();
+        let predictor = ConditionedEpsNet::new(net, config, frame.normalize_cloud(cloud), &device);
+        Ok(Self { predictor, schedule: DdpmSchedule::new(&config.schedule), frame })
+    }
+}
+
+impl<P: NoisePredictor> GraspGenPrior<P> {
+    /// A prior from any noise predictor (e.g. an analytic stand-in).
+    pub fn with_predictor(predictor: P, schedule: DdpmSchedule, frame: ObjectFrame) -> Self {
+        Self { predictor, schedule, frame }
+    }
+
+    /// The noise schedule.
+    pub fn schedule(&self) -> &DdpmSchedule {
+        &self.schedule
+    }
+
+    /// The object frame (centroid and κ).
+    pub fn frame(&self) -> &ObjectFrame {
+        &self.frame
+    }
+
+    /// A state from a chart vector (decodes the pose).
+    pub fn state(&self, chart: Vector6<f64>) -> GraspGenState {
+        GraspGenState { chart, pose: self.frame.decode(&chart) }
+    }
+
+    /// A state from a world pose (encodes the chart).
+    pub fn state_of_pose(&self, pose: &SE3) -> GraspGenState {
+        self.state(self.frame.encode(pose))
+    }
+
+    /// The chart space of this prior's states, for rejuvenation moves.
+    pub fn chart_space(&self) -> GraspChartSpace {
+        GraspChartSpace { frame: self.frame }
+    }
+
+    /// Runs the whole reverse diffusion and returns `n` clean world poses.
+    pub fn sample(&self, n: usize, rng: &mut dyn Rng) -> Vec<SE3> {
+        let mut states = self.init(n, rng);
+        for t in (1..=self.num_steps()).rev() {
+            self.step(t, &mut states, rng);
+        }
+        states.into_iter().map(|s| s.pose).collect()
+    }
+
+    /// Clipped Tweedie estimates `x̂0` for level `t ≥ 1`, given the predicted noise.
+    fn predict_x0(&self, t: usize, xs: &[Vector6<f64>], eps: &[Vector6<f64>]) -> Vec<Vector6<f64>> {
+        let ab = self.schedule.alpha_bar(t);
+        xs.iter()
+            .zip(eps)
+            .map(|(x, e)| {
+                Vector6::from_fn(|d, _| {
+                    ((x[d] - (1.0 - ab[d]).sqrt() * e[d]) / ab[d].sqrt()).clamp(-CLIP, CLIP)
+                })
+            })
+            .collect()
+    }
+}
+
+impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
+    type State = GraspGenState;
+
+    fn num_steps(&self) -> usize {
+        self.schedule.num_steps()
+    }
+
+    fn init(&self, n: usize, rng: &mut dyn Rng) -> Vec<GraspGenState> {
+        (0..n)
+            .map(|_| self.state(Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng))))
+            .collect()
+    }
+
+    fn step(&self, t: usize, states: &mut [GraspGenState], rng: &mut dyn Rng) {
+        if t == 0 || t > self.num_steps() || states.is_empty() {
+            return;
+        }
+        let xs: Vec<Vector6<f64>> = states.iter().map(|s| s.chart).collect();
+        let mut eps = Vec::with_capacity(xs.len());
+        self.predictor.predict_noise(t, &xs, &mut eps);
+        let x0 = self.predict_x0(t, &xs, &eps);
+        let (c0, ct) = self.schedule.posterior_mean_coefficients(t);
+        let std = self.schedule.posterior_std(t);
+        for ((state, x), x0) in states.iter_mut().zip(&xs).zip(&x0) {
+            let next = Vector6::from_fn(|d, _| {
+                let z: f64 = if t > 1 { StandardNormal.sample(&mut *rng) } else { 0.0 };
+                c0[d] * x0[d] + ct[d] * x[d] + std[d] * z
+            });
+            *state = self.state(next);
+        }
+    }
+
+    fn denoise(&self, t: usize, states: &[GraspGenState], out: &mut Vec<GraspGenState>) {
+        out.clear();
+        if t == 0 || states.is_empty() {
+            out.extend_from_slice(states);
+            return;
+        }
+        let t = t.min(self.num_steps());
+        let xs: Vec<Vector6<f64>> = states.iter().map(|s| s.chart).collect();
+        let mut eps = Vec::with_capacity(xs.len());
+        self.predictor.predict_noise(t, &xs, &mut eps);
+        out.extend(self.predict_x0(t, &xs, &eps).into_iter().map(|x| self.state(x)));
+    }
+
+    fn noise_scale(&self, t: usize) -> f64 {
+        self.schedule.noise_scale(t)
+    }
+}
+
+/// The single-arm state space for rejuvenation: moves are additive in the 6-vector chart (the
+/// space the diffusion and its noise scale live in), and the pose is re-decoded.
+#[derive(Clone, Copy, Debug)]
+pub struct GraspChartSpace {
+    frame: ObjectFrame,
+}
+
+impl Manifold for GraspChartSpace {
+    type Point = GraspGenState;
+
+    fn tangent_dim(&self) -> usize {
+        6
+    }
+
+    fn retract(&self, x: &GraspGenState, v: &[f64]) -> GraspGenState {
+        let chart = Vector6::from_fn(|d, _| x.chart[d] + v.get(d).copied().unwrap_or(0.0));
+        GraspGenState { chart, pose: self.frame.decode(&chart) }
+    }
+
+    fn local(&self, x: &GraspGenState, y: &GraspGenState, out: &mut [f64]) {
+        for (d, o) in out.iter_mut().enumerate().take(6) {
+            *o = y.chart[d] - x.chart[d];
+        }
+    }
+}
