@@ -116,6 +116,13 @@ fn mismatched_weight_files_are_refused_with_the_file_named() {
     let err = load_weights::<EpsNet>(&dckpt.weights, &config, &inference_device()).unwrap_err();
     assert!(matches!(err, PriorError::Mismatch { .. }) && mentions(&err, &dckpt.weights), "{err}");
 
+    // A description whose configuration is unusable.
+    let text = std::fs::read_to_string(&ckpt.meta).unwrap().replace("\"kappa\": 5.0", "\"kappa\": -1.0");
+    assert!(text.contains("-1.0"));
+    std::fs::write(&ckpt.meta, text).unwrap();
+    let err = ckpt.load::<EpsNet>(&inference_device()).unwrap_err();
+    assert!(matches!(err, PriorError::Mismatch { .. }) && mentions(&err, &ckpt.meta), "{err}");
+
     // A corrupt file.
     let junk = dir.join("junk.bpk");
     std::fs::write(&junk, b"definitely not a burnpack file").unwrap();

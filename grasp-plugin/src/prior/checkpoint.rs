@@ -56,6 +56,8 @@ pub trait LearnedModel: Module + Sized {
     const CONTENT: BatchContent;
     /// A freshly initialised model.
     fn build(config: &Self::Config, seed: u64, device: &Device) -> Result<Self, PriorError>;
+    /// Checks the configuration's ranges.
+    fn validate(config: &Self::Config) -> Result<(), PriorError>;
     /// The translation scale κ its inputs use.
     fn kappa(config: &Self::Config) -> f64;
     /// The training loss on one batch.
@@ -68,6 +70,9 @@ impl LearnedModel for EpsNet {
     const CONTENT: BatchContent = BatchContent::Positives;
     fn build(config: &GraspGenConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
         EpsNet::new(config, seed, device)
+    }
+    fn validate(config: &GraspGenConfig) -> Result<(), PriorError> {
+        config.validate()
     }
     fn kappa(config: &GraspGenConfig) -> f64 {
         config.kappa
@@ -84,6 +89,9 @@ impl LearnedModel for Discriminator {
     fn build(config: &DiscriminatorConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
         Discriminator::new(config, seed, device)
     }
+    fn validate(config: &DiscriminatorConfig) -> Result<(), PriorError> {
+        config.validate()
+    }
     fn kappa(config: &DiscriminatorConfig) -> f64 {
         config.kappa
     }
@@ -98,6 +106,9 @@ impl LearnedModel for ScoreNet {
     const CONTENT: BatchContent = BatchContent::Pairs;
     fn build(config: &DagDiffConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
         ScoreNet::new(config, seed, device)
+    }
+    fn validate(config: &DagDiffConfig) -> Result<(), PriorError> {
+        config.validate()
     }
     fn kappa(config: &DagDiffConfig) -> f64 {
         config.kappa
@@ -158,6 +169,13 @@ impl Checkpoint {
             expected: M::KIND.name().into(),
             message: format!("unreadable configuration: {e}"),
         })?;
+        if let Err(e) = M::validate(&meta.config) {
+            return Err(PriorError::Mismatch {
+                path: self.meta.clone(),
+                expected: M::KIND.name().into(),
+                message: format!("the stored configuration is unusable: {e}"),
+            });
+        }
         let model = load_weights::<M>(&self.weights, &meta.config, device)?;
         Ok((model, meta.config))
     }

@@ -99,7 +99,7 @@ impl GraspGenConfig {
     pub fn validate(&self) -> Result<(), PriorError> {
         self.pointnet.validate()?;
         positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
-        if self.time_features % 2 != 0 {
+        if !self.time_features.is_multiple_of(2) {
             return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
         }
         let s = &self.schedule;
@@ -192,7 +192,7 @@ impl DagDiffConfig {
     pub fn validate(&self) -> Result<(), PriorError> {
         self.pointnet.validate()?;
         positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
-        if self.time_features % 2 != 0 {
+        if !self.time_features.is_multiple_of(2) {
             return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
         }
         if !(self.sigma_min > 0.0 && self.sigma_max > self.sigma_min && self.sigma_max.is_finite()) {

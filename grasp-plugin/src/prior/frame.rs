@@ -36,8 +36,8 @@ impl ObjectFrame {
     pub fn normalize_cloud(&self, cloud: &[[f32; 3]]) -> Vec<f32> {
         let mut out = Vec::with_capacity(cloud.len() * 3);
         for p in cloud {
-            for d in 0..3 {
-                out.push(((p[d] as f64 - self.centroid[d]) * self.kappa) as f32);
+            for (d, &v) in p.iter().enumerate() {
+                out.push(((v as f64 - self.centroid[d]) * self.kappa) as f32);
             }
         }
         out
