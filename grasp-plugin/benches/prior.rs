@@ -8,6 +8,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
+use burn::optim::{AdamConfig, GradientsParams};
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_plugin::prior::batch::{BatchContent, BatchShape, GraspBatch};
 use grasp_plugin::prior::checkpoint::LearnedModel;
@@ -15,7 +16,6 @@ use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::{
     DagDiffConfig, DagDiffPrior, EpsNet, GraspGenConfig, GraspGenPrior, ScoreNet, inference_device, training_device,
 };
-use burn::optim::{AdamConfig, GradientsParams};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use grasp_plugin::prior::checkpoint::load_weights;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::{
-    Checkpoint, DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig,
-    GraspGenPrior, PointNetConfig, PriorError, ScoreNet, inference_device,
+    Checkpoint, DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, GraspGenPrior,
+    PointNetConfig, PriorError, ScoreNet, inference_device,
 };
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -58,14 +58,22 @@ fn save_then_load_gives_identical_samples() {
     assert!(a.iter().zip(&c).any(|(x, y)| x.translation != y.translation));
 
     // The same for the dual-arm network and the discriminator.
-    let dconfig = DagDiffConfig { pointnet: PointNetConfig { widths: vec![16, 32] }, head: vec![32], langevin_steps: 10, noise_free_steps: 2, ..Default::default() };
+    let dconfig = DagDiffConfig {
+        pointnet: PointNetConfig { widths: vec![16, 32] },
+        head: vec![32],
+        langevin_steps: 10,
+        noise_free_steps: 2,
+        ..Default::default()
+    };
     let score = ScoreNet::new(&dconfig, 4, &inference_device()).unwrap();
     let dckpt = Checkpoint::at(dir.join("dagdiff"));
     dckpt.save(&score, &dconfig).unwrap();
     let (score2, _): (ScoreNet, DagDiffConfig) = dckpt.load(&inference_device()).unwrap();
     let p = DagDiffPrior::new(&score, &dconfig, &cloud).unwrap().sample(4, &mut StdRng::seed_from_u64(1));
     let q = DagDiffPrior::new(&score2, &dconfig, &cloud).unwrap().sample(4, &mut StdRng::seed_from_u64(1));
-    assert!(p.iter().zip(&q).all(|(x, y)| x[0].translation == y[0].translation && x[1].translation == y[1].translation));
+    assert!(
+        p.iter().zip(&q).all(|(x, y)| x[0].translation == y[0].translation && x[1].translation == y[1].translation)
+    );
 
     let dcfg = small_discriminator();
     let disc = Discriminator::new(&dcfg, 5, &inference_device()).unwrap();

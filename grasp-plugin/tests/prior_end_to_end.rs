@@ -45,11 +45,20 @@ fn trained_prior_samples_the_modes_and_can_be_steered() {
     // The positive grasps sit on three modes (top, +x, −x): recover them from the data.
     let modes: Vec<SE3> = obj.grasps.iter().zip(&obj.labels).filter(|(_, l)| **l).map(|(g, _)| *g).collect();
     let samples = prior.sample(300, &mut StdRng::seed_from_u64(2));
-    let mut et: Vec<f64> = samples.iter().map(|s| modes.iter().map(|m| (s.translation - m.translation).norm()).fold(f64::MAX, f64::min)).collect();
-    let mut er: Vec<f64> = samples.iter().map(|s| modes.iter().map(|m| (s.rotation.inverse() * m.rotation).angle()).fold(f64::MAX, f64::min)).collect();
+    let mut et: Vec<f64> = samples
+        .iter()
+        .map(|s| modes.iter().map(|m| (s.translation - m.translation).norm()).fold(f64::MAX, f64::min))
+        .collect();
+    let mut er: Vec<f64> = samples
+        .iter()
+        .map(|s| modes.iter().map(|m| (s.rotation.inverse() * m.rotation).angle()).fold(f64::MAX, f64::min))
+        .collect();
     et.sort_by(f64::total_cmp);
     er.sort_by(f64::total_cmp);
-    eprintln!("median nearest translation error {:.3} m, rotation {:.3} rad; q90 {:.3} {:.3}", et[150], er[150], et[270], er[270]);
+    eprintln!(
+        "median nearest translation error {:.3} m, rotation {:.3} rad; q90 {:.3} {:.3}",
+        et[150], er[150], et[270], er[270]
+    );
     let hits = samples.iter().filter(|s| modes.iter().any(|m| near(s, m))).count();
     eprintln!("{hits}/300 samples near a training grasp");
     assert!(hits > 150, "{hits}/300 samples near a training grasp");
@@ -96,13 +105,15 @@ fn trained_dual_arm_prior_samples_pairs_near_the_training_pairs() {
     let (net, _) = train::<ScoreNet>(&data, &config, &run, &dir).unwrap();
     let prior = DagDiffPrior::new(&net, &config, &obj.cloud).unwrap();
     let samples = prior.sample(100, &mut StdRng::seed_from_u64(4));
-    let hits = samples
-        .iter()
-        .filter(|s| obj.pairs.iter().any(|p| near(&s[0], &p[0]) && near(&s[1], &p[1])))
-        .count();
+    let hits = samples.iter().filter(|s| obj.pairs.iter().any(|p| near(&s[0], &p[0]) && near(&s[1], &p[1]))).count();
     let mut et: Vec<f64> = samples
         .iter()
-        .map(|s| obj.pairs.iter().map(|p| (s[0].translation - p[0].translation).norm().max((s[1].translation - p[1].translation).norm())).fold(f64::MAX, f64::min))
+        .map(|s| {
+            obj.pairs
+                .iter()
+                .map(|p| (s[0].translation - p[0].translation).norm().max((s[1].translation - p[1].translation).norm()))
+                .fold(f64::MAX, f64::min)
+        })
         .collect();
     et.sort_by(f64::total_cmp);
     eprintln!("{hits}/100 pairs near a training pair; median translation error {:.3} m", et[50]);

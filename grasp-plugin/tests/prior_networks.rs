@@ -62,10 +62,7 @@ fn priors_refuse_bad_clouds_and_configs() {
     let config = small_graspgen();
     let net = EpsNet::new(&config, 0, &inference_device()).unwrap();
     assert!(matches!(GraspGenPrior::new(&net, &config, &[]), Err(PriorError::InvalidCloud(_))));
-    assert!(matches!(
-        GraspGenPrior::new(&net, &config, &[[0.0, f32::NAN, 0.0]]),
-        Err(PriorError::InvalidCloud(_))
-    ));
+    assert!(matches!(GraspGenPrior::new(&net, &config, &[[0.0, f32::NAN, 0.0]]), Err(PriorError::InvalidCloud(_))));
     let bad = GraspGenConfig { kappa: 0.0, ..small_graspgen() };
     assert!(matches!(EpsNet::new(&bad, 0, &inference_device()), Err(PriorError::InvalidConfig(_))));
     let bad = DagDiffConfig { sigma_min: 2.0, ..Default::default() };
@@ -74,12 +71,20 @@ fn priors_refuse_bad_clouds_and_configs() {
 
 #[test]
 fn discriminator_confidences_are_probabilities_and_deterministic() {
-    let config = DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![16, 32] }, pose_dim: 16, head: vec![32], kappa: 5.0 };
+    let config = DiscriminatorConfig {
+        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pose_dim: 16,
+        head: vec![32],
+        kappa: 5.0,
+    };
     let data = box_dataset(1, 128, 12, 2);
     let net = Discriminator::new(&config, 3, &inference_device()).unwrap();
     let obj = &data.objects[0];
     let p = net.confidence(&config, &obj.cloud, &obj.grasps).unwrap();
-    let q = Discriminator::new(&config, 3, &inference_device()).unwrap().confidence(&config, &obj.cloud, &obj.grasps).unwrap();
+    let q = Discriminator::new(&config, 3, &inference_device())
+        .unwrap()
+        .confidence(&config, &obj.cloud, &obj.grasps)
+        .unwrap();
     assert_eq!(p.len(), 12);
     assert!(p.iter().all(|v| (0.0..=1.0).contains(v)));
     assert_eq!(p, q);

@@ -70,7 +70,12 @@ fn graspgen_loss_falls_and_the_run_files_appear() {
 #[test]
 fn discriminator_loss_falls() {
     let data = box_dataset(4, 512, 64, 2);
-    let config = DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![32, 64] }, pose_dim: 64, head: vec![64, 64], kappa: 5.0 };
+    let config = DiscriminatorConfig {
+        pointnet: PointNetConfig { widths: vec![32, 64] },
+        pose_dim: 64,
+        head: vec![64, 64],
+        kappa: 5.0,
+    };
     let (net, report) = train::<Discriminator>(&data, &config, &tiny_run(8), &scratch("disc")).unwrap();
     let (first, last) = drop_ratio(&report);
     eprintln!("discriminator: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
@@ -105,8 +110,16 @@ fn dagdiff_score_matching_loss_falls() {
 #[test]
 fn a_resumed_run_matches_the_uninterrupted_one() {
     let data = box_dataset(3, 256, 32, 4);
-    let config = GraspGenConfig { pointnet: PointNetConfig { widths: vec![16, 32] }, head: vec![32], time_dim: 16, sample_dim: 16, time_features: 8, ..Default::default() };
-    let short = |epochs| TrainConfig { steps_per_epoch: 5, grasps_per_object: 16, points_per_cloud: 64, ..tiny_run(epochs) };
+    let config = GraspGenConfig {
+        pointnet: PointNetConfig { widths: vec![16, 32] },
+        head: vec![32],
+        time_dim: 16,
+        sample_dim: 16,
+        time_features: 8,
+        ..Default::default()
+    };
+    let short =
+        |epochs| TrainConfig { steps_per_epoch: 5, grasps_per_object: 16, points_per_cloud: 64, ..tiny_run(epochs) };
     let straight_dir = scratch("straight");
     let (_, straight) = train::<EpsNet>(&data, &config, &short(4), &straight_dir).unwrap();
     let resumed_dir = scratch("resumed");

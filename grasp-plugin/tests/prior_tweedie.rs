@@ -20,9 +20,9 @@ impl NoisePredictor for PointMass {
     fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
         out.clear();
         let ab = self.schedule.alpha_bar(t);
-        out.extend(xs.iter().map(|x| {
-            Vector6::from_fn(|d, _| (x[d] - ab[d].sqrt() * self.target[d]) / (1.0 - ab[d]).sqrt())
-        }));
+        out.extend(
+            xs.iter().map(|x| Vector6::from_fn(|d, _| (x[d] - ab[d].sqrt() * self.target[d]) / (1.0 - ab[d]).sqrt())),
+        );
     }
 }
 
@@ -37,9 +37,9 @@ impl NoisePredictor for Gaussian {
         out.clear();
         let ab = self.schedule.alpha_bar(t);
         let s2 = self.std * self.std;
-        out.extend(xs.iter().map(|x| {
-            Vector6::from_fn(|d, _| (1.0 - ab[d]).sqrt() * x[d] / (ab[d] * s2 + 1.0 - ab[d]))
-        }));
+        out.extend(
+            xs.iter().map(|x| Vector6::from_fn(|d, _| (1.0 - ab[d]).sqrt() * x[d] / (ab[d] * s2 + 1.0 - ab[d]))),
+        );
     }
 }
 

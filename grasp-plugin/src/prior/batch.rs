@@ -141,7 +141,8 @@ impl GraspBatch {
             batch.frames.push(frame);
             match content {
                 BatchContent::Positives => {
-                    let pos: Vec<&SE3> = obj.grasps.iter().zip(&obj.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
+                    let pos: Vec<&SE3> =
+                        obj.grasps.iter().zip(&obj.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
                     for _ in 0..g {
                         batch.grasps.push(*pos[rng.random_range(0..pos.len())]);
                         batch.labels.push(true);

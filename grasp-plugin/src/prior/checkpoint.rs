@@ -95,7 +95,13 @@ impl LearnedModel for Discriminator {
     fn kappa(config: &DiscriminatorConfig) -> f64 {
         config.kappa
     }
-    fn batch_loss(&self, batch: &GraspBatch, _config: &DiscriminatorConfig, _rng: &mut StdRng, device: &Device) -> Tensor<1> {
+    fn batch_loss(
+        &self,
+        batch: &GraspBatch,
+        _config: &DiscriminatorConfig,
+        _rng: &mut StdRng,
+        device: &Device,
+    ) -> Tensor<1> {
         self.loss(batch, device)
     }
 }

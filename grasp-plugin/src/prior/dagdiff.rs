@@ -20,9 +20,9 @@ use burn::prelude::*;
 use burn::tensor::activation::silu;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
-use rand::{Rng, RngExt};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
+use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use smc_core::Prior;
 
@@ -177,7 +177,8 @@ impl DagDiffPrior<ConditionedScoreNet> {
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
         let device = super::inference_device();
         let net = net.valid().no_grad();
-        let points = Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
+        let points =
+            Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
         let embedding = net.encoder.forward(points);
         let predictor = ConditionedScoreNet { net, embedding, frame, time_features: config.time_features, device };
         Ok(Self { predictor, schedule: VeSchedule::new(config), frame, step_scale: config.step_scale })
@@ -223,7 +224,9 @@ impl<S: ScorePredictor> Prior for DagDiffPrior<S> {
         (0..n)
             .map(|_| {
                 std::array::from_fn(|_| {
-                    let s = Vector3::from_fn(|_, _| sigma_max * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng));
+                    let s = Vector3::from_fn(|_, _| {
+                        sigma_max * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng)
+                    });
                     let rotation = SO3::random_uniform(&mut *rng);
                     SE3::new(rotation, self.frame.unscale_translation(&s))
                 })

@@ -84,7 +84,8 @@ impl Discriminator {
         }
         let device = super::inference_device();
         let net = self.valid().no_grad();
-        let points = Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
+        let points =
+            Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
         let object = net.encoder.forward(points);
         let feats: Vec<f32> = grasps.iter().flat_map(|g| frame.pose_features(g)).collect();
         let p = sigmoid(net.forward(object, matrix(feats, grasps.len(), POSE_FEATURES, &device)));

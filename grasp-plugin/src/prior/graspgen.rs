@@ -14,9 +14,9 @@ use burn::prelude::*;
 use burn::tensor::activation::silu;
 use manifolds::SE3;
 use nalgebra::Vector6;
-use rand::{Rng, RngExt};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
+use rand::{Rng, RngExt};
 use rand_distr::{Distribution, StandardNormal};
 use smc_core::{Manifold, Prior};
 
@@ -243,9 +243,7 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
         xs.iter()
             .zip(eps)
             .map(|(x, e)| {
-                Vector6::from_fn(|d, _| {
-                    ((x[d] - (1.0 - ab[d]).sqrt() * e[d]) / ab[d].sqrt()).clamp(-CLIP, CLIP)
-                })
+                Vector6::from_fn(|d, _| ((x[d] - (1.0 - ab[d]).sqrt() * e[d]) / ab[d].sqrt()).clamp(-CLIP, CLIP))
             })
             .collect()
     }
@@ -259,9 +257,7 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
     }
 
     fn init(&self, n: usize, rng: &mut dyn Rng) -> Vec<GraspGenState> {
-        (0..n)
-            .map(|_| self.state(Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng))))
-            .collect()
+        (0..n).map(|_| self.state(Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng)))).collect()
     }
 
     fn step(&self, t: usize, states: &mut [GraspGenState], rng: &mut dyn Rng) {

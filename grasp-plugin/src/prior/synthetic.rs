@@ -18,9 +18,14 @@ use super::batch::{InMemoryDataset, ObjectGrasps};
 /// approach axis (gripper z) points at the box.
 pub fn box_modes(c: &Vector3<f64>, h: &Vector3<f64>) -> [SE3; 3] {
     let standoff = 0.1;
-    let top = SE3::new(SO3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI), c + Vector3::new(0.0, 0.0, h.z + standoff));
-    let plus_x = SE3::new(SO3::from_axis_angle(&Vector3::y_axis(), -FRAC_PI_2), c + Vector3::new(h.x + standoff, 0.0, 0.0));
-    let minus_x = SE3::new(SO3::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2), c - Vector3::new(h.x + standoff, 0.0, 0.0));
+    let top = SE3::new(
+        SO3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        c + Vector3::new(0.0, 0.0, h.z + standoff),
+    );
+    let plus_x =
+        SE3::new(SO3::from_axis_angle(&Vector3::y_axis(), -FRAC_PI_2), c + Vector3::new(h.x + standoff, 0.0, 0.0));
+    let minus_x =
+        SE3::new(SO3::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2), c - Vector3::new(h.x + standoff, 0.0, 0.0));
     [top, plus_x, minus_x]
 }
 
@@ -45,8 +50,10 @@ pub fn box_cloud(c: &Vector3<f64>, h: &Vector3<f64>, n: usize, rng: &mut StdRng)
 }
 
 fn jitter(pose: &SE3, trans_std: f64, rot_std: f64, rng: &mut StdRng) -> SE3 {
-    let dt = Vector3::from_fn(|_, _| trans_std * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng));
-    let dr = Vector3::from_fn(|_, _| rot_std * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng));
+    let dt =
+        Vector3::from_fn(|_, _| trans_std * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng));
+    let dr =
+        Vector3::from_fn(|_, _| rot_std * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng));
     SE3::new(SO3::exp(&dr) * pose.rotation, pose.translation + dt)
 }
 

@@ -148,7 +148,9 @@ pub fn train<M: LearnedModel>(
     dir: &Path,
 ) -> Result<(M, TrainReport), PriorError> {
     if train.steps_per_epoch == 0 || !(train.learning_rate > 0.0 && train.learning_rate.is_finite()) {
-        return Err(PriorError::InvalidConfig("steps_per_epoch must be positive and the learning rate positive".into()));
+        return Err(PriorError::InvalidConfig(
+            "steps_per_epoch must be positive and the learning rate positive".into(),
+        ));
     }
     fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     let files = RunFiles::in_dir(dir);
