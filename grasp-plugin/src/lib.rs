@@ -1,9 +1,10 @@
 //! Robotic grasping plugin for the steer2grasp engine: robots, scenes, objects, grasp data,
-//! physics, rewards.
+//! physics, rewards, learned priors.
 
 pub mod data;
 pub mod object;
 pub mod physics;
+pub mod prior;
 pub mod reward;
 pub mod robot;
 pub mod scene;
