@@ -25,6 +25,24 @@ enum Command {
     /// Generate grasp datasets on random procedural objects (antipodal sampling, analytic and
     /// physics labels), one JSON file per object; rerunning resumes.
     Data(DataArgs),
+    /// Draw one dataset file's object and grasps (green: success, red: failure) as a PNG with
+    /// top, front and side views.
+    ShowData(ShowDataArgs),
+}
+
+#[derive(Args)]
+struct ShowDataArgs {
+    /// A dataset file written by `steer2grasp data`.
+    file: PathBuf,
+    /// The PNG to write.
+    #[arg(long, default_value = "grasps.png")]
+    out: PathBuf,
+    /// Surface points drawn for the object.
+    #[arg(long, default_value_t = 1500)]
+    points: usize,
+    /// Draw at most this many grasps (a seeded random subset keeps the picture readable).
+    #[arg(long, default_value_t = 60)]
+    max_grasps: usize,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -125,10 +143,31 @@ fn data(args: &DataArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn show_data(args: &ShowDataArgs) -> Result<(), String> {
+    use grasp_plugin::data::dataset::ObjectDataset;
+    use grasp_plugin::object::{Object, SampleOptions};
+    use rand::{SeedableRng, rngs::StdRng, seq::SliceRandom};
+    let mut data = ObjectDataset::load(&args.file).map_err(|e| e.to_string())?;
+    let spec = data.object.spec.clone().ok_or_else(|| format!("{}: object.spec: only procedural objects can be drawn", args.file.display()))?;
+    let object = Object::from_spec(&spec, data.object.density).map_err(|e| format!("{}: object.spec: {e}", args.file.display()))?;
+    let mut rng = StdRng::seed_from_u64(0);
+    let cloud = object.sample_surface(&SampleOptions::new(args.points.max(1)), &mut rng).map_err(|e| e.to_string())?;
+    data.grasps.shuffle(&mut rng);
+    data.grasps.truncate(args.max_grasps);
+    let gripper = match data.gripper.as_str() {
+        "robotiq_2f85" => Gripper::robotiq_2f85(),
+        _ => Gripper::franka_hand(),
+    };
+    grasp_plugin::data::picture::draw_grasps(&data, cloud.points(), &gripper, &args.out)?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Data(args) => data(args),
+        Command::ShowData(args) => show_data(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -9,3 +9,4 @@ pub mod labels;
 pub mod generate;
 pub mod physics_labels;
 pub mod pipeline;
+pub mod picture;
