@@ -139,7 +139,7 @@ pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
         // Particles with no points share a start with the next particle that has some, and are
         // overwritten by it because it comes later.
         ancestors[start] = j;
-        start = if j == last { n } else { ((nf * cumulative - v).ceil().max(0.0) as usize).min(n) };
+        start = if j == last { n } else { ceil_index(nf * cumulative - v).min(n) };
     }
     ancestors.truncate(n);
     let mut running = 0;
@@ -147,6 +147,14 @@ pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
         running = running.max(*a);
         *a = running;
     }
+}
+
+/// `⌈x⌉` for `x ≥ 0` (0 below), without `f64::ceil`: on the x86-64 baseline that is a libm
+/// call, which would be the most expensive operation of the systematic sweep.
+#[inline(always)]
+fn ceil_index(x: f64) -> usize {
+    let t = x as usize; // truncates; saturates at 0 for negative x and NaN
+    t + ((t as f64) < x) as usize
 }
 
 /// Residual resampling: `⌊n W_i⌋` copies of each particle, then `n − Σ⌊n W_i⌋` multinomial draws
@@ -417,6 +425,15 @@ mod tests {
             };
             assert_eq!(run(9), run(9));
         }
+    }
+
+    #[test]
+    fn ceil_index_matches_ceil() {
+        for x in [0.0, 1e-12, 0.5, 1.0, 1.0 + 1e-12, 2.999_999, 3.0, 1e6 - 0.5, 7.25] {
+            assert_eq!(ceil_index(x), x.ceil() as usize, "{x}");
+        }
+        assert_eq!(ceil_index(-0.3), 0);
+        assert_eq!(ceil_index(f64::NAN), 0);
     }
 
     #[test]
