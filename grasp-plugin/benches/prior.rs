@@ -55,7 +55,7 @@ fn training_step(c: &mut Criterion) {
     let mut model = EpsNet::new(&config, 0, &device).unwrap();
     let mut optim = AdamConfig::new().init();
     let mut rng = StdRng::seed_from_u64(0);
-    let shape = BatchShape { objects: 16, points: 1024, grasps_per_object: 64 };
+    let shape = BatchShape { objects: 16, points: 1024, grasps_per_object: 64, yaw_augmentation: false };
     let mut group = c.benchmark_group("training");
     group.sample_size(10).measurement_time(Duration::from_secs(20));
     group.bench_function("graspgen_train_step_16x1024pts_1024grasps", |b| {

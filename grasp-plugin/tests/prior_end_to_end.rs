@@ -36,6 +36,9 @@ fn trained_prior_samples_the_modes_and_can_be_steered() {
         learning_rate: 2e-3,
         checkpoint_every: 40,
         progress: false,
+        yaw_augmentation: false,
+        cosine_decay: false,
+        validation_batches: 0,
     };
     let dir = std::env::temp_dir().join(format!("steer2grasp-prior-e2e-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -99,6 +102,9 @@ fn trained_dual_arm_prior_samples_pairs_near_the_training_pairs() {
         learning_rate: 2e-3,
         checkpoint_every: 40,
         progress: false,
+        yaw_augmentation: false,
+        cosine_decay: false,
+        validation_batches: 0,
     };
     let dir = std::env::temp_dir().join(format!("steer2grasp-prior-e2e-pairs-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

@@ -38,6 +38,9 @@ fn tiny_run(epochs: usize) -> TrainConfig {
         learning_rate: 2e-3,
         checkpoint_every: 1,
         progress: false,
+        yaw_augmentation: false,
+        cosine_decay: false,
+        validation_batches: 0,
     }
 }
 

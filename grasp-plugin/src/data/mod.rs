@@ -10,3 +10,4 @@ pub mod generate;
 pub mod physics_labels;
 pub mod pipeline;
 pub mod picture;
+pub mod training_set;

@@ -8,7 +8,8 @@
 use std::borrow::Cow;
 
 use burn::prelude::*;
-use manifolds::SE3;
+use manifolds::{LieGroup, SE3, SO3};
+use nalgebra::Vector3;
 use rand::RngExt;
 use rand::rngs::StdRng;
 
@@ -74,6 +75,10 @@ pub struct BatchShape {
     pub points: usize,
     /// Grasps (or pairs) sampled per object.
     pub grasps_per_object: usize,
+    /// Rotate each drawn object, its cloud and its grasps together by a random angle about the
+    /// world z axis through the cloud centroid (objects rest upright, so yaw is the symmetry the
+    /// priors must learn; GraspGen and DAGDiff augment the same way).
+    pub yaw_augmentation: bool,
 }
 
 /// A training batch: `objects` clouds, each followed by `grasps_per_object` grasps.
@@ -133,7 +138,12 @@ impl GraspBatch {
             pairs: Vec::new(),
         };
         for _ in 0..shape.objects {
-            let obj = dataset.object(usable[rng.random_range(0..usable.len())]);
+            let drawn = dataset.object(usable[rng.random_range(0..usable.len())]);
+            let obj = if shape.yaw_augmentation {
+                Cow::Owned(rotated_about_z(&drawn, rng.random_range(0.0..std::f64::consts::TAU)))
+            } else {
+                drawn
+            };
             let frame = ObjectFrame::of_cloud(&obj.cloud, kappa)?;
             let picked: Vec<[f32; 3]> =
                 (0..shape.points).map(|_| obj.cloud[rng.random_range(0..obj.cloud.len())]).collect();
@@ -173,5 +183,50 @@ impl GraspBatch {
     /// The clouds as a `[objects, points, 3]` tensor.
     pub fn cloud_tensor(&self, device: &Device) -> Tensor<3> {
         Tensor::from_data(TensorData::new(self.clouds.clone(), [self.num_objects(), self.points, 3]), device)
+    }
+}
+
+/// `obj` rotated by `angle` about the z axis through its cloud centroid (cloud, grasps, pairs).
+fn rotated_about_z(obj: &ObjectGrasps, angle: f64) -> ObjectGrasps {
+    let n = obj.cloud.len().max(1) as f64;
+    let c = obj.cloud.iter().fold(Vector3::zeros(), |acc: Vector3<f64>, p| {
+        acc + Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n
+    });
+    let yaw = SO3::exp(&Vector3::new(0.0, 0.0, angle));
+    let turn = |g: &SE3| SE3::new(yaw * g.rotation, c + yaw.act(&(g.translation - c)));
+    ObjectGrasps {
+        cloud: obj
+            .cloud
+            .iter()
+            .map(|p| {
+                let q = c + yaw.act(&(Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) - c));
+                [q.x as f32, q.y as f32, q.z as f32]
+            })
+            .collect(),
+        grasps: obj.grasps.iter().map(turn).collect(),
+        labels: obj.labels.clone(),
+        pairs: obj.pairs.iter().map(|[a, b]| [turn(a), turn(b)]).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use manifolds::LieGroup;
+
+    #[test]
+    fn yaw_rotation_keeps_grasps_attached_to_the_cloud() {
+        let obj = ObjectGrasps {
+            cloud: vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, -2.0, 0.0]],
+            grasps: vec![SE3::new(SO3::identity(), Vector3::new(1.0, 0.0, 0.5))],
+            labels: vec![true],
+            pairs: vec![],
+        };
+        let r = rotated_about_z(&obj, std::f64::consts::FRAC_PI_2);
+        // The point (1,0,0) goes to (0,1,0); the grasp above it follows, and turns by the same yaw.
+        assert!((r.cloud[0][0]).abs() < 1e-6 && (r.cloud[0][1] - 1.0).abs() < 1e-6);
+        let g = r.grasps[0];
+        assert!((g.translation - Vector3::new(0.0, 1.0, 0.5)).norm() < 1e-12);
+        assert!((g.rotation.log() - Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).norm() < 1e-12);
     }
 }

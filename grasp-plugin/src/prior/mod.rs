@@ -37,7 +37,7 @@ pub use error::PriorError;
 pub use frame::ObjectFrame;
 pub use graspgen::{EpsNet, GraspGenPrior, GraspGenState, NoisePredictor};
 pub use schedule::{DdpmSchedule, VeSchedule};
-pub use train::{TrainConfig, TrainReport};
+pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated};
 
 use burn::prelude::Device;
 

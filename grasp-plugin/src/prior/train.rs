@@ -49,6 +49,16 @@ pub struct TrainConfig {
     pub checkpoint_every: usize,
     /// Show a progress bar on the terminal.
     pub progress: bool,
+    /// Random yaw rotation of every drawn object (see [`BatchShape::yaw_augmentation`]).
+    #[serde(default)]
+    pub yaw_augmentation: bool,
+    /// Decay the learning rate along a half cosine to 5 % of its start over the whole run
+    /// (large early steps, fine late ones; the last epochs then settle instead of jittering).
+    #[serde(default)]
+    pub cosine_decay: bool,
+    /// Batches of the held-out set scored after every epoch (0: no validation).
+    #[serde(default)]
+    pub validation_batches: usize,
 }
 
 impl Default for TrainConfig {
@@ -63,6 +73,9 @@ impl Default for TrainConfig {
             learning_rate: 1e-3,
             checkpoint_every: 1,
             progress: true,
+            yaw_augmentation: true,
+            cosine_decay: false,
+            validation_batches: 4,
         }
     }
 }
@@ -78,12 +91,23 @@ pub struct StepLoss {
     pub loss: f32,
 }
 
+/// The held-out loss after one epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationLoss {
+    /// Epoch (0-based) after which it was measured.
+    pub epoch: usize,
+    /// Mean loss over the validation batches (the same batches every epoch).
+    pub loss: f32,
+}
+
 /// Persistent training state (`state.json`).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct TrainState {
     epochs_done: usize,
     train: TrainConfig,
     history: Vec<StepLoss>,
+    #[serde(default)]
+    validation: Vec<ValidationLoss>,
 }
 
 /// What a run did.
@@ -95,6 +119,8 @@ pub struct TrainReport {
     pub epochs_done: usize,
     /// Loss of every step of every run so far.
     pub history: Vec<StepLoss>,
+    /// Held-out loss after every epoch (empty without a validation set).
+    pub validation: Vec<ValidationLoss>,
     /// Median wall time of one optimiser step in this run (ms), 0 if no step ran.
     pub median_step_ms: f64,
 }
@@ -123,6 +149,8 @@ pub struct RunFiles {
     pub state: PathBuf,
     /// Loss curve.
     pub loss_csv: PathBuf,
+    /// Held-out loss per epoch.
+    pub validation_csv: PathBuf,
 }
 
 impl RunFiles {
@@ -133,6 +161,7 @@ impl RunFiles {
             optimizer: dir.join("optimizer.bpk"),
             state: dir.join("state.json"),
             loss_csv: dir.join("loss.csv"),
+            validation_csv: dir.join("validation.csv"),
         }
     }
 }
@@ -143,6 +172,18 @@ impl RunFiles {
 /// refused rather than overwritten.
 pub fn train<M: LearnedModel>(
     dataset: &dyn GraspDataset,
+    config: &M::Config,
+    train: &TrainConfig,
+    dir: &Path,
+) -> Result<(M, TrainReport), PriorError> {
+    train_validated(dataset, None, config, train, dir)
+}
+
+/// [`train`] with a held-out set: after every epoch the mean loss over
+/// `train.validation_batches` fixed batches of `validation` is recorded (`validation.csv`).
+pub fn train_validated<M: LearnedModel>(
+    dataset: &dyn GraspDataset,
+    validation: Option<&dyn GraspDataset>,
     config: &M::Config,
     train: &TrainConfig,
     dir: &Path,
@@ -171,19 +212,21 @@ pub fn train<M: LearnedModel>(
         (model, TrainState { train: train.clone(), ..state })
     } else {
         let model = M::build(config, train.seed, &device)?;
-        (model, TrainState { epochs_done: 0, train: train.clone(), history: Vec::new() })
+        (model, TrainState { epochs_done: 0, train: train.clone(), history: Vec::new(), validation: Vec::new() })
     };
 
     let shape = BatchShape {
         objects: train.objects_per_batch,
         points: train.points_per_cloud,
         grasps_per_object: train.grasps_per_object,
+        yaw_augmentation: train.yaw_augmentation,
     };
     let start_epoch = state.epochs_done;
     let remaining = train.epochs.saturating_sub(start_epoch);
     let bar = progress_bar(train.progress, (remaining * train.steps_per_epoch) as u64);
     let mut step_ms = Vec::with_capacity(remaining * train.steps_per_epoch);
 
+    let total_steps = (train.epochs * train.steps_per_epoch).max(1);
     for epoch in start_epoch..train.epochs {
         let mut rng = epoch_rng(train.seed, epoch);
         for step in 0..train.steps_per_epoch {
@@ -191,12 +234,22 @@ pub fn train<M: LearnedModel>(
             let batch = GraspBatch::sample(dataset, M::CONTENT, shape, M::kappa(config), &mut rng)?;
             let loss = model.batch_loss(&batch, config, &mut rng, &device);
             let value = loss.clone().into_scalar::<f32>();
+            if !value.is_finite() {
+                return Err(PriorError::InvalidConfig(format!(
+                    "the loss became {value} at epoch {epoch}, step {step}: lower the learning rate"
+                )));
+            }
             let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(train.learning_rate, model, grads);
+            let lr = learning_rate(train, epoch * train.steps_per_epoch + step, total_steps);
+            model = optim.step(lr, model, grads);
             step_ms.push(started.elapsed().as_secs_f64() * 1e3);
             state.history.push(StepLoss { epoch, step, loss: value });
             bar.set_message(format!("epoch {epoch} loss {value:.4}"));
             bar.inc(1);
+        }
+        if let Some(held_out) = validation.filter(|_| train.validation_batches > 0) {
+            let loss = validation_loss(&model, held_out, config, train, shape, &device)?;
+            state.validation.push(ValidationLoss { epoch, loss });
         }
         state.epochs_done = epoch + 1;
         if state.epochs_done % train.checkpoint_every.max(1) == 0 || state.epochs_done == train.epochs {
@@ -206,7 +259,46 @@ pub fn train<M: LearnedModel>(
     bar.finish_and_clear();
     step_ms.sort_by(f64::total_cmp);
     let median_step_ms = step_ms.get(step_ms.len() / 2).copied().unwrap_or(0.0);
-    Ok((model, TrainReport { start_epoch, epochs_done: state.epochs_done, history: state.history, median_step_ms }))
+    Ok((
+        model,
+        TrainReport {
+            start_epoch,
+            epochs_done: state.epochs_done,
+            history: state.history,
+            validation: state.validation,
+            median_step_ms,
+        },
+    ))
+}
+
+/// The step size at optimiser step `k` of `total`.
+fn learning_rate(train: &TrainConfig, k: usize, total: usize) -> f64 {
+    if !train.cosine_decay {
+        return train.learning_rate;
+    }
+    let progress = k as f64 / total as f64;
+    let floor = 0.05;
+    train.learning_rate * (floor + (1.0 - floor) * 0.5 * (1.0 + (std::f64::consts::PI * progress).cos()))
+}
+
+/// Mean loss over fixed held-out batches: the RNG is re-seeded from the training seed alone, so
+/// every epoch scores the same objects, grasps and noise and the curve compares like with like.
+fn validation_loss<M: LearnedModel>(
+    model: &M,
+    held_out: &dyn GraspDataset,
+    config: &M::Config,
+    train: &TrainConfig,
+    shape: BatchShape,
+    device: &burn::prelude::Device,
+) -> Result<f32, PriorError> {
+    let mut rng = epoch_rng(train.seed ^ 0x5EED_0F_DA7A, usize::MAX);
+    let shape = BatchShape { yaw_augmentation: false, ..shape };
+    let mut sum = 0.0;
+    for _ in 0..train.validation_batches {
+        let batch = GraspBatch::sample(held_out, M::CONTENT, shape, M::kappa(config), &mut rng)?;
+        sum += model.batch_loss(&batch, config, &mut rng, device).into_scalar::<f32>();
+    }
+    Ok(sum / train.validation_batches as f32)
 }
 
 fn save_run<M: LearnedModel>(
@@ -223,6 +315,11 @@ fn save_run<M: LearnedModel>(
         csv.push_str(&format!("{},{},{}\n", s.epoch, s.step, s.loss));
     }
     fs::write(&files.loss_csv, csv).map_err(|e| io_error(&files.loss_csv, e))?;
+    let mut val = String::from("epoch,loss\n");
+    for v in &state.validation {
+        val.push_str(&format!("{},{}\n", v.epoch, v.loss));
+    }
+    fs::write(&files.validation_csv, val).map_err(|e| io_error(&files.validation_csv, e))?;
     // The state is written last: a run interrupted while saving resumes from the previous one.
     write_json(&files.state, state)
 }

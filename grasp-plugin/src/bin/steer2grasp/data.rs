@@ -1,10 +1,9 @@
-//! `steer2grasp`: the command-line front end of the grasping plugin.
+//! `steer2grasp data` and `steer2grasp show-data`: dataset generation and pictures.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::time::Instant;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use grasp_plugin::data::generate::{GeneratorConfig, HoldTest};
@@ -12,26 +11,8 @@ use grasp_plugin::data::physics_labels::PhysicsHoldTest;
 use grasp_plugin::data::pipeline::{self, ArmKind, DatasetPlan};
 use grasp_plugin::robot::Gripper;
 
-/// Inference-time steering of grasp diffusion models with twisted SMC.
-#[derive(Parser)]
-#[command(name = "steer2grasp", version, about, long_about = None)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Generate grasp datasets on random procedural objects (antipodal sampling, analytic and
-    /// physics labels), one JSON file per object; rerunning resumes.
-    Data(DataArgs),
-    /// Draw one dataset file's object and grasps (green: success, red: failure) as a PNG with
-    /// top, front and side views.
-    ShowData(ShowDataArgs),
-}
-
 #[derive(Args)]
-struct ShowDataArgs {
+pub struct ShowDataArgs {
     /// A dataset file written by `steer2grasp data`.
     file: PathBuf,
     /// The PNG to write.
@@ -64,7 +45,7 @@ enum GripperChoice {
 }
 
 #[derive(Args)]
-struct DataArgs {
+pub struct DataArgs {
     /// Output folder.
     #[arg(long, default_value = "data")]
     out: PathBuf,
@@ -108,7 +89,7 @@ fn progress(len: usize, label: &str) -> ProgressBar {
     bar
 }
 
-fn data(args: &DataArgs) -> Result<(), String> {
+pub fn data(args: &DataArgs) -> Result<(), String> {
     let gripper = match args.gripper {
         GripperChoice::FrankaHand => Gripper::franka_hand(),
         GripperChoice::Robotiq2f85 => Gripper::robotiq_2f85(),
@@ -143,7 +124,7 @@ fn data(args: &DataArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn show_data(args: &ShowDataArgs) -> Result<(), String> {
+pub fn show_data(args: &ShowDataArgs) -> Result<(), String> {
     use grasp_plugin::data::dataset::ObjectDataset;
     use grasp_plugin::object::{Object, SampleOptions};
     use rand::{SeedableRng, rngs::StdRng, seq::SliceRandom};
@@ -163,17 +144,3 @@ fn show_data(args: &ShowDataArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match &cli.command {
-        Command::Data(args) => data(args),
-        Command::ShowData(args) => show_data(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}

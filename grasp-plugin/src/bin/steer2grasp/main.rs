@@ -1,0 +1,45 @@
+//! `steer2grasp`: the command-line front end of the grasping plugin. One file per subcommand.
+
+mod data;
+mod train;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Inference-time steering of grasp diffusion models with twisted SMC.
+#[derive(Parser)]
+#[command(name = "steer2grasp", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate grasp datasets on random procedural objects (antipodal sampling, analytic and
+    /// physics labels), one JSON file per object; rerunning resumes.
+    Data(data::DataArgs),
+    /// Draw one dataset file's object and grasps (green: success, red: failure) as a PNG with
+    /// top, front and side views.
+    ShowData(data::ShowDataArgs),
+    /// Train a learned prior (or the discriminator) on a dataset folder, with a progress bar,
+    /// held-out loss, loss curve (CSV + PNG) and resumable checkpoints.
+    Train(train::TrainArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Data(args) => data::data(args),
+        Command::ShowData(args) => data::show_data(args),
+        Command::Train(args) => train::train(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
