@@ -165,7 +165,7 @@ fn to_grasps(data: &ObjectDataset, cloud: Vec<[f32; 3]>) -> Result<ObjectGrasps,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use manifolds::SO3;
+    use manifolds::{LieGroup, SO3};
     use nalgebra::Vector3;
 
     fn object_with(cloud: Vec<[f32; 3]>, grasp_t: Vector3<f64>, label: bool) -> ObjectGrasps {

@@ -157,34 +157,43 @@ impl Checkpoint {
     /// Rebuilds the model from the stored configuration and loads its weights onto `device`.
     pub fn load<M: LearnedModel>(&self, device: &Device) -> Result<(M, M::Config), PriorError> {
         let text = fs::read_to_string(&self.meta).map_err(|e| io_error(&self.meta, e))?;
-        let probe: serde_json::Value = serde_json::from_str(&text).map_err(|e| PriorError::Mismatch {
-            path: self.meta.clone(),
-            expected: M::KIND.name().into(),
-            message: format!("not a model description: {e}"),
-        })?;
-        let found: Option<ModelKind> = probe.get("kind").and_then(|k| serde_json::from_value(k.clone()).ok());
-        if found != Some(M::KIND) {
-            return Err(PriorError::Mismatch {
-                path: self.meta.clone(),
-                expected: M::KIND.name().into(),
-                message: format!("it describes {}", found.map_or("no known model", |k| k.name())),
-            });
-        }
-        let meta: ModelMeta<M::Config> = serde_json::from_value(probe).map_err(|e| PriorError::Mismatch {
-            path: self.meta.clone(),
-            expected: M::KIND.name().into(),
-            message: format!("unreadable configuration: {e}"),
-        })?;
-        if let Err(e) = M::validate(&meta.config) {
-            return Err(PriorError::Mismatch {
-                path: self.meta.clone(),
-                expected: M::KIND.name().into(),
-                message: format!("the stored configuration is unusable: {e}"),
-            });
-        }
-        let model = load_weights::<M>(&self.weights, &meta.config, device)?;
-        Ok((model, meta.config))
+        let config = parse_meta::<M>(&text, &self.meta)?;
+        let model = load_weights::<M>(&self.weights, &config, device)?;
+        Ok((model, config))
     }
+}
+
+/// Loads a model from its two files held in memory (e.g. embedded with `include_bytes!`);
+/// `label` names the pair in errors, as [`Checkpoint::load`] names the files.
+pub fn load_from_memory<M: LearnedModel>(
+    meta: &str,
+    weights: &[u8],
+    label: &Path,
+    device: &Device,
+) -> Result<(M, M::Config), PriorError> {
+    let config = parse_meta::<M>(meta, label)?;
+    let record = ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(weights.to_vec()));
+    let model = apply_record::<M>(record, &config, label, device)?;
+    Ok((model, config))
+}
+
+/// Reads a model description, checking that it is of kind `M` and usable.
+fn parse_meta<M: LearnedModel>(text: &str, path: &Path) -> Result<M::Config, PriorError> {
+    let mismatch = |message: String| PriorError::Mismatch {
+        path: path.to_path_buf(),
+        expected: M::KIND.name().into(),
+        message,
+    };
+    let probe: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| mismatch(format!("not a model description: {e}")))?;
+    let found: Option<ModelKind> = probe.get("kind").and_then(|k| serde_json::from_value(k.clone()).ok());
+    if found != Some(M::KIND) {
+        return Err(mismatch(format!("it describes {}", found.map_or("no known model", |k| k.name()))));
+    }
+    let meta: ModelMeta<M::Config> =
+        serde_json::from_value(probe).map_err(|e| mismatch(format!("unreadable configuration: {e}")))?;
+    M::validate(&meta.config).map_err(|e| mismatch(format!("the stored configuration is unusable: {e}")))?;
+    Ok(meta.config)
 }
 
 /// Loads a bare weight file into a model built from `config`. A missing file, a corrupt one, or
@@ -194,7 +203,17 @@ pub fn load_weights<M: LearnedModel>(path: &Path, config: &M::Config, device: &D
     if !path.is_file() {
         return Err(PriorError::Io { path: path.to_path_buf(), message: "no such weight file".into() });
     }
-    let record = ModuleRecord::load(path).map_err(|e| PriorError::Mismatch {
+    apply_record::<M>(ModuleRecord::load(path), config, path, device)
+}
+
+/// Builds `M` from `config` and applies a record read from `path` (a file or a label).
+fn apply_record<M: LearnedModel>(
+    record: Result<ModuleRecord, RecordError>,
+    config: &M::Config,
+    path: &Path,
+    device: &Device,
+) -> Result<M, PriorError> {
+    let record = record.map_err(|e| PriorError::Mismatch {
         path: path.to_path_buf(),
         expected: M::KIND.name().into(),
         message: format!("not a readable burnpack record ({e})"),

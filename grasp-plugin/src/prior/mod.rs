@@ -25,6 +25,7 @@ pub mod graspgen;
 pub mod layers;
 pub mod pointnet;
 pub mod schedule;
+pub mod shipped;
 pub mod synthetic;
 pub mod train;
 
@@ -37,6 +38,7 @@ pub use error::PriorError;
 pub use frame::ObjectFrame;
 pub use graspgen::{EpsNet, GraspGenPrior, GraspGenState, NoisePredictor};
 pub use schedule::{DdpmSchedule, VeSchedule};
+pub use shipped::{Shipped, Weights};
 pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated};
 
 use burn::prelude::Device;
