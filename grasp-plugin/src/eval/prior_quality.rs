@@ -1,0 +1,270 @@
+//! How good the learned priors are on their own, on held-out objects (before any steering).
+//!
+//! * Single arm: the share of plain samples that pass the physics hold test; coverage, the
+//!   share of held-out ground-truth positive grasps within 2 cm and 20° of some sample; the
+//!   discriminator's ROC AUC on the held-out labelled grasps.
+//! * Dual arm: the share of sampled pairs that pass the two-gripper hold test, and how many
+//!   distinct modes the samples of one object spread over.
+//!
+//! Grasps are compared in the object frame the datasets use. A parallel-jaw gripper is
+//! symmetric under a half turn about its approach axis (+Z in the GraspGen frame: the jaws swap),
+//! so a sample matches a ground-truth grasp if either it or its half-turned twin is close.
+
+use manifolds::{LieGroup, SE3, SO3};
+use nalgebra::{Isometry3, Vector3};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use serde::Serialize;
+
+use crate::data::training_set::LoadedObject;
+use crate::physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use crate::prior::{
+    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, GraspGenPrior,
+    PriorError,
+};
+use crate::robot::Gripper;
+
+/// Translation tolerance of coverage and of mode clustering (m).
+pub const MATCH_DISTANCE: f64 = 0.02;
+/// Rotation tolerance of coverage and of mode clustering (rad, 20°).
+pub const MATCH_ANGLE: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// What the single-arm figures were measured on.
+#[derive(Clone, Debug, Serialize)]
+pub struct SingleArmQuality {
+    /// Held-out objects used.
+    pub objects: usize,
+    /// Samples drawn per object for coverage.
+    pub samples_per_object: usize,
+    /// Samples per object that went through the hold test.
+    pub hold_tested_per_object: usize,
+    /// Share of tested samples that hold.
+    pub hold_rate: f64,
+    /// Held-out positive grasps.
+    pub positives: usize,
+    /// Share of them within [`MATCH_DISTANCE`] and [`MATCH_ANGLE`] of a sample.
+    pub coverage: f64,
+    /// Held-out labelled grasps the discriminator scored.
+    pub labelled: usize,
+    /// The discriminator's ROC AUC on them.
+    pub auc: f64,
+    /// Per object: id, hold rate, coverage.
+    pub per_object: Vec<(String, f64, f64)>,
+}
+
+/// The dual-arm figures.
+#[derive(Clone, Debug, Serialize)]
+pub struct DualArmQuality {
+    /// Held-out objects used.
+    pub objects: usize,
+    /// Pairs sampled per object.
+    pub samples_per_object: usize,
+    /// Share of sampled pairs that hold with both grippers.
+    pub hold_rate: f64,
+    /// Mean number of modes holding at least 5 % of an object's samples.
+    pub mean_modes: f64,
+    /// Per object: id, hold rate, modes.
+    pub per_object: Vec<(String, f64, usize)>,
+}
+
+/// The single-arm figures on `objects` (held out from training).
+#[allow(clippy::too_many_arguments)]
+pub fn single_arm_quality(
+    objects: &[LoadedObject],
+    net: &EpsNet,
+    config: &GraspGenConfig,
+    discriminator: &Discriminator,
+    disc_config: &DiscriminatorConfig,
+    gripper: &Gripper,
+    samples: usize,
+    hold_samples: usize,
+    seed: u64,
+) -> Result<SingleArmQuality, PriorError> {
+    let hold = HoldConfig::default();
+    let (mut held, mut tested, mut covered, mut positives) = (0usize, 0usize, 0usize, 0usize);
+    let mut scored: Vec<(f64, bool)> = Vec::new();
+    let mut per_object = Vec::new();
+    for (k, o) in objects.iter().enumerate() {
+        let prior = GraspGenPrior::new(net, config, &o.grasps.cloud)?;
+        let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let drawn = prior.sample(samples, &mut rng);
+        let body = hold_body(o);
+        let poses: Vec<Isometry3<f64>> = drawn.iter().take(hold_samples).map(SE3::to_isometry).collect();
+        let passed = match &body {
+            Some(b) => hold_test_batch(b, gripper, &poses, &hold).into_iter().filter(|r| r.as_ref().is_ok_and(|h| h.success)).count(),
+            None => 0,
+        };
+        let gt: Vec<&SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
+        let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
+        held += passed;
+        tested += poses.len();
+        covered += hit;
+        positives += gt.len();
+        let conf = discriminator.confidence(disc_config, &o.grasps.cloud, &o.grasps.grasps)?;
+        scored.extend(conf.into_iter().zip(o.grasps.labels.iter().copied()));
+        per_object.push((o.id.clone(), ratio(passed, poses.len()), ratio(hit, gt.len())));
+    }
+    Ok(SingleArmQuality {
+        objects: objects.len(),
+        samples_per_object: samples,
+        hold_tested_per_object: hold_samples.min(samples),
+        hold_rate: ratio(held, tested),
+        positives,
+        coverage: ratio(covered, positives),
+        labelled: scored.len(),
+        auc: roc_auc(&scored),
+        per_object,
+    })
+}
+
+/// The dual-arm figures on `objects` (held out from training).
+pub fn dual_arm_quality(
+    objects: &[LoadedObject],
+    net: &crate::prior::ScoreNet,
+    config: &DagDiffConfig,
+    gripper: &Gripper,
+    samples: usize,
+    seed: u64,
+) -> Result<DualArmQuality, PriorError> {
+    let hold = HoldConfig::default();
+    let (mut held, mut tested) = (0usize, 0usize);
+    let mut modes_sum = 0usize;
+    let mut per_object = Vec::new();
+    for (k, o) in objects.iter().enumerate() {
+        let prior = DagDiffPrior::new(net, config, &o.grasps.cloud)?;
+        let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let pairs = prior.sample(samples, &mut rng);
+        let isos: Vec<[Isometry3<f64>; 2]> = pairs.iter().map(|[a, b]| [a.to_isometry(), b.to_isometry()]).collect();
+        let passed = match hold_body(o) {
+            Some(b) => hold_test_batch_dual(&b, [gripper, gripper], &isos, &hold)
+                .into_iter()
+                .filter(|r| r.as_ref().is_ok_and(|h| h.success))
+                .count(),
+            None => 0,
+        };
+        let modes = count_pair_modes(&pairs, 0.05);
+        held += passed;
+        tested += isos.len();
+        modes_sum += modes;
+        per_object.push((o.id.clone(), ratio(passed, isos.len()), modes));
+    }
+    Ok(DualArmQuality {
+        objects: objects.len(),
+        samples_per_object: samples,
+        hold_rate: ratio(held, tested),
+        mean_modes: if objects.is_empty() { 0.0 } else { modes_sum as f64 / objects.len() as f64 },
+        per_object,
+    })
+}
+
+fn hold_body(o: &LoadedObject) -> Option<HoldObject> {
+    HoldObject::from_mesh(o.object.mesh(), MeshMode::Auto, o.object.mass(), Some(o.object.center_of_mass())).ok()
+}
+
+fn ratio(a: usize, b: usize) -> f64 {
+    if b == 0 { 0.0 } else { a as f64 / b as f64 }
+}
+
+/// The grasp turned half-way about its approach axis (the jaws swapped): the same physical grasp.
+pub fn half_turned(g: &SE3) -> SE3 {
+    SE3::new(g.rotation * SO3::exp(&Vector3::new(0.0, 0.0, std::f64::consts::PI)), g.translation)
+}
+
+/// Whether two grasps are within [`MATCH_DISTANCE`] and [`MATCH_ANGLE`], up to the jaw swap.
+pub fn grasps_match(a: &SE3, b: &SE3) -> bool {
+    if (a.translation - b.translation).norm() > MATCH_DISTANCE {
+        return false;
+    }
+    let angle = |x: &SE3, y: &SE3| (x.rotation.inverse() * y.rotation).log().norm();
+    angle(a, b) <= MATCH_ANGLE || angle(a, &half_turned(b)) <= MATCH_ANGLE
+}
+
+/// ROC AUC of scores against labels: the probability that a random positive outscores a random
+/// negative (ties count half), by the rank-sum formula. 0.5 when a class is missing.
+pub fn roc_auc(scored: &[(f64, bool)]) -> f64 {
+    let mut v: Vec<(f64, bool)> = scored.iter().copied().filter(|(s, _)| s.is_finite()).collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let pos = v.iter().filter(|(_, l)| *l).count() as f64;
+    let neg = v.len() as f64 - pos;
+    if pos == 0.0 || neg == 0.0 {
+        return 0.5;
+    }
+    // Average ranks (1-based) over runs of tied scores.
+    let mut rank_sum = 0.0;
+    let mut i = 0;
+    while i < v.len() {
+        let mut j = i;
+        while j + 1 < v.len() && v[j + 1].0 == v[i].0 {
+            j += 1;
+        }
+        let avg = (i + j) as f64 / 2.0 + 1.0;
+        rank_sum += v[i..=j].iter().filter(|(_, l)| *l).count() as f64 * avg;
+        i = j + 1;
+    }
+    (rank_sum - pos * (pos + 1.0) / 2.0) / (pos * neg)
+}
+
+/// Number of modes among grasp pairs holding at least `min_share` of them: pairs are clustered
+/// greedily (each joins the first cluster whose founder matches it arm by arm, either arm order,
+/// within [`MATCH_DISTANCE`]·2.5 and [`MATCH_ANGLE`]·1.5 — modes are coarser than coverage).
+pub fn count_pair_modes(pairs: &[[SE3; 2]], min_share: f64) -> usize {
+    let close = |a: &SE3, b: &SE3| {
+        let angle = |x: &SE3, y: &SE3| (x.rotation.inverse() * y.rotation).log().norm();
+        (a.translation - b.translation).norm() <= 2.5 * MATCH_DISTANCE
+            && (angle(a, b) <= 1.5 * MATCH_ANGLE || angle(a, &half_turned(b)) <= 1.5 * MATCH_ANGLE)
+    };
+    let same = |p: &[SE3; 2], q: &[SE3; 2]| (close(&p[0], &q[0]) && close(&p[1], &q[1])) || (close(&p[0], &q[1]) && close(&p[1], &q[0]));
+    let mut founders: Vec<([SE3; 2], usize)> = Vec::new();
+    for p in pairs {
+        match founders.iter_mut().find(|(f, _)| same(f, p)) {
+            Some((_, n)) => *n += 1,
+            None => founders.push((*p, 1)),
+        }
+    }
+    let need = (min_share * pairs.len() as f64).ceil().max(1.0) as usize;
+    founders.iter().filter(|(_, n)| *n >= need).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(x: f64, yaw: f64) -> SE3 {
+        SE3::new(SO3::exp(&Vector3::new(0.0, 0.0, yaw)), Vector3::new(x, 0.0, 0.0))
+    }
+
+    #[test]
+    fn auc_of_perfect_inverted_and_tied_scores() {
+        let perfect = [(0.9, true), (0.8, true), (0.2, false), (0.1, false)];
+        assert_eq!(roc_auc(&perfect), 1.0);
+        let inverted: Vec<(f64, bool)> = perfect.iter().map(|&(s, l)| (-s, l)).collect();
+        assert_eq!(roc_auc(&inverted), 0.0);
+        assert_eq!(roc_auc(&[(0.5, true), (0.5, false)]), 0.5);
+        // One of the four positive–negative orderings is wrong: AUC 3/4.
+        assert_eq!(roc_auc(&[(0.9, true), (0.3, true), (0.5, false), (0.1, false)]), 0.75);
+        assert_eq!(roc_auc(&[(0.9, true)]), 0.5);
+    }
+
+    #[test]
+    fn matching_respects_both_tolerances_and_the_jaw_swap() {
+        let g = at(0.0, 0.0);
+        assert!(grasps_match(&g, &at(0.019, 0.0)));
+        assert!(!grasps_match(&g, &at(0.021, 0.0)));
+        assert!(grasps_match(&g, &at(0.0, MATCH_ANGLE * 0.95)));
+        assert!(!grasps_match(&g, &at(0.0, MATCH_ANGLE * 1.05)));
+        // A half turn about the approach axis is the same grasp.
+        assert!(grasps_match(&g, &at(0.0, std::f64::consts::PI)));
+    }
+
+    #[test]
+    fn modes_count_clusters_above_the_share() {
+        let a = [at(0.0, 0.0), at(0.5, 0.0)];
+        let b = [at(0.2, 1.0), at(0.7, 1.0)];
+        let mut pairs = vec![a; 10];
+        pairs.extend(vec![b; 9]);
+        // Arm order does not make another mode.
+        pairs.push([a[1], a[0]]);
+        assert_eq!(count_pair_modes(&pairs, 0.05), 2);
+        assert_eq!(count_pair_modes(&pairs, 0.5), 1);
+    }
+}
