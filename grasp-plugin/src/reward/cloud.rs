@@ -84,7 +84,7 @@ pub fn sample_object_surface(
         ObjectGeometry::Box { half_extents } => half_extents.iter().copied().collect(),
         ObjectGeometry::Cylinder { radius, height } => vec![*radius, *height],
         ObjectGeometry::Sphere { radius } => vec![*radius],
-        ObjectGeometry::Mesh { .. } => Vec::new(),
+        ObjectGeometry::Mesh { .. } | ObjectGeometry::Procedural { .. } => Vec::new(),
     };
     // Scene files guarantee positive sizes, but a SceneObject can be built by hand; a zero or
     // negative size would make the samplers' ranges empty.
@@ -102,7 +102,7 @@ pub fn sample_object_surface(
         ObjectGeometry::Sphere { radius } => (0..n)
             .map(|_| Point3::from(unit_vector(&mut rng) * *radius))
             .collect(),
-        ObjectGeometry::Mesh { mesh, .. } => {
+        ObjectGeometry::Mesh { mesh, .. } | ObjectGeometry::Procedural { mesh, .. } => {
             // The object library's area-weighted sampler; its normals are not needed here.
             crate::object::sampling::sample_surface(mesh, &SampleOptions::new(n), &mut rng)
                 .map_err(|e| RewardError::CloudSampling(format!("object mesh: {e}")))?

@@ -140,7 +140,8 @@ impl Scale {
     }
 }
 
-/// A geometric primitive or mesh, in its own local frame (centred at the local origin).
+/// A geometric primitive or mesh in its own local frame: primitives are centred at the local
+/// origin, meshes keep their file's origin, procedural objects rest on local z = 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
@@ -183,6 +184,16 @@ pub enum ShapeSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         scale: Option<Scale>,
     },
+    /// A procedural object from the object library, e.g.
+    /// `{ type = "procedural", object = { kind = "mug", radius = 0.04, ... } }`. It is built in
+    /// the library's frame (resting face on local z = 0, axis +Z; see `object::kinds`), **not**
+    /// centred like the other shapes. Objects only: an obstacle has no use for a procedural
+    /// mug, and keeping obstacles to closed primitives and watertight files keeps their signed
+    /// distance well defined.
+    Procedural {
+        /// The object spec, tagged by `kind` (see [`crate::object::ObjectSpec`]).
+        object: crate::object::ObjectSpec,
+    },
 }
 
 impl ShapeSpec {
@@ -194,6 +205,7 @@ impl ShapeSpec {
             ShapeSpec::Cylinder { .. } => "cylinder",
             ShapeSpec::Sphere { .. } => "sphere",
             ShapeSpec::Mesh { .. } => "mesh",
+            ShapeSpec::Procedural { .. } => "procedural",
         }
     }
 
@@ -248,7 +260,36 @@ impl ShapeSpec {
                     None => Ok(()),
                 }
             }
+            ShapeSpec::Procedural { object } => object
+                .validate()
+                .map_err(|e| procedural_error(v.file, path, e)),
         }
+    }
+}
+
+/// Turns an object-library error into a scene error whose path continues into the spec:
+/// the library names fields `kind.field` (`mug.wall_thickness`), the scene file spells the same
+/// field `object.shape.object.wall_thickness`.
+pub(crate) fn procedural_error(
+    file: &str,
+    path: &str,
+    e: crate::object::ObjectError,
+) -> SceneError {
+    let base = format!("{path}.object");
+    match e {
+        crate::object::ObjectError::InvalidParameter { field, message } => {
+            let rest = field.split_once('.').map_or(field.as_str(), |(_, r)| r);
+            SceneError::Invalid {
+                file: file.to_string(),
+                path: format!("{base}.{rest}"),
+                message,
+            }
+        }
+        other => SceneError::Invalid {
+            file: file.to_string(),
+            path: base,
+            message: other.to_string(),
+        },
     }
 }
 
@@ -265,7 +306,8 @@ pub struct ObstacleSpec {
     pub shape: ShapeSpec,
 }
 
-/// The object to grasp: a mesh file or a procedural box/cylinder/sphere.
+/// The object to grasp: a primitive (box/cylinder/sphere), a mesh file, or a procedural
+/// object-library spec (`type = "procedural"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
@@ -507,6 +549,14 @@ impl SceneFile {
                 ));
             }
             o.pose.validate(&mut v, &format!("{p}.pose"))?;
+            if matches!(o.shape, ShapeSpec::Procedural { .. }) {
+                return Err(v.invalid(
+                    &format!("{p}.shape.type"),
+                    "`procedural` shapes are for the object only; write an obstacle as a \
+                     box, plane, cylinder, sphere or watertight mesh"
+                        .into(),
+                ));
+            }
             o.shape.validate(&mut v, &format!("{p}.shape"))?;
         }
         self.object.pose.validate(&mut v, "object.pose")?;

@@ -65,6 +65,28 @@ pub enum ObjectGeometry {
         /// The scaled mesh.
         mesh: TriangleMesh,
     },
+    /// A procedural object-library object: the spec it came from (so that callers can rebuild
+    /// an [`crate::object::Object`] with mass properties, or sample antipodal grasps) and the
+    /// watertight mesh [`crate::object::ObjectSpec::mesh`] built from it, in the library's frame
+    /// (resting face on z = 0, axis +Z).
+    Procedural {
+        /// The spec as written in the scene file.
+        spec: crate::object::ObjectSpec,
+        /// The closed, outward-oriented mesh in the object frame.
+        mesh: TriangleMesh,
+    },
+}
+
+impl ObjectGeometry {
+    /// The triangle mesh of a mesh or procedural object (`None` for primitives).
+    pub fn mesh(&self) -> Option<&TriangleMesh> {
+        match self {
+            ObjectGeometry::Mesh { mesh, .. } | ObjectGeometry::Procedural { mesh, .. } => {
+                Some(mesh)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// The object to grasp.
@@ -227,6 +249,14 @@ impl Scene {
                         other => geometry_error(other),
                     })?
                 }
+                // Rejected by `validate`; kept as an error rather than a panic.
+                ShapeSpec::Procedural { .. } => {
+                    return Err(SceneError::Invalid {
+                        file: file.to_string(),
+                        path: format!("{path}.type"),
+                        message: "`procedural` shapes are for the object only".into(),
+                    });
+                }
             };
             obstacles.push(obstacle);
         }
@@ -248,6 +278,15 @@ impl Scene {
                 let s = scale.unwrap_or_default().to_vector();
                 let (path, mesh) = load_scaled_mesh(base_dir, rel, s, file, "object.shape.file")?;
                 ObjectGeometry::Mesh { path, mesh }
+            }
+            ShapeSpec::Procedural { object } => {
+                let mesh = object
+                    .mesh()
+                    .map_err(|e| super::file::procedural_error(file, "object.shape", e))?;
+                ObjectGeometry::Procedural {
+                    spec: object.clone(),
+                    mesh,
+                }
             }
             // Rejected by `validate`; kept as an error rather than a panic.
             ShapeSpec::Plane { .. } => {
@@ -374,7 +413,25 @@ fn check_object_clear(
     obstacles: &[Obstacle],
     file: &str,
 ) -> Result<(), SceneError> {
-    let centre = Point3::from(object.pose.translation.vector);
+    // A procedural object's origin lies on its resting face, i.e. exactly on the table top it
+    // stands on, where round-off decides the sign of the distance; its bounding-box centre is
+    // the point that must be outside every obstacle.
+    let (centre, label) = match &object.geometry {
+        ObjectGeometry::Procedural { mesh, .. } if !mesh.vertices.is_empty() => {
+            let (lo, hi) = mesh
+                .vertices
+                .iter()
+                .skip(1)
+                .fold((mesh.vertices[0], mesh.vertices[0]), |(lo, hi), v| {
+                    (lo.inf(v), hi.sup(v))
+                });
+            (
+                object.pose * nalgebra::center(&lo, &hi),
+                "bounding-box centre",
+            )
+        }
+        _ => (Point3::from(object.pose.translation.vector), "origin"),
+    };
     let pose = to_pose(&object.pose);
     let cylinder_pose = to_pose(
         &(object.pose
@@ -393,7 +450,7 @@ fn check_object_clear(
             cylinder_pose,
         ),
         ObjectGeometry::Sphere { radius } => (Box::new(Ball::new(*radius)), pose),
-        ObjectGeometry::Mesh { mesh, .. } => {
+        ObjectGeometry::Mesh { mesh, .. } | ObjectGeometry::Procedural { mesh, .. } => {
             trimesh = TriMesh::new(
                 mesh.vertices.iter().map(to_dvec).collect(),
                 mesh.triangles.clone(),
@@ -415,7 +472,7 @@ fn check_object_clear(
         let d = o.signed_distance(&centre);
         if d < 0.0 {
             return Err(inside(format!(
-                "the object's origin is {:.4} m inside it",
+                "the object's {label} is {:.4} m inside it",
                 -d
             )));
         }
