@@ -1,7 +1,9 @@
 //! Reward benchmarks: the full single-arm reward (multi-start IK + d_env + d_obj + d_self +
 //! verdicts) for 50 grasps in a scene with 4 walls, a table and a 2,048-point cloud (target
-//! < 10 ms), and the dual-arm reward for 100 pairs in `dual_arm_box` with a 2,048-point cloud
-//! (target < 40 ms), with the default early-out assignment and with the exhaustive one.
+//! < 10 ms), and the dual-arm reward for 100 pairs in the former `dual_arm_box` scene (two UR5e,
+//! `tests/scenes/legacy_dual_arm_box.toml`) with a 2,048-point cloud (target < 40 ms), with the
+//! default early-out assignment and with the exhaustive one. Each also runs with
+//! `IkChoice::Residual` (the configuration choice before the clearance-aware one).
 //!
 //! Grasps are tool poses of random joint configurations whose tool lands near the object, so
 //! they are reachable by construction (as a diffusion prior's grasps mostly are) while their
@@ -13,11 +15,11 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_plugin::reward::{
-    ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions,
+    ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions, IkChoice,
     SingleArmEvaluator,
 };
 use grasp_plugin::robot::{Robot, builtin};
-use grasp_plugin::scene::{self, Scene};
+use grasp_plugin::scene::Scene;
 use nalgebra::{Isometry3, Vector3};
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
@@ -125,6 +127,25 @@ fn single(c: &mut Criterion) {
     c.bench_function("reward/single_arm_evaluate_50", |b| {
         b.iter(|| black_box(ev.evaluate(black_box(&grasps))))
     });
+    let residual = SingleArmEvaluator::new(
+        builtin::panda(),
+        &scene,
+        ArmPlacement::Only,
+        &EvaluatorOptions {
+            ik_choice: IkChoice::Residual,
+            ..options()
+        },
+    )
+    .expect("evaluator");
+    let r = residual.evaluate(&grasps);
+    println!(
+        "single (IkChoice::Residual): env-free {}, feasible {}",
+        r.iter().filter(|g| g.verdicts.collision_free_env).count(),
+        r.iter().filter(|g| g.verdicts.feasible).count()
+    );
+    c.bench_function("reward/single_arm_evaluate_50_residual_choice", |b| {
+        b.iter(|| black_box(residual.evaluate(black_box(&grasps))))
+    });
     let mut out = vec![0.0; grasps.len()];
     c.bench_function("reward/single_arm_potential_50", |b| {
         b.iter(|| {
@@ -135,7 +156,14 @@ fn single(c: &mut Criterion) {
 }
 
 fn dual(c: &mut Criterion) {
-    let scene = scene::builtin::load("dual_arm_box").expect("built-in scene");
+    // The scene the dual-arm figures in docs/rewards.md were measured on (two UR5e across a
+    // table; the built-in `dual_arm_box` is now the curated two-Panda Box scene).
+    let scene = Scene::from_toml_str(
+        include_str!("../tests/scenes/legacy_dual_arm_box.toml"),
+        "legacy_dual_arm_box",
+        None,
+    )
+    .expect("bench scene");
     let ev =
         DualArmEvaluator::from_scene(&scene, DualPlacement::Scene, &options()).expect("evaluator");
     let tote = Vector3::new(0.6, 0.0, 0.6);
@@ -200,6 +228,26 @@ fn dual(c: &mut Criterion) {
     println!("dual arm failures: {why:?}");
     c.bench_function("reward/dual_arm_evaluate_100", |bch| {
         bch.iter(|| black_box(ev.evaluate(black_box(&pairs))))
+    });
+    let residual = DualArmEvaluator::from_scene(
+        &scene,
+        DualPlacement::Scene,
+        &EvaluatorOptions {
+            ik_choice: IkChoice::Residual,
+            ..options()
+        },
+    )
+    .expect("evaluator");
+    println!(
+        "dual (IkChoice::Residual): feasible {}",
+        residual
+            .evaluate(&pairs)
+            .iter()
+            .filter(|d| d.feasible)
+            .count()
+    );
+    c.bench_function("reward/dual_arm_evaluate_100_residual_choice", |bch| {
+        bch.iter(|| black_box(residual.evaluate(black_box(&pairs))))
     });
     // The paper's rule verbatim: all four (arm, pose) IK solves for every pair.
     let ev = ev.with_exhaustive_assignment(true);

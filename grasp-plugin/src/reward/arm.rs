@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use super::error::RewardError;
 use super::self_collision::{SelfCollisionModel, default_ignored_links, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
-use super::{EvaluatorOptions, RewardConfig};
-use crate::robot::{Frame, IkConfig, IkSolution, KinScratch, Robot, so3_log};
+use super::{EvaluatorOptions, IkChoice, RewardConfig};
+use crate::robot::{Frame, IkConfig, KinScratch, Robot, so3_log};
 use crate::scene::{CloudIndex, Scene};
 
 /// The binary feasibility verdicts of one arm (see `docs/rewards.md`).
@@ -129,7 +129,35 @@ pub(crate) struct ArmModel {
     env_radii: Vec<f64>,
     pub self_model: SelfCollisionModel,
     ik: IkConfig,
+    choice: IkChoice,
     salt: u64,
+}
+
+/// The outcome of the IK search for one (arm, pose): the evaluation at the chosen configuration
+/// plus what the dual-arm assignment rule needs from the residual-best start.
+#[derive(Debug, Clone)]
+pub(crate) struct ArmChoice {
+    /// Eq. 14 and verdicts at the chosen configuration.
+    pub eval: GraspEvaluation,
+    /// Smallest weighted residual `e_IK` over the starts tried (the paper's assignment cost).
+    pub weighted: f64,
+    /// Whether any start met the early-exit tolerances.
+    pub converged: bool,
+}
+
+impl GraspEvaluation {
+    /// `min(d_env, d_obj_min, d_self)`: the clearance the IK choice maximises (m); `+inf` without
+    /// obstacles or checked pairs, `−inf` for a non-finite evaluation.
+    pub fn min_clearance(&self) -> f64 {
+        match &self.measures {
+            None => f64::NEG_INFINITY,
+            Some(m) => m
+                .d_env
+                .unwrap_or(f64::INFINITY)
+                .min(m.d_obj_min)
+                .min(m.d_self.unwrap_or(f64::INFINITY)),
+        }
+    }
 }
 
 /// SplitMix64 finaliser: turns structured input (pose bits, arm index) into independent seeds.
@@ -177,6 +205,7 @@ impl ArmModel {
             return Err(RewardError::NoArmSpheres(robot.name().to_string()));
         }
         options.ik.validate().map_err(RewardError::Ik)?;
+        options.ik_choice.validate()?;
         let opening = match (options.gripper_opening, robot.gripper()) {
             (Some(w), Some(g)) => {
                 g.spheres(w).map_err(RewardError::Opening)?;
@@ -213,6 +242,7 @@ impl ArmModel {
             opening,
             self_model,
             ik: options.ik.clone(),
+            choice: options.ik_choice,
             salt: mix(options.seed ^ mix(salt)),
             robot,
         })
@@ -236,15 +266,97 @@ impl ArmModel {
         &self.ik
     }
 
-    /// Multi-start IK for a finite pose, seeded by (evaluator seed, arm, pose). `None` only if the
-    /// robot module rejects the input, which validated construction rules out.
-    pub fn solve(&self, pose: &Isometry3<f64>, warm: Option<&[f64]>) -> Option<IkSolution> {
+    /// The IK config for `pose`: seeded by (evaluator seed, arm, pose bits).
+    fn ik_for(&self, pose: &Isometry3<f64>) -> IkConfig {
         let mut cfg = self.ik.clone();
         cfg.seed = mix(self.salt ^ pose_hash(pose));
-        match warm {
-            None => self.robot.ik(&self.base, pose, &cfg).ok(),
-            Some(q) => self.robot.ik_from(&self.base, pose, &cfg, q).ok(),
-        }
+        cfg
+    }
+
+    /// IK for a finite pose, then Eq. 14 at the configuration chosen by [`IkChoice`]:
+    ///
+    /// * [`IkChoice::Residual`]: the first start meeting the IK tolerances (else the smallest
+    ///   residual), as plain multi-start IK returns it.
+    /// * [`IkChoice::Clearance`]: every start that ends *reachable* is assessed, and the one with
+    ///   the largest [`GraspEvaluation::min_clearance`] wins (ties: the earlier start). The search
+    ///   stops early once a reachable start clears everything by more than `stop_margin`, so a
+    ///   grasp whose first solution is already collision-free costs what it did before, and
+    ///   once the gripper itself (not an arm link) is the sphere in an obstacle, which no
+    ///   other configuration can change; a pose no start reaches falls back to the smallest
+    ///   residual.
+    ///
+    /// The sphere centres left in `scratch` may belong to another start than the chosen one;
+    /// call [`ArmModel::restore_centres`] before using them. `None` only if the robot module
+    /// rejects the input.
+    pub fn search(
+        &self,
+        ctx: &SceneContext,
+        pose: &Isometry3<f64>,
+        warm: Option<&[f64]>,
+        scratch: &mut ArmScratch,
+    ) -> Option<ArmChoice> {
+        let cfg = self.ik_for(pose);
+        let stop_margin = match self.choice {
+            IkChoice::Residual => {
+                let sol = match warm {
+                    None => self.robot.ik(&self.base, pose, &cfg).ok()?,
+                    Some(q) => self.robot.ik_from(&self.base, pose, &cfg, q).ok()?,
+                };
+                let eval = self.assess(ctx, pose, &sol.q, sol.converged, scratch);
+                return Some(ArmChoice {
+                    eval,
+                    weighted: sol.weighted,
+                    converged: sol.converged,
+                });
+            }
+            IkChoice::Clearance { stop_margin } => stop_margin,
+        };
+        let mut best: Option<(f64, GraspEvaluation)> = None;
+        let sol = self
+            .robot
+            .ik_visit(&self.base, pose, &cfg, warm, |start| {
+                if !start.reachable {
+                    return true;
+                }
+                let e = self.assess(ctx, pose, start.q, start.converged, scratch);
+                let c = e.min_clearance();
+                let good_enough = c > stop_margin;
+                // The gripper's spheres sit where the pose puts them, whatever the arm does: if
+                // the gripper itself is in an obstacle, no other start can clear it.
+                let gripper_blocked = e.measures.as_ref().is_some_and(|m| {
+                    m.d_env.is_some_and(|d| d <= 0.0)
+                        && m.env_sphere.is_some_and(|i| i >= self.n_arm)
+                });
+                if best.as_ref().is_none_or(|(b, _)| c > *b) {
+                    best = Some((c, e));
+                }
+                !(good_enough || gripper_blocked)
+            })
+            .ok()?;
+        let eval = match best {
+            Some((_, e)) => e,
+            None => self.assess(ctx, pose, &sol.q, sol.converged, scratch),
+        };
+        Some(ArmChoice {
+            eval,
+            weighted: sol.weighted,
+            converged: sol.converged,
+        })
+    }
+
+    /// Recomputes the world sphere centres of configuration `q` into `scratch` (after a
+    /// [`ArmModel::search`] that may have left another start's centres there). `false` if `q`
+    /// cannot be evaluated.
+    pub fn restore_centres(&self, q: &[f64], scratch: &mut ArmScratch) -> bool {
+        self.robot
+            .sphere_centres_into(
+                &self.base_frame,
+                q,
+                self.opening,
+                &mut scratch.kin,
+                &mut scratch.centres,
+            )
+            .is_ok()
     }
 
     /// Evaluates Eq. 14 at configuration `q` for target `pose`. Leaves the world sphere centres in
@@ -363,7 +475,7 @@ impl ArmModel {
         }
     }
 
-    /// IK then [`ArmModel::assess`].
+    /// [`ArmModel::search`] (IK and the configuration choice) and its evaluation.
     pub fn evaluate(
         &self,
         ctx: &SceneContext,
@@ -374,8 +486,8 @@ impl ArmModel {
         if !pose_is_finite(pose) {
             return GraspEvaluation::worst(&ctx.config);
         }
-        match self.solve(pose, warm) {
-            Some(sol) => self.assess(ctx, pose, &sol.q, sol.converged, scratch),
+        match self.search(ctx, pose, warm, scratch) {
+            Some(choice) => choice.eval,
             None => GraspEvaluation::worst(&ctx.config),
         }
     }

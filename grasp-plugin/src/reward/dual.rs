@@ -215,16 +215,24 @@ impl DualArmEvaluator {
             [1, 0]
         };
         let second = [first[1], first[0]];
-        let solve = |a: usize, p: usize| self.arms[a].solve(&pair[p], None);
-        let (Some(f0), Some(f1)) = (solve(0, first[0]), solve(1, first[1])) else {
+        // Each (arm, pose) search also picks that arm's configuration by clearance (see
+        // `ArmModel::search`); the assignment itself stays the paper's residual rule.
+        let [s0, s1] = s;
+        let (Some(f0), Some(f1)) = (
+            self.arms[0].search(&self.ctx, &pair[first[0]], None, s0),
+            self.arms[1].search(&self.ctx, &pair[first[1]], None, s1),
+        ) else {
             return DualEvaluation::worst(config);
         };
         let first_total = f0.weighted + f1.weighted;
         let early = !self.exhaustive && f0.converged && f1.converged;
-        let (pose_of_arm, sols, ik_total, other_ik_total) = if early {
+        let (pose_of_arm, choices, ik_total, other_ik_total) = if early {
             (first, [f0, f1], first_total, None)
         } else {
-            let (Some(g0), Some(g1)) = (solve(0, second[0]), solve(1, second[1])) else {
+            let (Some(g0), Some(g1)) = (
+                self.arms[0].search(&self.ctx, &pair[second[0]], None, s0),
+                self.arms[1].search(&self.ctx, &pair[second[1]], None, s1),
+            ) else {
                 return DualEvaluation::worst(config);
             };
             let second_total = g0.weighted + g1.weighted;
@@ -236,22 +244,15 @@ impl DualArmEvaluator {
             }
         };
         let swapped = pose_of_arm == [1, 0];
-        let [s0, s1] = s;
-        let e0 = self.arms[0].assess(
-            &self.ctx,
-            &pair[pose_of_arm[0]],
-            &sols[0].q,
-            sols[0].converged,
-            s0,
-        );
-        let e1 = self.arms[1].assess(
-            &self.ctx,
-            &pair[pose_of_arm[1]],
-            &sols[1].q,
-            sols[1].converged,
-            s1,
-        );
-        if e0.non_finite || e1.non_finite {
+        let [c0, c1] = choices;
+        let (e0, e1) = (c0.eval, c1.eval);
+        // The searches may have left another start's (or the other assignment's) spheres in the
+        // scratch buffers; the inter-arm clearance needs the chosen configurations' spheres.
+        if e0.non_finite
+            || e1.non_finite
+            || !self.arms[0].restore_centres(&e0.q, s0)
+            || !self.arms[1].restore_centres(&e1.q, s1)
+        {
             return DualEvaluation::worst(config);
         }
         let Some((d_inter, inter_pair)) = inter_arm_clearance(

@@ -54,7 +54,8 @@ pub use config::{RewardConfig, RewardConfigError, TermScales, TermWeights};
 pub use dual::{DualArmEvaluator, DualEvaluation, DualPlacement};
 pub use error::RewardError;
 pub use evaluator::{
-    ArmPlacement, EvaluatorOptions, SingleArmEvaluator, resolve_cloud, robot_for_placement,
+    ArmPlacement, DEFAULT_IK_STOP_MARGIN, EvaluatorOptions, IkChoice, SingleArmEvaluator,
+    resolve_cloud, robot_for_placement,
 };
 pub use self_collision::{IgnoreReason, SelfCollisionModel, default_ignored_links};
 pub use terms::{ArmMeasures, SingleArmTerms};

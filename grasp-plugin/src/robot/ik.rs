@@ -149,6 +149,26 @@ pub struct IkSolution {
     pub start: usize,
 }
 
+/// The outcome of one IK start, handed to the visitor of [`Robot::ik_visit`]: the best iterate
+/// that start reached (by weighted residual), before the next start overwrites it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkStart<'a> {
+    /// Best configuration of this start (within joint limits).
+    pub q: &'a [f64],
+    /// Position residual at `q` (m).
+    pub pos_err: f64,
+    /// Rotation residual at `q` (rad).
+    pub rot_err: f64,
+    /// `w_pos · pos_err + w_rot · rot_err`.
+    pub weighted: f64,
+    /// `pos_err ≤ reach_pos && rot_err ≤ reach_rot`.
+    pub reachable: bool,
+    /// Whether this start met the early-exit tolerances.
+    pub converged: bool,
+    /// Index of the start (see the module docs for the order).
+    pub start: usize,
+}
+
 /// SplitMix64 finaliser: decorrelates neighbouring target indices into independent RNG seeds.
 fn mix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -195,6 +215,36 @@ impl Robot {
     ) -> Result<IkSolution, RobotError> {
         self.chain().check_q(initial)?;
         self.ik_indexed(base, target, cfg, 0, Some(initial))
+    }
+
+    /// Multi-start IK that reports every start to `visit` as it finishes, so that a caller can
+    /// choose among several converged configurations by a criterion of its own (e.g. collision
+    /// clearance). `visit` returns `true` to go on with the next start and `false` to stop;
+    /// [`Robot::ik`] is this with "stop at the first converged start". Starts, their order and
+    /// their seeding are those of [`Robot::ik`] (target index 0; `initial`, if given, is tried
+    /// first). Returns the best configuration by weighted residual over the starts tried;
+    /// its `converged` says whether any start converged.
+    pub fn ik_visit(
+        &self,
+        base: &Isometry3<f64>,
+        target: &Isometry3<f64>,
+        cfg: &IkConfig,
+        initial: Option<&[f64]>,
+        visit: impl FnMut(&IkStart<'_>) -> bool,
+    ) -> Result<IkSolution, RobotError> {
+        cfg.validate()?;
+        if let Some(q) = initial {
+            self.chain().check_q(q)?;
+        }
+        let b = check_pose(base, "base pose")?;
+        let t = check_pose(target, "IK target")?;
+        Ok(self.solve_visit(
+            &b.inverse().mul(&t),
+            cfg,
+            target_seed(cfg.seed, 0),
+            initial,
+            visit,
+        ))
     }
 
     /// IK for a batch of targets, parallel over targets; target `i` is seeded from
@@ -284,12 +334,26 @@ impl Robot {
     }
 
     /// Core solver; `target` is the tool pose in the base frame, inputs already validated.
+    /// Stops at the first converged start.
     fn solve(
         &self,
         target: &Frame,
         cfg: &IkConfig,
         rng_seed: u64,
         initial: Option<&[f64]>,
+    ) -> IkSolution {
+        self.solve_visit(target, cfg, rng_seed, initial, |s| !s.converged)
+    }
+
+    /// [`Robot::solve`] with a per-start visitor deciding whether to go on (see
+    /// [`Robot::ik_visit`]).
+    fn solve_visit(
+        &self,
+        target: &Frame,
+        cfg: &IkConfig,
+        rng_seed: u64,
+        initial: Option<&[f64]>,
+        mut visit: impl FnMut(&IkStart<'_>) -> bool,
     ) -> IkSolution {
         let chain = self.chain();
         let n = chain.dof();
@@ -313,7 +377,9 @@ impl Robot {
         let mut iterations = 0usize;
         let mut q_new = vec![0.0; n];
         let mut jac_new = vec![Vector6::zeros(); n];
-        'starts: for s in 0..cfg.num_starts {
+        // This start's best iterate, reported to `visit` when the start ends.
+        let mut start_q = vec![0.0; n];
+        for s in 0..cfg.num_starts {
             self.start_config(s, initial, &mut rng, &mut q);
             // State at the current (accepted) iterate.
             let t = chain.fk_jacobian_unchecked(&ident, &q, tool, &mut jac);
@@ -323,8 +389,15 @@ impl Robot {
             let mut lambda = eta2;
             let mut since_improve = 0usize;
             let mut evals = 1usize;
+            let (mut start_pe, mut start_re, mut start_w) =
+                (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+            let mut start_converged = false;
             loop {
                 let w = cfg.w_pos * pe + cfg.w_rot * re;
+                if w < start_w || !start_w.is_finite() {
+                    start_q.copy_from_slice(&q);
+                    (start_pe, start_re, start_w) = (pe, re, w);
+                }
                 if w < best.weighted || !best.weighted.is_finite() {
                     best.q.copy_from_slice(&q);
                     best.pos_err = pe;
@@ -334,7 +407,12 @@ impl Robot {
                 }
                 if pe <= cfg.tol_pos && re <= cfg.tol_rot {
                     best.converged = true;
-                    break 'starts;
+                    start_converged = true;
+                    // The converged iterate is this start's answer even if an earlier iterate
+                    // had a (marginally) lower weighted residual.
+                    start_q.copy_from_slice(&q);
+                    (start_pe, start_re, start_w) = (pe, re, w);
+                    break;
                 }
                 if evals >= cfg.max_iters.max(1) || since_improve >= cfg.stall_iters.max(1) {
                     break;
@@ -399,6 +477,18 @@ impl Robot {
                     // Reject: stay at q and damp harder (shorter, more gradient-like step).
                     lambda = (lambda * 8.0).min(LAMBDA_MAX);
                 }
+            }
+            let report = IkStart {
+                q: &start_q,
+                pos_err: start_pe,
+                rot_err: start_re,
+                weighted: start_w,
+                reachable: start_pe <= cfg.reach_pos && start_re <= cfg.reach_rot,
+                converged: start_converged,
+                start: s,
+            };
+            if !visit(&report) {
+                break;
             }
         }
         best.iterations = iterations;

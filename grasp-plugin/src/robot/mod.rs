@@ -50,7 +50,7 @@ pub use chain::{Chain, ChainJoint, ChainLink, JointKind, JointVariable, MimicRel
 pub use error::RobotError;
 pub use frame::{Frame, so3_log};
 pub use gripper::{BoxSolid, Gripper};
-pub use ik::{DualAssignment, IkConfig, IkSolution, dual_assign};
+pub use ik::{DualAssignment, IkConfig, IkSolution, IkStart, dual_assign};
 pub use spheres::{Sphere, SphereFile, SphereModel};
 
 /// A robot arm: kinematic chain, collision spheres, optional gripper and tool offset.
