@@ -11,8 +11,11 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use smc_core::Potential;
 
+/// Two UR5e across a table with a tote: the scene these tests were written against (the
+/// built-in `dual_arm_box` is now the curated Box scene).
 fn scene() -> Scene {
-    builtin::load("dual_arm_box").unwrap()
+    let text = include_str!("scenes/legacy_dual_arm_box.toml");
+    Scene::from_toml_str(text, "legacy_dual_arm_box.toml", None).unwrap()
 }
 
 fn evaluator(seed: u64) -> DualArmEvaluator {

@@ -227,7 +227,8 @@ fn octahedron_mesh_vertex_and_edge_regions_have_the_right_sign() {
 
 #[test]
 fn scene_min_clearance_reports_the_attaining_sphere_and_obstacle() {
-    let s = grasp_plugin::scene::builtin::load("single_arm_shelf").unwrap();
+    let text = include_str!("scenes/legacy_single_arm_shelf.toml");
+    let s = grasp_plugin::scene::Scene::from_toml_str(text, "legacy", None).unwrap();
     let board = s.obstacle_index("board_mid").unwrap();
     // Sphere 5 cm above the middle board's top (z = 0.71), radius 2 cm -> clearance 3 cm.
     let centers = [Point3::new(0.0, 0.0, 2.0), Point3::new(0.6, -0.2, 0.76)];
