@@ -1,0 +1,23 @@
+//! End-to-end steering runs through the library API (weights load, prior conditioning, FK
+//! steering, final evaluation and quality), with the shipped weights.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use grasp_plugin::scene::builtin;
+use grasp_plugin::steer::{Method, Steer2Grasp, SteerConfig};
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("steer");
+    g.sample_size(10);
+    let single = Steer2Grasp::single(builtin::load("single_arm_shelf").unwrap())
+        .method(Method::Fk)
+        .config(SteerConfig { n: 50, ..SteerConfig::single_arm() });
+    g.bench_function("single_arm_fk_n50", |b| b.iter(|| single.run(0).unwrap()));
+    let dual = Steer2Grasp::dual(builtin::load("dual_arm_box").unwrap())
+        .method(Method::Fk)
+        .config(SteerConfig { n: 100, ..SteerConfig::dual_arm() });
+    g.bench_function("dual_arm_fk_n100", |b| b.iter(|| dual.run(0).unwrap()));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

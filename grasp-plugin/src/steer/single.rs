@@ -1,0 +1,196 @@
+//! Single-arm generation: the GraspGen-style prior, the Eq. 14 reward, and every method.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Isometry3;
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use smc_core::{NoRejuvenation, Potential, TangentPerturbation};
+
+use super::config::SteerConfig;
+use super::error::SteerError;
+use super::extra::{PoseTerm, extra_total};
+use super::method::Method;
+use super::output::Diagnostics;
+use super::sampling::{StepHook, sample};
+use super::select::{Candidate, select};
+use crate::prior::{GraspGenPrior, GraspGenState, NoisePredictor};
+use crate::reward::SingleArmEvaluator;
+
+/// The steering reward on single-arm prior states: Eq. 14 of the decoded pose (the Tweedie
+/// estimate's, when the engine scores denoised states) plus the user terms.
+pub struct SingleReward<'a> {
+    /// The feasibility evaluator.
+    pub evaluator: &'a SingleArmEvaluator,
+    /// User terms.
+    pub extra: &'a [PoseTerm],
+}
+
+impl Potential<GraspGenState> for SingleReward<'_> {
+    fn reward(&self, states: &[GraspGenState], out: &mut [f64]) {
+        let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
+        self.evaluator.rewards_into(&poses, out);
+        if !self.extra.is_empty() {
+            for (o, p) in out.iter_mut().zip(&poses) {
+                *o += extra_total(self.extra, p).0;
+            }
+        }
+    }
+}
+
+/// What a single-arm generation produced, before quality scoring and ranking.
+pub(crate) struct Generated {
+    pub candidates: Vec<Candidate>,
+    pub diagnostics: Diagnostics,
+    pub sampled: usize,
+    pub bad_extra: usize,
+}
+
+/// Runs `method` with any single-arm prior (the trained network or an analytic stand-in).
+/// Deterministic in `config.seed`.
+pub(crate) fn generate<P: NoisePredictor>(
+    prior: &GraspGenPrior<P>,
+    evaluator: &SingleArmEvaluator,
+    extra: &[PoseTerm],
+    method: Method,
+    config: &SteerConfig,
+    hook: Option<&StepHook>,
+) -> Result<Generated, SteerError> {
+    let mut rng = StdRng::seed_from_u64(config.seed);
+    let reward = SingleReward { evaluator, extra };
+    let plain = None::<(&SteerConfig, NoRejuvenation)>;
+    let (states, diagnostics) = match method {
+        Method::Plain | Method::Rejection => sample(prior, &reward, config.n, plain, hook, &mut rng)?,
+        Method::Oversample => sample(prior, &reward, config.oversample_m, plain, hook, &mut rng)?,
+        Method::Fk => {
+            // Eq. 9 in the prior's own 6-d chart, where σ_t is measured.
+            let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
+            sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
+        }
+        Method::Guidance | Method::FkLr => {
+            return Err(SteerError::Unavailable {
+                method: method.name(),
+                reason: "guidance and local refinement are not merged into this build yet",
+            });
+        }
+    };
+    let sampled = states.len();
+    let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
+    let evaluations = evaluator.evaluate(&poses);
+    let mut bad_extra = 0;
+    let candidates = poses
+        .into_iter()
+        .zip(evaluations)
+        .map(|(pose, e)| {
+            let mut terms = BTreeMap::new();
+            for t in extra {
+                let (v, ok) = t.value(&pose);
+                bad_extra += usize::from(!ok);
+                terms.insert(t.name.clone(), t.weight * v);
+            }
+            Candidate::single(pose, e, terms)
+        })
+        .collect();
+    Ok(Generated { candidates: select(method, candidates, config.n), diagnostics, sampled, bad_extra })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prior::{DdpmSchedule, GraspGenConfig, ObjectFrame};
+    use crate::reward::{ArmPlacement, EvaluatorOptions};
+    use crate::scene::builtin;
+    use nalgebra::{Vector3, Vector6};
+
+    /// The exact noise predictor of Gaussian data `N(μ, s² I)` in the chart:
+    /// `ε̂ = √(1−ᾱ) (x − √ᾱ μ) / (ᾱ s² + 1 − ᾱ)` per dimension.
+    struct GaussianData {
+        schedule: DdpmSchedule,
+        mean: Vector6<f64>,
+        std: f64,
+    }
+
+    impl NoisePredictor for GaussianData {
+        fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
+            let ab = self.schedule.alpha_bar(t);
+            out.clear();
+            out.extend(xs.iter().map(|x| {
+                Vector6::from_fn(|d, _| {
+                    let (a, s2) = (ab[d], self.std * self.std);
+                    (1.0 - a).sqrt() * (x[d] - a.sqrt() * self.mean[d]) / (a * s2 + 1.0 - a)
+                })
+            }));
+        }
+    }
+
+    fn analytic_prior(scene: &crate::scene::Scene) -> GraspGenPrior<GaussianData> {
+        let config = GraspGenConfig::default();
+        let schedule = DdpmSchedule::new(&config.schedule);
+        let c = scene.object().pose.translation.vector;
+        let frame = ObjectFrame { centroid: Vector3::new(c.x, c.y, c.z), kappa: config.kappa };
+        let data = GaussianData { schedule: schedule.clone(), mean: Vector6::zeros(), std: 0.5 };
+        GraspGenPrior::with_predictor(data, schedule, frame)
+    }
+
+    fn setup() -> (GraspGenPrior<GaussianData>, SingleArmEvaluator) {
+        let scene = builtin::load("single_arm_shelf").unwrap();
+        let eval = SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap();
+        (analytic_prior(&scene), eval)
+    }
+
+    fn mean_reward(g: &Generated) -> f64 {
+        g.candidates.iter().map(|c| c.reward.total).sum::<f64>() / g.candidates.len() as f64
+    }
+
+    #[test]
+    fn fk_raises_the_reward_over_plain_sampling_on_an_analytic_prior() {
+        let (prior, eval) = setup();
+        let mut cfg = SteerConfig::single_arm();
+        cfg.n = 64;
+        let (mut plain, mut fk) = (0.0, 0.0);
+        for seed in 0..3 {
+            cfg.seed = seed;
+            plain += mean_reward(&generate(&prior, &eval, &[], Method::Plain, &cfg, None).unwrap());
+            let g = generate(&prior, &eval, &[], Method::Fk, &cfg, None).unwrap();
+            assert_eq!(g.candidates.len(), 64);
+            assert_eq!(g.diagnostics.resample_events, 5, "four steering events and the final one");
+            fk += mean_reward(&g);
+        }
+        assert!(fk > plain + 0.3, "FK mean reward {fk} vs plain {plain} (sums over 3 seeds)");
+    }
+
+    #[test]
+    fn baselines_keep_what_they_promise() {
+        let (prior, eval) = setup();
+        let mut cfg = SteerConfig::single_arm();
+        cfg.n = 20;
+        cfg.oversample_m = 60;
+        let rej = generate(&prior, &eval, &[], Method::Rejection, &cfg, None).unwrap();
+        assert!(rej.candidates.len() <= 20);
+        assert!(rej.candidates.iter().all(|c| c.verdicts.feasible));
+        let over = generate(&prior, &eval, &[], Method::Oversample, &cfg, None).unwrap();
+        assert_eq!((over.candidates.len(), over.sampled), (20, 60));
+        // The kept 20 are the best 20 of the 60: compare with the plain run of the same 60 draws.
+        let mut all_cfg = cfg.clone();
+        all_cfg.n = 60;
+        let all = generate(&prior, &eval, &[], Method::Plain, &all_cfg, None).unwrap();
+        let mut rewards: Vec<f64> = all.candidates.iter().map(|c| c.reward.total).collect();
+        rewards.sort_by(|a, b| b.total_cmp(a));
+        let kept: Vec<f64> = over.candidates.iter().map(|c| c.reward.total).collect();
+        assert_eq!(kept, rewards[..20].to_vec());
+    }
+
+    #[test]
+    fn user_terms_enter_the_total_and_the_breakdown() {
+        let (prior, eval) = setup();
+        let mut cfg = SteerConfig::single_arm();
+        cfg.n = 8;
+        let up = PoseTerm::new("high", 1.0, |p: &Isometry3<f64>| p.translation.z);
+        let g = generate(&prior, &eval, &[up], Method::Plain, &cfg, None).unwrap();
+        for c in &g.candidates {
+            let v = c.reward.extra["high"];
+            assert!((v - c.poses[0].translation.z.clamp(-1.0, 1.0)).abs() < 1e-12);
+            assert!((c.reward.total - c.reward.arms[0].total - v).abs() < 1e-12);
+        }
+    }
+}
