@@ -136,7 +136,7 @@ impl Common {
         mut timing: Timing,
         start: Instant,
     ) -> RunOutput {
-        let Generated { candidates, diagnostics, sampled, bad_extra } = generated;
+        let Generated { candidates, diagnostics, sampled, bad_extra, .. } = generated;
         let grasps = ranked(candidates, quality);
         warnings.extend(population_warnings(self.method, &grasps, sampled, bad_extra));
         timing.total_ms = ms(start);
@@ -253,8 +253,8 @@ impl SingleArm {
 
         let t = Instant::now();
         let generated = single::generate(&prior, &evaluator, &self.extra, c.method, &config, c.hook.as_ref())?;
-        // Evaluation of the final grasps happens inside `generate`; it is counted as sampling.
-        timing.sampling_ms = ms(t);
+        timing.evaluation_ms = generated.evaluation_ms;
+        timing.sampling_ms = (ms(t) - generated.evaluation_ms).max(0.0);
 
         let t = Instant::now();
         let (disc, disc_config) = self.discriminator.load::<Discriminator>()?;
@@ -307,7 +307,8 @@ impl DualArm {
 
         let t = Instant::now();
         let generated = dual::generate(&prior, &evaluator, &self.extra, c.method, &config, c.hook.as_ref())?;
-        timing.sampling_ms = ms(t);
+        timing.evaluation_ms = generated.evaluation_ms;
+        timing.sampling_ms = (ms(t) - generated.evaluation_ms).max(0.0);
 
         let t = Instant::now();
         let mut warnings = Vec::new();
@@ -360,6 +361,10 @@ mod tests {
         assert!(a.grasps.windows(2).all(|w| w[0].quality >= w[1].quality));
         let back: RunOutput = serde_json::from_str(&a.to_json(true)).unwrap();
         assert_eq!(back.grasps, a.grasps);
+        // Every stage is timed, and the stages fit inside the total.
+        let t = a.timing.as_ref().unwrap();
+        assert!(t.setup_ms > 0.0 && t.sampling_ms > 0.0 && t.evaluation_ms > 0.0 && t.quality_ms > 0.0, "{t:?}");
+        assert!(t.setup_ms + t.sampling_ms + t.evaluation_ms + t.quality_ms <= t.total_ms + 1e-6, "{t:?}");
     }
 
     #[test]

@@ -115,6 +115,7 @@ pub(crate) fn generate<S: ScorePredictor>(
             });
         }
     };
+    let evaluation = std::time::Instant::now();
     let sampled = states.len();
     let pairs: Vec<[Isometry3<f64>; 2]> = states.iter().map(to_isometries).collect();
     let evaluations = evaluator.evaluate(&pairs);
@@ -132,7 +133,9 @@ pub(crate) fn generate<S: ScorePredictor>(
             Candidate::dual(pair, e, terms)
         })
         .collect();
-    Ok(Generated { candidates: select(method, candidates, config.n), diagnostics, sampled, bad_extra })
+    let candidates = select(method, candidates, config.n);
+    let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
+    Ok(Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms })
 }
 
 #[cfg(test)]

@@ -44,6 +44,9 @@ pub(crate) struct Generated {
     pub diagnostics: Diagnostics,
     pub sampled: usize,
     pub bad_extra: usize,
+    /// Wall-clock milliseconds of the final evaluation (IK, clearances, verdicts, user terms)
+    /// and the baseline selection, part of the generation's total.
+    pub evaluation_ms: f64,
 }
 
 /// Runs `method` with any single-arm prior (the trained network or an analytic stand-in).
@@ -74,6 +77,7 @@ pub(crate) fn generate<P: NoisePredictor>(
             });
         }
     };
+    let evaluation = std::time::Instant::now();
     let sampled = states.len();
     let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
     let evaluations = evaluator.evaluate(&poses);
@@ -91,7 +95,9 @@ pub(crate) fn generate<P: NoisePredictor>(
             Candidate::single(pose, e, terms)
         })
         .collect();
-    Ok(Generated { candidates: select(method, candidates, config.n), diagnostics, sampled, bad_extra })
+    let candidates = select(method, candidates, config.n);
+    let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
+    Ok(Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms })
 }
 
 #[cfg(test)]
