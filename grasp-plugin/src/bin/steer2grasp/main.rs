@@ -2,6 +2,7 @@
 
 mod data;
 mod quality;
+mod generate;
 mod train;
 
 use std::process::ExitCode;
@@ -30,6 +31,9 @@ enum Command {
     /// Measure the learned priors on held-out dataset objects: hold-test success of plain
     /// samples, coverage of the ground truth, discriminator AUC, dual-arm modes; with pictures.
     PriorQuality(quality::QualityArgs),
+    /// Generate grasps (or grasp pairs) for a scene with a steered prior or a baseline, as a
+    /// JSON run record.
+    Generate(generate::GenerateArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +43,7 @@ fn main() -> ExitCode {
         Command::ShowData(args) => data::show_data(args),
         Command::Train(args) => train::train(args),
         Command::PriorQuality(args) => quality::quality(args),
+        Command::Generate(args) => generate::generate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
