@@ -8,3 +8,4 @@ pub mod prior;
 pub mod reward;
 pub mod robot;
 pub mod scene;
+pub mod steer;
