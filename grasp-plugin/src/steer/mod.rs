@@ -15,6 +15,8 @@
 //! * The baselines of Sec. V-A: [`Method::Plain`], [`Method::Rejection`] (only grasps with
 //!   every hard verdict satisfied, so usually fewer than `N`) and [`Method::Oversample`] (`M`
 //!   samples, the best `N` by reward).
+//! * [`Method::Guidance`] (the gradient-guidance baseline, [`guidance`]) and [`Method::FkLr`]
+//!   (FK steering followed by the local refinement of Sec. IV-B, [`refine`]).
 //! * Ranking: single arm by the discriminator's confidence, dual arm by the analytic dual
 //!   force-closure ε-quality ([`DualQuality`]).
 //!
@@ -31,9 +33,11 @@ pub mod config;
 pub mod dual;
 pub mod error;
 pub mod extra;
+pub mod guidance;
 pub mod method;
 pub mod output;
 pub mod quality;
+pub mod refine;
 pub mod sampling;
 mod select;
 pub mod single;
