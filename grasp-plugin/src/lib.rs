@@ -4,7 +4,9 @@
 pub mod data;
 pub mod object;
 pub mod physics;
+pub mod plot;
 pub mod prior;
+pub mod render;
 pub mod reward;
 pub mod robot;
 pub mod scene;

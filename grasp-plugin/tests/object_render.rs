@@ -1,5 +1,5 @@
-//! Pictures of the object kinds for `docs/objects.md`, from a tiny z-buffer rasteriser and a
-//! dependency-free PNG writer.
+//! Pictures of the object kinds for `docs/objects.md`, from a tiny z-buffer rasteriser; PNG
+//! encoding goes through [`grasp_plugin::plot::write_rgb_png`].
 //!
 //! The normal test run renders into a temporary directory and checks the images; set
 //! `S2G_RENDER_DOCS=1` to write `docs/objects/single_arm.png` and `docs/objects/dual_arm.png`:
@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use grasp_plugin::object::*;
+use grasp_plugin::plot::write_rgb_png;
 use grasp_plugin::scene::mesh_io::TriangleMesh;
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
@@ -149,149 +150,10 @@ fn projector(
     (view, Box::new(project))
 }
 
-/// CRC-32 (IEEE, reflected), as PNG chunks need.
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
-fn adler32(bytes: &[u8]) -> u32 {
-    let (mut a, mut b) = (1u32, 0u32);
-    for &x in bytes {
-        a = (a + u32::from(x)) % 65521;
-        b = (b + a) % 65521;
-    }
-    (b << 16) | a
-}
-
-/// LSB-first bit writer for deflate.
-#[derive(Default)]
-struct Bits {
-    out: Vec<u8>,
-    acc: u64,
-    n: u32,
-}
-
-impl Bits {
-    /// Writes `len` bits of `value`, least significant first (extra bits, header fields).
-    fn put(&mut self, value: u32, len: u32) {
-        self.acc |= u64::from(value) << self.n;
-        self.n += len;
-        while self.n >= 8 {
-            self.out.push(self.acc as u8);
-            self.acc >>= 8;
-            self.n -= 8;
-        }
-    }
-
-    /// Writes a Huffman code, most significant bit first (as deflate requires).
-    fn code(&mut self, code: u32, len: u32) {
-        let mut rev = 0;
-        for i in 0..len {
-            rev |= ((code >> i) & 1) << (len - 1 - i);
-        }
-        self.put(rev, len);
-    }
-
-    fn literal(&mut self, v: u32) {
-        match v {
-            0..=143 => self.code(0x30 + v, 8),
-            144..=255 => self.code(0x190 + v - 144, 9),
-            256..=279 => self.code(v - 256, 7),
-            _ => self.code(0xC0 + v - 280, 8),
-        }
-    }
-
-    fn finish(mut self) -> Vec<u8> {
-        if self.n > 0 {
-            self.out.push(self.acc as u8);
-        }
-        self.out
-    }
-}
-
-/// Deflate with the fixed Huffman code and distance-1 run matches only: enough for images
-/// whose rows are mostly repeats after PNG's `Up` filter.
-fn deflate_runs(data: &[u8]) -> Vec<u8> {
-    const BASE: [u32; 29] = [
-        3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115,
-        131, 163, 195, 227, 258,
-    ];
-    const EXTRA: [u32; 29] = [
-        0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
-    ];
-    let mut bits = Bits::default();
-    bits.put(1, 1); // final block
-    bits.put(1, 2); // fixed Huffman codes
-    let mut i = 0;
-    while i < data.len() {
-        let mut run = 0;
-        if i > 0 {
-            while i + run < data.len() && run < 258 && data[i + run] == data[i - 1] {
-                run += 1;
-            }
-        }
-        if run >= 3 {
-            let k = BASE.iter().rposition(|&b| b as usize <= run).unwrap_or(0);
-            bits.literal(257 + k as u32);
-            bits.put(run as u32 - BASE[k], EXTRA[k]);
-            bits.code(0, 5); // distance code 0: distance 1
-            i += run;
-        } else {
-            bits.literal(u32::from(data[i]));
-            i += 1;
-        }
-    }
-    bits.literal(256);
-    bits.finish()
-}
-
-fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend_from_slice(data);
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&crc32(&body).to_be_bytes());
-}
-
+/// Writes the canvas through the crate's PNG writer (plotters' bitmap encoder).
 fn write_png(canvas: &Canvas, path: &Path) {
-    let mut raw = Vec::with_capacity(canvas.h * (1 + 3 * canvas.w));
-    for y in 0..canvas.h {
-        raw.push(2); // filter type Up
-        for x in 0..canvas.w {
-            let px = canvas.rgb[y * canvas.w + x];
-            let above = if y > 0 {
-                canvas.rgb[(y - 1) * canvas.w + x]
-            } else {
-                [0; 3]
-            };
-            for c in 0..3 {
-                raw.push(px[c].wrapping_sub(above[c]));
-            }
-        }
-    }
-    let mut z = vec![0x78, 0x01];
-    z.extend(deflate_runs(&raw));
-    z.extend_from_slice(&adler32(&raw).to_be_bytes());
-    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
-    let mut ihdr = Vec::new();
-    ihdr.extend_from_slice(&(canvas.w as u32).to_be_bytes());
-    ihdr.extend_from_slice(&(canvas.h as u32).to_be_bytes());
-    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit RGB, deflate, no interlace
-    chunk(&mut png, b"IHDR", &ihdr);
-    chunk(&mut png, b"IDAT", &z);
-    chunk(&mut png, b"IEND", &[]);
-    std::fs::write(path, png).unwrap();
+    let rgb: Vec<u8> = canvas.rgb.iter().flatten().copied().collect();
+    write_rgb_png(path, (canvas.w as u32, canvas.h as u32), &rgb).unwrap();
 }
 
 fn render(specs: &[ObjectSpec], path: &Path) -> Canvas {
@@ -417,22 +279,4 @@ fn render_view_pictures() {
         mean_x(&view),
         mean_x(&full)
     );
-}
-
-#[test]
-fn deflate_stream_is_decodable_by_hand() {
-    // Check the encoder against a tiny reference: "aaaaa" = literal 'a' + match(4, 1) + EOB.
-    let out = deflate_runs(b"aaaaa");
-    // Bits: 1 (final), 10 (fixed, LSB first), 'a' = 0x30 + 0x61 = 0x91 (8 bits), length 4 =
-    // code 258 = 0000010 (7 bits), distance 00000, end 0000000.
-    let mut expect = Bits::default();
-    expect.put(1, 1);
-    expect.put(1, 2);
-    expect.code(0x91, 8);
-    expect.code(2, 7);
-    expect.code(0, 5);
-    expect.code(0, 7);
-    assert_eq!(out, expect.finish());
-    assert_eq!(crc32(b"IEND"), 0xAE42_6082);
-    assert_eq!(adler32(b"Wikipedia"), 0x11E6_0398);
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use plotters::prelude::*;
+use grasp_plugin::plot::{LinePlot, PlotError, RGBColor, Series};
 
 use grasp_plugin::data::training_set::{Split, load_folder, suggest_kappa, training_set};
 use grasp_plugin::prior::checkpoint::LearnedModel;
@@ -169,32 +169,27 @@ fn read_config<C: serde::de::DeserializeOwned + Default>(path: Option<&Path>) ->
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// The loss curve: every step's loss (grey), epoch means (blue) and the held-out loss (orange),
-/// on a log scale. The picture carries no text (the PNG backend has no fonts): the CSV has the
-/// numbers.
+/// The loss curve on a log scale: every step's loss (grey), epoch means (blue) and the
+/// held-out loss (orange), with title, axis labels and legend; the CSV has the numbers.
 fn draw_loss(report: &TrainReport, path: &Path) -> Result<(), String> {
     let steps_per_epoch = report.history.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
     let x = |epoch: usize, step: usize| epoch as f64 + step as f64 / steps_per_epoch;
-    let losses: Vec<(f64, f64)> =
-        report.history.iter().filter(|s| s.loss > 0.0).map(|s| (x(s.epoch, s.step), (s.loss as f64).log10())).collect();
-    if losses.is_empty() {
+    if report.history.is_empty() {
         return Ok(());
     }
-    let (lo, hi) = losses.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &(_, y)| (a.min(y), b.max(y)));
-    let x_max = report.epochs_done.max(1) as f64;
-    let root = BitMapBackend::new(path, (800, 500)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&root)
-        .margin(20)
-        .build_cartesian_2d(0.0..x_max, (lo - 0.05)..(hi + 0.05))
-        .map_err(|e| e.to_string())?;
-    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
-    chart.draw_series(std::iter::once(PathElement::new(losses, RGBColor(190, 190, 190)))).map_err(err)?;
-    let means: Vec<(f64, f64)> =
-        report.epoch_means().iter().enumerate().filter(|(_, m)| **m > 0.0).map(|(e, m)| (e as f64 + 0.5, m.log10())).collect();
-    chart.draw_series(std::iter::once(PathElement::new(means, BLUE.stroke_width(2)))).map_err(err)?;
-    let val: Vec<(f64, f64)> =
-        report.validation.iter().filter(|v| v.loss > 0.0).map(|v| (v.epoch as f64 + 1.0, (v.loss as f64).log10())).collect();
-    chart.draw_series(std::iter::once(PathElement::new(val, RGBColor(230, 120, 0).stroke_width(2)))).map_err(err)?;
-    root.present().map_err(|e| e.to_string())
+    // Non-positive or non-finite losses cannot sit on the log axis; LinePlot leaves them out.
+    let steps = report.history.iter().map(|s| (x(s.epoch, s.step), s.loss as f64));
+    let means = report.epoch_means().into_iter().enumerate().map(|(e, m)| (e as f64 + 0.5, m));
+    let held_out = report.validation.iter().map(|v| (v.epoch as f64 + 1.0, v.loss as f64));
+    let plot = LinePlot::new(&format!("training loss ({} epochs)", report.epochs_done))
+        .x_label("epoch")
+        .y_label("loss")
+        .log_y(true)
+        .add(Series::new("train", steps).colour(RGBColor(170, 170, 170)))
+        .add(Series::new("epoch mean", means).colour(RGBColor(0, 90, 200)).width(2).markers(true))
+        .add(Series::new("held-out", held_out).colour(RGBColor(230, 120, 0)).width(2).markers(true));
+    match plot.save(path, (800, 500)) {
+        Ok(_) | Err(PlotError::Empty { .. }) => Ok(()),
+        Err(e) => Err(e.to_string()),
+    }
 }
