@@ -2,6 +2,7 @@
 //! physics, rewards, learned priors.
 
 pub mod data;
+pub mod eval;
 pub mod object;
 pub mod physics;
 pub mod prior;

@@ -1,6 +1,7 @@
 //! `steer2grasp`: the command-line front end of the grasping plugin. One file per subcommand.
 
 mod data;
+mod eval;
 mod train;
 
 use std::process::ExitCode;
@@ -26,6 +27,9 @@ enum Command {
     /// Train a learned prior (or the discriminator) on a dataset folder, with a progress bar,
     /// held-out loss, loss curve (CSV + PNG) and resumable checkpoints.
     Train(train::TrainArgs),
+    /// Evaluate methods on large-scale or curated scenes (Table I/II metrics), resumable and
+    /// shardable; `eval merge` joins shards.
+    Eval(eval::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +38,7 @@ fn main() -> ExitCode {
         Command::Data(args) => data::data(args),
         Command::ShowData(args) => data::show_data(args),
         Command::Train(args) => train::train(args),
+        Command::Eval(args) => eval::eval(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

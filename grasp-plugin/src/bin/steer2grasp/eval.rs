@@ -1,0 +1,181 @@
+//! `steer2grasp eval`: run the evaluation suite (large-scale or curated scenes) and
+//! `steer2grasp eval merge`: join shard directories.
+//!
+//! This branch ships one runner, the antipodal sampling baselines (`sampler-*`); the steering
+//! methods plug in through `grasp_plugin::eval::MethodRunner`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand, ValueEnum};
+
+use grasp_plugin::data::pipeline::ArmKind;
+use grasp_plugin::eval::curated::curated_scenes;
+use grasp_plugin::eval::large_scale::{LargeScaleConfig, generate};
+use grasp_plugin::eval::runner::SamplerRunner;
+use grasp_plugin::eval::suite::{RunInfo, Shard, merge, run_suite};
+use grasp_plugin::eval::{EvalScene, MethodRunner};
+use grasp_plugin::physics::HoldConfig;
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SuiteChoice {
+    /// Random walled scenes, kept if feasible (paper Sec. V-B).
+    LargeScale,
+    /// The shipped curated scenes.
+    Curated,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ArmChoice {
+    /// One arm, single grasps.
+    Single,
+    /// Two arms, grasp pairs.
+    Dual,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum RobotChoice {
+    /// Franka Emika Panda with the Franka Hand.
+    Panda,
+    /// UR5e with a Robotiq 2F-85.
+    Ur5e,
+}
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct EvalArgs {
+    #[command(subcommand)]
+    command: Option<EvalCommand>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Subcommand)]
+enum EvalCommand {
+    /// Join shard directories into one (equal to an unsharded run).
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// Shard run directories.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output directory for the merged results.jsonl, run.json and table.md.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Which scene set.
+    #[arg(long, value_enum, default_value = "large-scale")]
+    suite: SuiteChoice,
+    /// Single or dual arm.
+    #[arg(long, value_enum, default_value = "single")]
+    arm: ArmChoice,
+    /// Robot at every base (large-scale scenes follow the paper with the Panda).
+    #[arg(long, value_enum, default_value = "panda")]
+    robot: RobotChoice,
+    /// `all` or a comma-separated list of method names.
+    #[arg(long, default_value = "all")]
+    methods: String,
+    /// Large-scale: kept scenes per object (paper: 50). Curated: at most this many scenes.
+    #[arg(long, default_value_t = 50)]
+    scenes: usize,
+    /// Large-scale: objects (default: 18 single-arm, 12 dual-arm as in the paper).
+    #[arg(long)]
+    objects: Option<usize>,
+    /// Grasps (pairs) per scene (paper: 50 single, 100 dual).
+    #[arg(long)]
+    n: Option<usize>,
+    /// Output directory (results.jsonl, run.json, table.md, scenes/).
+    #[arg(long, default_value = "eval")]
+    out: PathBuf,
+    /// Run only shard i of n (scenes at positions p with p mod n = i).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Run seed (scenes and methods).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run the physics hold test on returned grasps (needed for SR_hold; slow).
+    #[arg(long)]
+    hold: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub fn eval(args: &EvalArgs) -> Result<(), String> {
+    match &args.command {
+        Some(EvalCommand::Merge(m)) => {
+            let count = merge(&m.dirs, &m.out).map_err(|e| e.to_string())?;
+            println!("merged {count} records into {}", m.out.display());
+            Ok(())
+        }
+        None => run(&args.run),
+    }
+}
+
+fn run(a: &RunArgs) -> Result<(), String> {
+    let arm = match a.arm {
+        ArmChoice::Single => ArmKind::Single,
+        ArmChoice::Dual => ArmKind::Dual,
+    };
+    let robot = match a.robot {
+        RobotChoice::Panda => "panda",
+        RobotChoice::Ur5e => "ur5e",
+    };
+    let shard = match &a.shard {
+        Some(s) => s.parse::<Shard>().map_err(|e| e.to_string())?,
+        None => Shard::ALL,
+    };
+    let n = a.n.unwrap_or(match arm {
+        ArmKind::Single => 50,
+        ArmKind::Dual => 100,
+    });
+    let runner = SamplerRunner { hold: a.hold.then(HoldConfig::default), ..SamplerRunner::default() };
+    let methods = if a.methods == "all" {
+        runner.methods()
+    } else {
+        a.methods.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+    };
+    let (scenes, description): (Vec<EvalScene>, String) = match a.suite {
+        SuiteChoice::LargeScale => {
+            let mut config = LargeScaleConfig::paper(arm, a.seed);
+            config.robot = robot.into();
+            config.scenes_per_object = a.scenes;
+            if let Some(o) = a.objects {
+                config.objects = o;
+            }
+            let slots: Vec<_> = config.slots().into_iter().enumerate().filter(|(p, _)| shard.contains(*p)).map(|(_, s)| s).collect();
+            eprintln!("generating {} scene slots (shard {}/{}) ...", slots.len(), shard.index, shard.count);
+            let (kept, dropped) = generate(&config, &slots, &a.out.join("scenes")).map_err(|e| e.to_string())?;
+            if !dropped.is_empty() {
+                eprintln!("warning: {} slots had no feasible layout in {} attempts: {dropped:?}", dropped.len(), config.max_attempts);
+            }
+            let d = format!("large-scale {} {robot}: {} objects x {} scenes, seed {}", arm.name(), config.objects, config.scenes_per_object, a.seed);
+            (kept.into_iter().map(|(_, c)| c).collect(), d)
+        }
+        SuiteChoice::Curated => {
+            let all = curated_scenes(arm, robot).map_err(|e| e.to_string())?;
+            let picked = all.into_iter().take(a.scenes).enumerate().filter(|(p, _)| shard.contains(*p)).map(|(_, s)| s).collect();
+            (picked, format!("curated {} {robot}, first {}", arm.name(), a.scenes))
+        }
+    };
+    let info = RunInfo {
+        title: format!("{} — {} arm, {robot}, N = {n}", if a.suite == SuiteChoice::Curated { "Curated scenes" } else { "Large-scale scenes" }, arm.name()),
+        methods,
+        n,
+        seed: a.seed,
+        scenes: description,
+    };
+    let summary = run_suite(&info, &scenes, &runner, &a.out, !a.quiet).map_err(|e| e.to_string())?;
+    println!(
+        "{} runs now ({} failed), {} already done; table: {}",
+        summary.ran,
+        summary.failed,
+        summary.skipped,
+        a.out.join("table.md").display()
+    );
+    Ok(())
+}
