@@ -26,10 +26,10 @@ pub struct EvalScene {
 }
 
 impl EvalScene {
-    /// Wraps a scene whose object is a primitive (box, cylinder, sphere). Primitives in scene
-    /// files are centred on their pose, procedural objects stand on z = 0 of their frame, so the
-    /// object frame sits half a height below the scene object's pose.
-    pub fn from_primitive_scene(id: &str, arm: ArmKind, scene: Scene, density: f64) -> Result<Self, EvalError> {
+    /// Wraps a scene whose object is procedural or a primitive (box, cylinder, sphere).
+    /// Primitives in scene files are centred on their pose, procedural objects stand on z = 0 of
+    /// their frame, so for a primitive the object frame sits half a height below the pose.
+    pub fn from_scene(id: &str, arm: ArmKind, scene: Scene, density: f64) -> Result<Self, EvalError> {
         let o = scene.object();
         let (spec, drop) = match &o.geometry {
             ObjectGeometry::Box { half_extents: h } => {
@@ -42,6 +42,7 @@ impl EvalScene {
             ObjectGeometry::Sphere { radius } => {
                 (ObjectSpec::Sphere(SphereParams { radius: *radius, segments: 48, rings: 16 }), *radius)
             }
+            ObjectGeometry::Procedural { spec, .. } => (spec.clone(), 0.0),
             ObjectGeometry::Mesh { path, .. } => {
                 return Err(EvalError::Input(format!(
                     "scene {id}: object mesh {} is not supported for evaluation yet (needs a closed procedural or primitive object)",

@@ -13,13 +13,10 @@
 //! `(object, scene, attempt)` has its own seed, so slots are generated in any order, in
 //! parallel or sharded, with identical results.
 //!
-//! **Files.** Scenes are [`SceneFile`] values and are written out as TOML
-//! (`<dir>/<id>.toml`). Until scene files can name procedural objects directly (branch
-//! `scenes`: `ShapeSpec::Procedural`), the object is written as an OBJ mesh
-//! (`<dir>/objects/<object id>.obj`) in the object library's frame (resting on z = 0) and
-//! referenced as a `mesh` shape; [`object_shape`] is the one place to switch.
+//! **Files.** Scenes are [`SceneFile`] values, the object a `procedural` shape (the object
+//! library's frame: resting on z = 0), written out as self-contained TOML (`<dir>/<id>.toml`).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use nalgebra::{Isometry3, Vector3};
 use rand::rngs::StdRng;
@@ -29,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::case::EvalScene;
 use super::error::{EvalError, io_err, write_atomic};
+
 use super::sampler::{SamplerConfig, SceneEvaluator, candidates};
 use crate::data::pipeline::ArmKind;
 use crate::object::{DEFAULT_DENSITY, Object, ObjectSpec, random_dual_arm, random_single_arm};
@@ -109,7 +107,7 @@ pub struct LargeScaleScene {
     pub attempt: usize,
     /// The procedural object.
     pub object_spec: ObjectSpec,
-    /// The scene file (its object references `objects/<object id>.obj`, see the module docs).
+    /// The scene file (self-contained: the object is a procedural shape).
     pub file: SceneFile,
     /// Executable grasps the sampler found (of `candidates` evaluated before stopping).
     pub executable: usize,
@@ -131,9 +129,9 @@ pub fn object_id(config: &LargeScaleConfig, index: usize) -> String {
     format!("{}_o{index:02}", config.arm.name())
 }
 
-/// The scene-file shape of the object (see the module docs for why it is a mesh for now).
+/// The scene-file shape of object `index`: the procedural spec itself.
 pub fn object_shape(config: &LargeScaleConfig, index: usize) -> ShapeSpec {
-    ShapeSpec::Mesh { file: format!("objects/{}.obj", object_id(config, index)), scale: None }
+    ShapeSpec::Procedural { object: object_spec(config, index) }
 }
 
 fn yaw_pose(xyz: [f64; 3], yaw: f64) -> PoseSpec {
@@ -225,7 +223,8 @@ pub fn draw_layout(config: &LargeScaleConfig, index: usize, object: &Object, rng
     }
 }
 
-/// Compiles a scene file written by [`generate`] (object mesh under `dir`).
+/// Compiles a scene file; `dir` resolves relative file references (there are none in
+/// generated scenes).
 pub fn load_case(id: &str, arm: ArmKind, file: &SceneFile, object: &Object, spec: Option<&ObjectSpec>, dir: &Path) -> Result<EvalScene, EvalError> {
     let scene = Scene::from_spec(file.clone(), id, Some(dir)).map_err(|e| EvalError::Scene(e.to_string()))?;
     let object_to_world = scene.object().pose;
@@ -255,7 +254,6 @@ fn feasibility(case: &EvalScene, config: &LargeScaleConfig, seed: u64) -> Result
 pub fn generate_slot(config: &LargeScaleConfig, object: usize, scene: usize, dir: &Path) -> Result<Option<(LargeScaleScene, EvalScene)>, EvalError> {
     let spec = object_spec(config, object);
     let solid = Object::from_spec(&spec, DEFAULT_DENSITY).map_err(|e| EvalError::Scene(format!("object {object}: {e}")))?;
-    write_object_mesh(config, object, &solid, dir)?;
     let id = format!("{}_s{scene:03}", object_id(config, object));
     for attempt in 0..config.max_attempts {
         let seed = stream_seed(config.seed, EVAL_SCENE_STREAM, &[object as u64, scene as u64, attempt as u64]);
@@ -272,19 +270,6 @@ pub fn generate_slot(config: &LargeScaleConfig, object: usize, scene: usize, dir
         }
     }
     Ok(None)
-}
-
-fn write_object_mesh(config: &LargeScaleConfig, index: usize, object: &Object, dir: &Path) -> Result<PathBuf, EvalError> {
-    let objects = dir.join("objects");
-    std::fs::create_dir_all(&objects).map_err(io_err(&objects))?;
-    let path = objects.join(format!("{}.obj", object_id(config, index)));
-    if !path.is_file() {
-        // Write to a per-thread temporary then rename: parallel slots of one object may race.
-        let tmp = objects.join(format!("{}.{:?}.tmp.obj", object_id(config, index), std::thread::current().id()));
-        crate::scene::mesh_io::save_obj(object.mesh(), &tmp).map_err(|e| EvalError::Scene(e.to_string()))?;
-        std::fs::rename(&tmp, &path).map_err(io_err(&path))?;
-    }
-    Ok(path)
 }
 
 /// Generates the kept scenes of `slots` (all of [`LargeScaleConfig::slots`] or a shard of them)
@@ -329,7 +314,7 @@ mod tests {
         }
     }
 
-    fn tmp(name: &str) -> PathBuf {
+    fn tmp(name: &str) -> std::path::PathBuf {
         let d = std::env::temp_dir().join(format!("s2g_eval_{name}_{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
@@ -359,11 +344,14 @@ mod tests {
         assert!(!a.is_empty(), "no scene kept (dropped {dropped:?})");
         for (s, case) in &a {
             assert!(s.executable > 0);
-            // Independently re-check feasibility on the file as written to disk.
-            let f = SceneFile::load(&d1.join(format!("{}.toml", s.id))).unwrap();
+            // Re-check feasibility from the file as written to disk, compiled afresh.
+            let path = d1.join(format!("{}.toml", s.id));
+            let f = SceneFile::load(&path).unwrap();
             assert_eq!(&f, &s.file);
-            let (ok, _) = feasibility(case, &c, 1234).unwrap();
-            assert!(ok > 0, "{} has no executable grasp with another IK seed", s.id);
+            let reloaded = load_case(&s.id, c.arm, &f, &case.object, None, &d1).unwrap();
+            let seed = stream_seed(c.seed, EVAL_SCENE_STREAM, &[s.object as u64, s.scene as u64, s.attempt as u64]);
+            let (ok, _) = feasibility(&reloaded, &c, seed).unwrap();
+            assert!(ok > 0, "{} as written has no executable grasp", s.id);
             assert!(s.file.robots.len() == 1 && s.file.obstacles.len() <= 6);
         }
         // Same seed, other order (a shard of the slots, reversed) → identical scenes.

@@ -265,8 +265,8 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn fake_scenes(k: usize) -> Vec<EvalScene> {
-        let base = crate::scene::builtin::load("single_arm_shelf").unwrap();
-        (0..k).map(|i| EvalScene::from_primitive_scene(&format!("s{i:02}"), ArmKind::Single, base.clone(), 500.0).unwrap()).collect()
+        let base = crate::scene::builtin::curated(crate::scene::builtin::Arms::Single, "panda")[0].load().unwrap();
+        (0..k).map(|i| EvalScene::from_scene(&format!("s{i:02}"), ArmKind::Single, base.clone(), 500.0).unwrap()).collect()
     }
 
     fn tmp(name: &str) -> PathBuf {
