@@ -3,6 +3,7 @@
 mod data;
 mod quality;
 mod generate;
+mod eval;
 mod train;
 
 use std::process::ExitCode;
@@ -34,6 +35,9 @@ enum Command {
     /// Generate grasps (or grasp pairs) for a scene with a steered prior or a baseline, as a
     /// JSON run record.
     Generate(generate::GenerateArgs),
+    /// Evaluate methods on large-scale or curated scenes (Table I/II metrics), resumable and
+    /// shardable; `eval merge` joins shards.
+    Eval(eval::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::train(args),
         Command::PriorQuality(args) => quality::quality(args),
         Command::Generate(args) => generate::generate(args),
+        Command::Eval(args) => eval::eval(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
