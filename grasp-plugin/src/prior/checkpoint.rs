@@ -178,7 +178,7 @@ pub fn load_from_memory<M: LearnedModel>(
 }
 
 /// Reads a model description, checking that it is of kind `M` and usable.
-fn parse_meta<M: LearnedModel>(text: &str, path: &Path) -> Result<M::Config, PriorError> {
+pub(crate) fn parse_meta<M: LearnedModel>(text: &str, path: &Path) -> Result<M::Config, PriorError> {
     let mismatch = |message: String| PriorError::Mismatch {
         path: path.to_path_buf(),
         expected: M::KIND.name().into(),

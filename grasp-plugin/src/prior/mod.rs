@@ -12,7 +12,8 @@
 //!
 //! A [`discriminator`] scores grasps (object embedding + pose → logit). [`train`] holds the
 //! seeded, resumable training loop over a [`batch::GraspDataset`], and [`checkpoint`] saves and
-//! loads weights with clear errors. Networks compute in `f32`; geometry at the boundary is `f64`.
+//! loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors checkpoints of
+//! the same architectures trained elsewhere. Networks compute in `f32`; geometry at the boundary is `f64`.
 
 pub mod batch;
 pub mod checkpoint;
@@ -20,6 +21,7 @@ pub mod config;
 pub mod dagdiff;
 pub mod discriminator;
 pub mod error;
+pub mod foreign;
 pub mod frame;
 pub mod graspgen;
 pub mod layers;
@@ -35,6 +37,7 @@ pub use config::{DagDiffConfig, DiscriminatorConfig, GraspGenConfig, PointNetCon
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
 pub use discriminator::Discriminator;
 pub use error::PriorError;
+pub use foreign::{ForeignOptions, load_foreign};
 pub use frame::ObjectFrame;
 pub use graspgen::{EpsNet, GraspGenPrior, GraspGenState, NoisePredictor};
 pub use schedule::{DdpmSchedule, VeSchedule};

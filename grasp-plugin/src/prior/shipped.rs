@@ -11,6 +11,7 @@ use super::checkpoint::{Checkpoint, LearnedModel, load_from_memory};
 use super::dagdiff::ScoreNet;
 use super::discriminator::Discriminator;
 use super::error::PriorError;
+use super::foreign::{ForeignFormat, load_foreign_described};
 use super::graspgen::EpsNet;
 
 /// Where a model's weights come from.
@@ -22,12 +23,29 @@ pub enum Weights {
     /// A `FILE.bpk` + `FILE.json` pair written by `steer2grasp train` (any extension of the
     /// path is replaced).
     File(PathBuf),
+    /// A checkpoint trained elsewhere (`.pth`, `.pt` or `.safetensors`, see
+    /// [`foreign`](super::foreign)), with `meta` the JSON description (kind + configuration, and
+    /// optionally `"foreign"` loader options) that fixes the architecture it is loaded into.
+    Foreign {
+        /// The foreign weight file.
+        path: PathBuf,
+        /// Its model description.
+        meta: PathBuf,
+    },
 }
 
 impl Weights {
-    /// `None` → shipped, `Some(path)` → that file (the usual `--weights` option).
+    /// `None` → shipped, `Some(path)` → that file (the usual `--weights` option). A `.pth`,
+    /// `.pt` or `.safetensors` path is a foreign checkpoint described by the `.json` beside it
+    /// (`model.pth` → `model.json`); any other path is a `train` checkpoint pair.
     pub fn from_option(path: Option<&Path>) -> Self {
-        path.map_or(Weights::Shipped, |p| Weights::File(p.to_path_buf()))
+        match path {
+            None => Weights::Shipped,
+            Some(p) if ForeignFormat::of_path(p).is_some() => {
+                Weights::Foreign { path: p.to_path_buf(), meta: p.with_extension("json") }
+            }
+            Some(p) => Weights::File(p.to_path_buf()),
+        }
     }
 
     /// Loads a model of type `M` (on the inference device). A file of the other prior or of
@@ -39,6 +57,7 @@ impl Weights {
                 load_from_memory::<M>(M::SHIPPED_META, M::SHIPPED_WEIGHTS, Path::new(M::SHIPPED_NAME), &device)
             }
             Weights::File(path) => Checkpoint::at(path).load::<M>(&device),
+            Weights::Foreign { path, meta } => load_foreign_described::<M>(path, meta, &device),
         }
     }
 }
