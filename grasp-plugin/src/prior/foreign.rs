@@ -232,7 +232,8 @@ pub fn load_foreign_on<M: LearnedModel>(
     } else {
         Box::new(IdentityAdapter.chain(FloatCastAdapter::to(DType::F32)))
     };
-    let result = model.apply(tensors, None, Some(adapter), true);
+    // burn-store's entry point (named in full: `Module` has methods of its own).
+    let result = ModuleSnapshot::apply(&mut model, tensors, None, Some(adapter), true);
 
     if let Some(error) = result.errors.first() {
         let more = match result.errors.len() {
@@ -424,8 +425,7 @@ mod tests {
 
     /// The model's parameters in PyTorch layout (`[out, in]` linear weights), under our names.
     fn pytorch_entries<M: Module>(model: &M) -> Vec<Entry> {
-        model
-            .collect(None, Some(Box::new(BurnToPyTorchAdapter)), true)
+        ModuleSnapshot::collect(model, None, Some(Box::new(BurnToPyTorchAdapter)), true)
             .into_iter()
             .map(|t| {
                 let data = bridge::to_data(&t).unwrap();
