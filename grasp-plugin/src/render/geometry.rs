@@ -206,7 +206,7 @@ pub(crate) fn object_prims(pose: &Isometry3<f64>, geometry: &ObjectGeometry, col
         ObjectGeometry::Cylinder { radius, height } => cylinder_faces(pose, *radius, 0.5 * height, colour, 1.0),
         ObjectGeometry::Sphere { radius } => vec![Prim::Ball { centre: pose * Point3::origin(), radius: *radius, colour }],
         // Object meshes need not be closed, so both sides of every triangle are drawn.
-        ObjectGeometry::Mesh { mesh, .. } => {
+        ObjectGeometry::Mesh { mesh, .. } | ObjectGeometry::Procedural { mesh, .. } => {
             let tris = mesh.triangles.iter().map(|t| t.map(|i| pose * mesh.vertices[i as usize]));
             triangle_faces(tris, colour, 1.0, Facing::TwoSided)
         }

@@ -148,6 +148,7 @@ impl Common {
             prior: match &self.prior {
                 Weights::Shipped => "shipped".into(),
                 Weights::File(p) => p.display().to_string(),
+                Weights::Foreign { path, .. } => path.display().to_string(),
             },
             requested: config.n,
             config,

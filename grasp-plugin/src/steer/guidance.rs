@@ -561,7 +561,7 @@ impl<P, C> GuidedPrior<P, C> {
     }
 }
 
-impl<P: Prior, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
+impl<P: Prior + Sync, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
     type State = P::State;
 
     fn num_steps(&self) -> usize {

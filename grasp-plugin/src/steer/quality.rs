@@ -87,7 +87,7 @@ fn object_mesh(geometry: &ObjectGeometry) -> Result<TriangleMesh, String> {
             translate(&mut m, Vector3::new(0.0, 0.0, -radius));
             m
         }
-        ObjectGeometry::Mesh { mesh, .. } => mesh.clone(),
+        ObjectGeometry::Mesh { mesh, .. } | ObjectGeometry::Procedural { mesh, .. } => mesh.clone(),
     })
 }
 
