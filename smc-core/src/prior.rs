@@ -31,3 +31,29 @@ pub trait Prior {
     /// The noise scale `σ_t` at level `t`, used to size rejuvenation moves (paper Eq. 9).
     fn noise_scale(&self, t: usize) -> f64;
 }
+
+/// A borrowed prior is a prior: wrappers (an observed or guided prior) can hold `&P` and leave
+/// the caller owning the network.
+impl<P: Prior + ?Sized> Prior for &P {
+    type State = P::State;
+
+    fn num_steps(&self) -> usize {
+        (**self).num_steps()
+    }
+
+    fn init(&self, n: usize, rng: &mut dyn Rng) -> Vec<Self::State> {
+        (**self).init(n, rng)
+    }
+
+    fn step(&self, t: usize, states: &mut [Self::State], rng: &mut dyn Rng) {
+        (**self).step(t, states, rng)
+    }
+
+    fn denoise(&self, t: usize, states: &[Self::State], out: &mut Vec<Self::State>) {
+        (**self).denoise(t, states, out)
+    }
+
+    fn noise_scale(&self, t: usize) -> f64 {
+        (**self).noise_scale(t)
+    }
+}

@@ -245,7 +245,7 @@ impl SingleArm {
         }
         validate_terms(&self.extra)?;
         let options = c.options(&config)?;
-        let evaluator = SingleArmEvaluator::from_scene(&c.scene, self.placement, &options)?;
+        let evaluator = std::sync::Arc::new(SingleArmEvaluator::from_scene(&c.scene, self.placement, &options)?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<EpsNet>()?;
         let prior = GraspGenPrior::new(&net, &net_config, &cloud)?;
@@ -299,7 +299,7 @@ impl DualArm {
         }
         validate_terms(&self.extra)?;
         let options = c.options(&config)?;
-        let evaluator = DualArmEvaluator::from_scene(&c.scene, DualPlacement::Scene, &options)?;
+        let evaluator = std::sync::Arc::new(DualArmEvaluator::from_scene(&c.scene, DualPlacement::Scene, &options)?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<ScoreNet>()?;
         let prior = DagDiffPrior::new(&net, &net_config, &cloud)?;

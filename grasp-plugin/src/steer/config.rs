@@ -10,6 +10,8 @@ use serde::{Deserialize, Serialize};
 use smc_core::{Schedule, Scheme};
 
 use super::error::SteerError;
+use super::guidance::GuidanceConfig;
+use super::refine::RefineConfig;
 use crate::reward::RewardConfig;
 
 /// Fewest points an object cloud may have: the PointNet encoders max-pool over points, and with
@@ -55,6 +57,10 @@ pub struct SteerConfig {
     pub reward: RewardConfig,
     /// Seed of the prior's noise, resampling, rejuvenation, IK starts and cloud sampling.
     pub seed: u64,
+    /// Local refinement of [`super::Method::FkLr`] (paper Sec. IV-B).
+    pub refine: RefineConfig,
+    /// Gradient guidance of [`super::Method::Guidance`] (paper Sec. V-A, Eqs. 16–17).
+    pub guidance: GuidanceConfig,
 }
 
 impl SteerConfig {
@@ -83,6 +89,8 @@ impl SteerConfig {
             cloud_points: 2048,
             reward: RewardConfig::default(),
             seed: 0,
+            refine: RefineConfig::single_arm(),
+            guidance: GuidanceConfig::default(),
         }
     }
 
@@ -102,6 +110,7 @@ impl SteerConfig {
             tau: 0.33,
             steps: vec![200, 175, 150, 125, 100, 75, 50, 25],
             oversample_m: 500,
+            refine: RefineConfig::dual_arm(),
             ..Self::single_arm()
         }
     }
@@ -134,6 +143,8 @@ impl SteerConfig {
         if self.cloud_points < MIN_CLOUD_POINTS {
             return Err(SteerError::config("cloud_points", format!("at least {MIN_CLOUD_POINTS}"), self.cloud_points));
         }
+        self.refine.validate().map_err(|e| SteerError::Refine(e.to_string()))?;
+        self.guidance.validate().map_err(|e| SteerError::Guidance(e.to_string()))?;
         self.reward.validate().map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
     }
 

@@ -2,6 +2,7 @@
 //! method.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::{Isometry3, Vector3};
@@ -12,6 +13,8 @@ use smc_core::{Manifold, NoRejuvenation, Potential, TangentPerturbation};
 use super::config::SteerConfig;
 use super::error::SteerError;
 use super::extra::{PairTerm, extra_total};
+use super::guidance::{DualArmCost, GuidedPrior};
+use super::refine::LocalRefinement;
 use super::method::Method;
 use super::sampling::{StepHook, sample};
 use super::select::{Candidate, select};
@@ -92,14 +95,14 @@ fn to_isometries(p: &Pair) -> [Isometry3<f64>; 2] {
 /// Runs `method` with any dual-arm prior. Deterministic in `config.seed`.
 pub(crate) fn generate<S: ScorePredictor>(
     prior: &DagDiffPrior<S>,
-    evaluator: &DualArmEvaluator,
+    evaluator: &Arc<DualArmEvaluator>,
     extra: &[PairTerm],
     method: Method,
     config: &SteerConfig,
     hook: Option<&StepHook>,
 ) -> Result<Generated, SteerError> {
     let mut rng = StdRng::seed_from_u64(config.seed);
-    let reward = DualReward { evaluator, extra };
+    let reward = DualReward { evaluator: evaluator.as_ref(), extra };
     let plain = None::<(&SteerConfig, NoRejuvenation)>;
     let (states, diagnostics) = match method {
         Method::Plain | Method::Rejection => sample(prior, &reward, config.n, plain, hook, &mut rng)?,
@@ -108,11 +111,19 @@ pub(crate) fn generate<S: ScorePredictor>(
             let move_ = TangentPerturbation { manifold: PairChartSpace { kappa: prior.frame().kappa }, gamma: config.gamma };
             sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
         }
-        Method::Guidance | Method::FkLr => {
-            return Err(SteerError::Unavailable {
-                method: method.name(),
-                reason: "guidance and local refinement are not merged into this build yet",
-            });
+        Method::Guidance => {
+            let cost = DualArmCost::new(Arc::clone(evaluator), config.guidance.clone())
+                .map_err(|e| SteerError::Guidance(e.to_string()))?;
+            sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
+        }
+        Method::FkLr => {
+            // As for single arm: FK steering, then refinement of the clean population.
+            let move_ = TangentPerturbation { manifold: PairChartSpace { kappa: prior.frame().kappa }, gamma: config.gamma };
+            let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
+            let refine = LocalRefinement::dual(Arc::clone(evaluator), config.refine.clone())
+                .map_err(|e| SteerError::Refine(e.to_string()))?;
+            diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
+            (states, diagnostics)
         }
     };
     let evaluation = std::time::Instant::now();

@@ -58,14 +58,14 @@ pub enum SteerError {
     /// The SMC engine refused its configuration.
     #[error("smc engine: {0}")]
     Smc(#[from] smc_core::SmcError),
-    /// The method needs a component that is not in this build.
-    #[error("method `{method}` is not available: {reason}")]
-    Unavailable {
-        /// The method's CLI name.
-        method: &'static str,
-        /// Why.
-        reason: &'static str,
-    },
+    /// The local refinement could not be set up (bad `refine` settings, or its per-arm
+    /// screening evaluators).
+    #[error("{0}")]
+    Refine(String),
+    /// The gradient guidance could not be set up (bad `guidance` settings, or its per-arm
+    /// evaluators).
+    #[error("{0}")]
+    Guidance(String),
     /// A file could not be read or written.
     #[error("{}: {message}", path.display())]
     Io {

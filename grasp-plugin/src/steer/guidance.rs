@@ -561,7 +561,7 @@ impl<P, C> GuidedPrior<P, C> {
     }
 }
 
-impl<P: Prior + Sync, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
+impl<P: Prior, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
     type State = P::State;
 
     fn num_steps(&self) -> usize {
@@ -584,7 +584,9 @@ impl<P: Prior + Sync, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
         if tweedie.len() != states.len() {
             return;
         }
-        states.par_iter_mut().zip(tweedie.par_iter()).for_each(|(s, x0)| self.cost.guide(x0, s));
+        // Borrow only the cost into the parallel loop: the wrapped prior need not be `Sync`.
+        let cost = &self.cost;
+        states.par_iter_mut().zip(tweedie.par_iter()).for_each(|(s, x0)| cost.guide(x0, s));
     }
 
     fn denoise(&self, t: usize, states: &[Self::State], out: &mut Vec<Self::State>) {

@@ -175,6 +175,9 @@ pub struct Diagnostics {
     pub unique_founders: usize,
     /// Estimate of `log Z` of the tilt (0 without steering events).
     pub log_normalizer: f64,
+    /// What the local refinement did (FK + LR only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refine: Option<super::refine::RefineStats>,
 }
 
 /// One level of the reverse diffusion.

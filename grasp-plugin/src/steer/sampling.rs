@@ -93,6 +93,7 @@ pub(crate) fn diagnostics<S>(out: &SmcOutput<S>) -> Diagnostics {
         resample_events: out.resample_count(),
         unique_founders: founders.len(),
         log_normalizer: out.log_normalizer,
+        refine: None,
     }
 }
 

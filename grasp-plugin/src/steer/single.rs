@@ -2,6 +2,8 @@
 
 use std::collections::BTreeMap;
 
+use std::sync::Arc;
+
 use nalgebra::Isometry3;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -10,8 +12,10 @@ use smc_core::{NoRejuvenation, Potential, TangentPerturbation};
 use super::config::SteerConfig;
 use super::error::SteerError;
 use super::extra::{PoseTerm, extra_total};
+use super::guidance::{GuidedPrior, SingleArmCost};
 use super::method::Method;
 use super::output::Diagnostics;
+use super::refine::LocalRefinement;
 use super::sampling::{StepHook, sample};
 use super::select::{Candidate, select};
 use crate::prior::{GraspGenPrior, GraspGenState, NoisePredictor};
@@ -53,14 +57,14 @@ pub(crate) struct Generated {
 /// Deterministic in `config.seed`.
 pub(crate) fn generate<P: NoisePredictor>(
     prior: &GraspGenPrior<P>,
-    evaluator: &SingleArmEvaluator,
+    evaluator: &Arc<SingleArmEvaluator>,
     extra: &[PoseTerm],
     method: Method,
     config: &SteerConfig,
     hook: Option<&StepHook>,
 ) -> Result<Generated, SteerError> {
     let mut rng = StdRng::seed_from_u64(config.seed);
-    let reward = SingleReward { evaluator, extra };
+    let reward = SingleReward { evaluator: evaluator.as_ref(), extra };
     let plain = None::<(&SteerConfig, NoRejuvenation)>;
     let (states, diagnostics) = match method {
         Method::Plain | Method::Rejection => sample(prior, &reward, config.n, plain, hook, &mut rng)?,
@@ -70,11 +74,20 @@ pub(crate) fn generate<P: NoisePredictor>(
             let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
             sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
         }
-        Method::Guidance | Method::FkLr => {
-            return Err(SteerError::Unavailable {
-                method: method.name(),
-                reason: "guidance and local refinement are not merged into this build yet",
-            });
+        Method::Guidance => {
+            let cost = SingleArmCost::new(Arc::clone(evaluator), *prior.frame(), config.guidance.clone())
+                .map_err(|e| SteerError::Guidance(e.to_string()))?;
+            sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
+        }
+        Method::FkLr => {
+            // FK steering, then the local refinement of the clean population (the last of the
+            // paper's 𝒯_LR levels; the engine calls rejuvenators only after resampling events).
+            let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
+            let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
+            let refine = LocalRefinement::single(Arc::clone(evaluator), *prior.frame(), config.refine.clone())
+                .map_err(|e| SteerError::Refine(e.to_string()))?;
+            diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
+            (states, diagnostics)
         }
     };
     let evaluation = std::time::Instant::now();
@@ -138,9 +151,9 @@ mod tests {
         GraspGenPrior::with_predictor(data, schedule, frame)
     }
 
-    fn setup() -> (GraspGenPrior<GaussianData>, SingleArmEvaluator) {
+    fn setup() -> (GraspGenPrior<GaussianData>, Arc<SingleArmEvaluator>) {
         let scene = builtin::load("single_arm_shelf").unwrap();
-        let eval = SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap();
+        let eval = Arc::new(SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap());
         (analytic_prior(&scene), eval)
     }
 
