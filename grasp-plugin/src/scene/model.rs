@@ -462,6 +462,12 @@ fn check_object_clear(
             }
         }
     };
+    // Mesh objects are checked by their vertices' signed distances: parry 0.31's composite
+    // (triangle mesh) versus half-space contact reports depths of the order of the object's
+    // height for a mesh resting on a floor far below it. For half-spaces and convex obstacles the
+    // deepest point of a mesh is one of its vertices, so this test is exact there.
+    let mesh_vertices: Option<Vec<Point3<f64>>> =
+        object.geometry.mesh().map(|m| m.vertices.iter().map(|v| object.pose * v).collect());
     for (index, o) in obstacles.iter().enumerate() {
         let inside = |detail: String| SceneError::ObjectInsideObstacle {
             file: file.to_string(),
@@ -475,6 +481,13 @@ fn check_object_clear(
                 "the object's {label} is {:.4} m inside it",
                 -d
             )));
+        }
+        if let Some(vertices) = &mesh_vertices {
+            let depth = vertices.iter().map(|v| -o.signed_distance(v)).fold(f64::NEG_INFINITY, f64::max);
+            if depth > OBJECT_PENETRATION_TOLERANCE {
+                return Err(inside(format!("the object penetrates it by {depth:.4} m")));
+            }
+            continue;
         }
         let (oshape, opose) = o.parry_shape();
         // Pairs parry cannot handle (e.g. mesh vs mesh) fall back to the centre test above.
