@@ -417,7 +417,9 @@ mod tests {
         // An explicit base names no robot model for `from_scene`: that is a clear error too.
         let e = run.run(0).unwrap_err().to_string();
         assert!(e.contains("explicit base"), "{e}");
-        let text = builtin::source("single_arm_shelf").unwrap().replace("xyz = [0.0, 0.0, 0.0], rpy", "xyz = [20.0, 0.0, 0.0], rpy");
+        let original = builtin::source("single_arm_shelf").unwrap();
+        let text = original.replace("base = { xyz = [0.0, 0.0, 0.0] }", "base = { xyz = [20.0, 0.0, 0.0] }");
+        assert_ne!(text, original, "the test must move the robot's base");
         let scene = Scene::from_toml_str(&text, "far", None).unwrap();
         let out = Steer2Grasp::single(scene).method(Method::Fk).config(small(8)).run(0).unwrap();
         assert_eq!(out.grasps.len(), 8);
