@@ -5,7 +5,7 @@
 //! least one executable (reachable, collision-free) grasp or pair in it; otherwise the slot draws
 //! again, up to [`LargeScaleConfig::max_attempts`] times.
 //!
-//! **Seeds.** Objects come from `object::random_single_arm` / `random_dual_arm`, seeded by
+//! **Seeds.** Objects (the first graspable draw, see [`object_spec`]) come from `object::random_single_arm` / `random_dual_arm`, seeded by
 //! [`stream_seed`] of the run seed with the domain tag [`EVAL_OBJECT_STREAM`]. Training data
 //! (`steer2grasp data --seed 0`) seeds object `i` with `SplitMix64(0 ^ i·φ)`; the tag mixes a
 //! 64-bit constant into the input first, so the evaluation objects form a different stream and
@@ -28,8 +28,10 @@ use super::case::EvalScene;
 use super::error::{EvalError, io_err, write_atomic};
 
 use super::sampler::{SamplerConfig, SceneEvaluator, candidates};
+use crate::data::antipodal::{AntipodalConfig, SolidObject, sample_grasps};
 use crate::data::pipeline::ArmKind;
-use crate::object::{DEFAULT_DENSITY, Object, ObjectSpec, random_dual_arm, random_single_arm};
+use crate::object::{DEFAULT_DENSITY, Object, ObjectSpec, SampleOptions, random_dual_arm, random_single_arm};
+use crate::robot::Gripper;
 use crate::reward::EvaluatorOptions;
 use crate::scene::{ObjectSpec as SceneObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, Scene, SceneFile, ShapeSpec};
 
@@ -115,13 +117,35 @@ pub struct LargeScaleScene {
     pub candidates: usize,
 }
 
-/// The object spec of object `index` of the run.
+/// Redraws of an object before giving up on finding a graspable one.
+const OBJECT_REDRAWS: u64 = 32;
+
+/// The object spec of object `index` of the run: the first draw of its stream that the Franka
+/// Hand can grasp at all (some antipodal grasp fits its 8 cm stroke). The random generators also
+/// make objects no parallel-jaw gripper can pinch (a sphere wider than the stroke); a scene
+/// around one of those can never be kept, so such a draw is replaced rather than wasting the
+/// slot's attempts. The Franka Hand is the gripper the priors were trained with; the UR5e's
+/// Robotiq 2F-85 has the wider stroke, so what passes here is graspable by both.
 pub fn object_spec(config: &LargeScaleConfig, index: usize) -> ObjectSpec {
-    let mut rng = StdRng::seed_from_u64(stream_seed(config.seed, EVAL_OBJECT_STREAM, &[index as u64]));
-    match config.arm {
-        ArmKind::Single => random_single_arm(None, &mut rng),
-        ArmKind::Dual => random_dual_arm(None, &mut rng),
-    }
+    let draw = |k: u64| {
+        let parts: &[u64] = if k == 0 { &[index as u64] } else { &[index as u64, k] };
+        let mut rng = StdRng::seed_from_u64(stream_seed(config.seed, EVAL_OBJECT_STREAM, parts));
+        match config.arm {
+            ArmKind::Single => random_single_arm(None, &mut rng),
+            ArmKind::Dual => random_dual_arm(None, &mut rng),
+        }
+    };
+    (0..OBJECT_REDRAWS).map(draw).find(|spec| graspable(spec, config.seed)).unwrap_or_else(|| draw(0))
+}
+
+/// Whether a quick antipodal sample finds any grasp on `spec` for the Franka Hand.
+fn graspable(spec: &ObjectSpec, seed: u64) -> bool {
+    let Ok(object) = Object::from_spec(spec, DEFAULT_DENSITY) else { return false };
+    let Ok(solid) = SolidObject::new(object.mesh()) else { return false };
+    let mut rng = StdRng::seed_from_u64(seed);
+    let Ok(cloud) = object.sample_surface(&SampleOptions::new(300), &mut rng) else { return false };
+    let surface: Vec<_> = cloud.points().iter().copied().zip(cloud.normals().unwrap_or(&[]).iter().copied()).collect();
+    !sample_grasps(&solid, &surface, &Gripper::franka_hand(), &AntipodalConfig::default(), &mut rng).is_empty()
 }
 
 /// Object id (mesh file stem) of object `index`.
