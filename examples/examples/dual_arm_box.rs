@@ -1,4 +1,5 @@
-//! Two arms, a big object inside an open box (the built-in `dual_arm_box` scene).
+//! Two Pandas, a large object inside an open box (the curated dual-arm S3 Box scene, built-in
+//! `dual_arm_box`): plain sampling, oversampling, FK steering and FK steering + local refinement.
 //!
 //! Run: `cargo run --release --example dual_arm_box [-- SEED]`
 
@@ -9,5 +10,5 @@ fn main() {
     let scene = load_scene("dual_arm_box").unwrap_or_else(|e| steer2grasp_examples::fail(e));
     let config = SteerConfig::dual_arm();
     let run = |m: Method| Steer2Grasp::dual(scene.clone()).method(m).config(config.clone()).run(seed);
-    steer2grasp_examples::table("dual_arm_box", &[Method::Plain, Method::Rejection, Method::Oversample, Method::Fk], run);
+    steer2grasp_examples::table("dual_arm_box", &[Method::Plain, Method::Oversample, Method::Fk, Method::FkLr], run);
 }
