@@ -679,9 +679,30 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         SE3::from_isometry(&Isometry3::from_parts(Translation3::from(c - z * 0.09), UnitQuaternion::from_rotation_matrix(&r)))
     }
 
-    /// A scene whose thin wall, on the +x side of the fingers, cuts `depth` metres into the
-    /// outermost finger sphere of [`top_grasp`] (measured in the wall-free scene), below the palm.
+    /// The top of the block (m): the fingers of [`top_grasp`] reach below it, the palm stays above.
+    const OBJ_TOP: f64 = OBJ[2] + 0.05;
+
+    /// A scene whose wall, on the +x side of the fingers, cuts `depth` metres into the outermost
+    /// finger sphere of [`top_grasp`] (measured in the wall-free scene) and stays clear of the palm
+    /// and of the block.
+    ///
+    /// The palm spheres of the Franka hand are large (r ≈ 4 cm) and hang to z ≈ 0.423, below the
+    /// block's top: the wall's top is put 8 mm under the lowest palm sphere, so that only finger
+    /// spheres reach it.
     pub(crate) fn grazing_scene(depth: f64) -> Scene {
+        wall_scene(depth, false)
+    }
+
+    /// The wall of [`grazing_scene`] with its face 4 mm into the finger spheres but its top raised
+    /// to 5 mm above the block's top, so that the palm sinks ≈ 3 cm into it: a deep collision of
+    /// the hand. (Deep finger collisions are not used: a finger sphere pushed past its own
+    /// radius into the wall has its centre inside it, where `Scene::min_clearance` under-reports
+    /// the depth, see the report of the fix that added this.)
+    fn deep_scene() -> Scene {
+        wall_scene(0.004, true)
+    }
+
+    fn wall_scene(depth: f64, over_the_palm: bool) -> Scene {
         let open = Scene::from_toml_str(&scene_text(""), "open", None).unwrap();
         let ev = evaluator(&open);
         let e = ev.evaluate_one(&top_grasp().to_isometry());
@@ -689,19 +710,33 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let robot = ev.robot();
         let centres = robot.sphere_centres(ev.base(), &e.q, ev.gripper_opening()).unwrap();
         let radii = robot.sphere_radii();
-        let n_arm = robot.spheres().len();
-        // Only spheres low enough to be fingers (the palm sits at the grasp frame, z ≈ 0.49).
-        let x_max = (n_arm..centres.len())
-            .filter(|&i| centres[i].z < 0.46)
-            .map(|i| centres[i].x + radii[i])
-            .fold(f64::NEG_INFINITY, f64::max);
-        assert!(x_max.is_finite() && x_max > 0.53, "finger spheres not found: {x_max}");
-        let face = x_max - depth;
-        let wall = format!(
-            "\n[[obstacles]]\nname = \"wall\"\npose = {{ xyz = [{}, 0.0, 0.39] }}\nshape = {{ type = \"box\", size = [0.02, 0.3, 0.12] }}\n",
-            face + 0.01
+        let gripper = robot.spheres().len()..centres.len();
+        let palm_bottom = gripper
+            .clone()
+            .filter(|&i| centres[i].z > OBJ_TOP)
+            .map(|i| centres[i].z - radii[i])
+            .fold(f64::INFINITY, f64::min);
+        assert!(palm_bottom.is_finite() && palm_bottom > OBJ[2], "palm spheres not found: {palm_bottom}");
+        let finger_top = palm_bottom - 0.008;
+        // Finger spheres reaching below that top; the outermost one with its centre below it
+        // penetrates the wall's face by exactly `depth`, the others by at most that.
+        let fingers: Vec<usize> =
+            gripper.filter(|&i| centres[i].z < OBJ_TOP && centres[i].z - radii[i] < finger_top).collect();
+        let x_max = fingers.iter().map(|&i| centres[i].x + radii[i]).fold(f64::NEG_INFINITY, f64::max);
+        assert!(x_max.is_finite() && x_max > OBJ[0] + 0.03, "finger spheres not found: {x_max}");
+        assert!(
+            fingers.iter().any(|&i| centres[i].z < finger_top && centres[i].x + radii[i] == x_max),
+            "the outermost finger sphere must hang below the wall's top"
         );
-        Scene::from_toml_str(&scene_text(&wall), "grazing", None).unwrap()
+        let top = if over_the_palm { OBJ_TOP + 0.005 } else { finger_top };
+        let (face, thick, bottom) = (x_max - depth, 0.06, 0.30);
+        let wall = format!(
+            "\n[[obstacles]]\nname = \"wall\"\npose = {{ xyz = [{}, 0.0, {}] }}\nshape = {{ type = \"box\", size = [{thick}, 0.3, {}] }}\n",
+            face + 0.5 * thick,
+            0.5 * (top + bottom),
+            top - bottom
+        );
+        Scene::from_toml_str(&scene_text(&wall), "wall", None).unwrap()
     }
 
     fn frame() -> ObjectFrame {
@@ -731,7 +766,7 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let v = parent.verdicts;
         assert!(!v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self, "{parent:?}");
         let viol = arm_violation(&parent, ev.ik_config());
-        assert!(viol > 0.0 && viol <= 0.02, "test premise: a slight collision, got {viol}");
+        assert!((viol - 0.004).abs() < 1e-9, "test premise: a 4 mm finger collision, got {viol}");
 
         let mut states = vec![state(top_grasp())];
         let stats = lr.refine(&mut states, &mut StdRng::seed_from_u64(11));
@@ -747,25 +782,46 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
 
     #[test]
     fn a_deep_collision_is_not_near_feasible_and_stays() {
-        let scene = grazing_scene(0.05);
+        let scene = deep_scene();
         let lr = refinement(&scene, RefineConfig::default());
+        let ev = &lr.kind.evaluator;
+        let parent = ev.evaluate_one(&top_grasp().to_isometry());
+        let v = parent.verdicts;
+        assert!(!v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self, "{parent:?}");
+        let viol = arm_violation(&parent, ev.ik_config());
+        let near = lr.config().near_feasible;
+        assert!(viol.is_finite() && viol > 1.2 * near, "test premise: a collision well past {near} m, got {viol}");
+
         let mut states = vec![state(top_grasp())];
         let before = states[0];
         let stats = lr.refine(&mut states, &mut StdRng::seed_from_u64(1));
-        assert_eq!(stats.attempted, 0);
+        assert_eq!((stats.particles, stats.attempted), (1, 0), "{stats:?}");
         assert!(same(&states[0], &before));
+        // The same particle is refined once the threshold admits it: the test checks the gate.
+        let wide = refinement(&scene, RefineConfig { near_feasible: 2.0 * viol, ..RefineConfig::default() });
+        let stats = wide.refine(&mut states.clone(), &mut StdRng::seed_from_u64(1));
+        assert_eq!(stats.attempted, 1, "{stats:?}");
     }
 
-    fn feasible_states() -> Vec<GraspGenState> {
+    /// Six feasible perturbations of [`top_grasp`] in the open scene: tilts of up to ~0.1 rad
+    /// bring a wrist sphere onto the block for some draws (`d_obj_min < 0`), and those are
+    /// skipped, so the premise "all feasible" holds by construction.
+    fn feasible_states(ev: &SingleArmEvaluator) -> Vec<GraspGenState> {
         let mut rng = StdRng::seed_from_u64(5);
-        (0..6).map(|_| state(perturb_pose(&top_grasp(), 0.01, 0.1, &mut rng))).collect()
+        let states: Vec<GraspGenState> = (0..200)
+            .map(|_| state(perturb_pose(&top_grasp(), 0.01, 0.1, &mut rng)))
+            .filter(|s| ev.evaluate_one(&s.pose.to_isometry()).verdicts.feasible)
+            .take(6)
+            .collect();
+        assert_eq!(states.len(), 6, "too few feasible perturbations");
+        states
     }
 
     #[test]
     fn feasible_particles_are_never_made_infeasible() {
         let scene = Scene::from_toml_str(&scene_text(""), "open", None).unwrap();
         let ev = evaluator(&scene);
-        let states = feasible_states();
+        let states = feasible_states(&ev);
         let before: Vec<GraspEvaluation> = states.iter().map(|s| ev.evaluate_one(&s.pose.to_isometry())).collect();
         assert!(before.iter().all(|e| e.verdicts.feasible), "premise: all feasible");
 
@@ -780,10 +836,16 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let mut moved = states.clone();
         let stats = refinement(&scene, config).refine(&mut moved, &mut StdRng::seed_from_u64(2));
         assert_eq!(stats.attempted, states.len());
-        for (s, b) in moved.iter().zip(&before) {
+        let mut changed = 0;
+        for ((s, b), orig) in moved.iter().zip(&before).zip(&states) {
             let e = ev.evaluate_one(&s.pose.to_isometry());
             assert!(e.verdicts.feasible && e.reward >= b.reward, "{e:?} vs {b:?}");
+            if !same(s, orig) {
+                changed += 1;
+                assert!(e.reward > b.reward, "a feasible particle moved without a reward gain");
+            }
         }
+        assert_eq!(changed, stats.moved, "{stats:?}");
     }
 
     #[test]
