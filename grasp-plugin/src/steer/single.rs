@@ -212,4 +212,79 @@ mod tests {
             assert!((c.reward.total - c.reward.arms[0].total - v).abs() < 1e-12);
         }
     }
+
+    fn feasible(g: &Generated) -> usize {
+        g.candidates.iter().filter(|c| c.verdicts.feasible).count()
+    }
+
+    /// FK-LR runs FK with the same rng stream and then refines, so its population before the
+    /// refinement is FK's. With the default config feasible particles are left alone and a moved
+    /// particle keeps every verdict its parent had, so FK-LR has exactly FK's feasible grasps plus
+    /// the ones the refinement made feasible. Measured (N = 64, seeds 0, 1, 2): feasible FK 64,
+    /// 64, 62; FK-LR 64, 64, 63 (seed 2: 1 attempted, 1 moved, 1 made feasible).
+    #[test]
+    fn fk_lr_never_loses_feasible_grasps_to_fk() {
+        let (prior, eval) = setup();
+        let mut cfg = SteerConfig::single_arm();
+        cfg.n = 64;
+        let mut attempted = 0;
+        for seed in 0..3 {
+            cfg.seed = seed;
+            let fk = generate(&prior, &eval, &[], Method::Fk, &cfg, None).unwrap();
+            let lr = generate(&prior, &eval, &[], Method::FkLr, &cfg, None).unwrap();
+            assert_eq!(lr.candidates.len(), 64);
+            assert!(fk.diagnostics.refine.is_none());
+            let stats = lr.diagnostics.refine.expect("FK-LR records its refinement");
+            assert_eq!(stats.particles, 64, "{stats:?}");
+            assert!(stats.made_feasible <= stats.moved && stats.moved <= stats.attempted, "{stats:?}");
+            assert!(stats.attempted <= stats.particles, "{stats:?}");
+            let (f_fk, f_lr) = (feasible(&fk), feasible(&lr));
+            eprintln!("seed {seed}: feasible FK {f_fk}, FK-LR {f_lr}, {stats:?}");
+            assert!(f_lr >= f_fk, "seed {seed}: FK-LR {f_lr} feasible < FK {f_fk}");
+            assert_eq!(f_lr, f_fk + stats.made_feasible, "seed {seed}: {stats:?}");
+            attempted += stats.attempted;
+        }
+        // Otherwise the checks above would hold for a refinement that does nothing.
+        assert!(attempted > 0, "no near-feasible particle in three seeds: the test says nothing");
+    }
+
+    /// Measured (N = 64, seeds 0, 1, 2): plain mean reward −0.277, −0.604, −0.245 (feasible 3,
+    /// 7, 5), guidance −0.019, −0.285, −0.014 (feasible 6, 8, 10); 3-seed means −0.375 vs
+    /// −0.106, per-seed reward spreads 1.26–1.45.
+    #[test]
+    fn guidance_returns_finite_grasps_and_does_not_lose_reward_to_plain_sampling() {
+        let (prior, eval) = setup();
+        let mut cfg = SteerConfig::single_arm();
+        cfg.n = 64;
+        let (mut plain, mut guided) = (Vec::new(), Vec::new());
+        // Per-seed sample standard deviations of the rewards.
+        let (mut plain_sd, mut guided_sd) = (Vec::new(), Vec::new());
+        for seed in 0..3 {
+            cfg.seed = seed;
+            let p = generate(&prior, &eval, &[], Method::Plain, &cfg, None).unwrap();
+            let g = generate(&prior, &eval, &[], Method::Guidance, &cfg, None).unwrap();
+            assert_eq!(g.candidates.len(), 64);
+            assert!(g.candidates.iter().all(|c| c.reward.total.is_finite()));
+            let sd = |x: &Generated| {
+                let m = mean_reward(x);
+                (x.candidates.iter().map(|c| (c.reward.total - m).powi(2)).sum::<f64>() / 63.0).sqrt()
+            };
+            eprintln!(
+                "seed {seed}: plain mean {:.4} sd {:.4} feasible {}; guidance mean {:.4} sd {:.4} feasible {}",
+                mean_reward(&p), sd(&p), feasible(&p), mean_reward(&g), sd(&g), feasible(&g)
+            );
+            plain.push(mean_reward(&p));
+            guided.push(mean_reward(&g));
+            plain_sd.push(sd(&p));
+            guided_sd.push(sd(&g));
+        }
+        let (mp, mg) = (plain.iter().sum::<f64>() / 3.0, guided.iter().sum::<f64>() / 3.0);
+        // Margin: two standard errors of the difference of the two 3-seed means, treating the
+        // 3 × 64 rewards of each method as independent draws (no credit taken for the shared
+        // seeds): 2 √((s_p² + s_g²) / 192) with the measured spreads s ≈ 1.35, i.e. ≈ 0.28.
+        let spread = |sds: &[f64]| sds.iter().map(|x| x * x).sum::<f64>() / sds.len() as f64;
+        let margin = 2.0 * ((spread(&plain_sd) + spread(&guided_sd)) / 192.0).sqrt();
+        eprintln!("plain {mp:.4} guidance {mg:.4} margin {margin:.4}");
+        assert!(mg >= mp - margin, "guidance mean reward {mg} below plain {mp} by more than {margin}");
+    }
 }
