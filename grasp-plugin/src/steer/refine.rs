@@ -696,8 +696,11 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
     /// The wall of [`grazing_scene`] with its face 4 mm into the finger spheres but its top raised
     /// to 5 mm above the block's top, so that the palm sinks ≈ 3 cm into it: a deep collision of
     /// the hand. (Deep finger collisions are not used: a finger sphere pushed past its own
-    /// radius into the wall has its centre inside it, where `Scene::min_clearance` under-reports
-    /// the depth, see the report of the fix that added this.)
+    /// radius into the wall has its centre inside it, and `scene::sdf::min_clearance` skips a
+    /// sphere when `aabb_lower_bound − r ≥ best`, but that bound is 0, not a lower bound on the
+    /// signed distance, inside the box: once one finger sphere is in deeper than the next one's
+    /// radius, the deeper ones are never looked at, so `d_env` under-reports, e.g. −0.0168 m for
+    /// a 0.025 m finger depth.)
     fn deep_scene() -> Scene {
         wall_scene(0.004, true)
     }
