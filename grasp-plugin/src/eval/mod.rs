@@ -12,6 +12,7 @@
 //! - [`memory`]: what "peak memory" means here (process RSS high-water mark).
 //! - [`records`]: the append-only `results.jsonl` log, resume and merge.
 //! - [`table`]: the Table I/II markdown layout.
+//! - [`steer_runner`]: the steering pipeline's methods (plain … FK + LR) as a [`MethodRunner`].
 //! - [`suite`]: the harness (rayon over scenes, progress bar, shards).
 //! - [`diversity`]: pose distances and mode counts for the τ ablation.
 //! - [`prior_quality`]: how good the learned priors are on held-out objects (plain sampling).
@@ -36,6 +37,7 @@ pub mod ranking;
 pub mod records;
 pub mod runner;
 pub mod sampler;
+pub mod steer_runner;
 pub mod suite;
 pub mod table;
 
@@ -45,3 +47,4 @@ pub use metrics::{MeanMetrics, SceneMetrics, scene_metrics};
 pub use outcome::{CollisionFlags, GraspOutcome};
 pub use ranking::Ranking;
 pub use runner::{MethodOutput, MethodRunner};
+pub use steer_runner::SteerRunner;

@@ -298,17 +298,25 @@ impl Obstacle {
         })
     }
 
-    /// Distance from `p` to the world bounding box (0 inside it); a lower bound on the signed
-    /// distance, used to skip far obstacles. `-inf` for half-spaces (no bound).
+    /// A lower bound on the signed distance from `p`, used to skip far obstacles: outside the
+    /// world bounding box, the distance to it; inside, minus the distance to the box's nearest
+    /// face (a point of the obstacle cannot be deeper than that, since everything beyond the box
+    /// is outside the obstacle). `-inf` for half-spaces (no bound).
     #[inline]
     pub fn aabb_lower_bound(&self, p: &Point3<f64>) -> f64 {
         match &self.aabb {
             None => f64::NEG_INFINITY,
             Some(a) => {
-                let dx = (a.mins.x - p.x).max(p.x - a.maxs.x).max(0.0);
-                let dy = (a.mins.y - p.y).max(p.y - a.maxs.y).max(0.0);
-                let dz = (a.mins.z - p.z).max(p.z - a.maxs.z).max(0.0);
-                (dx * dx + dy * dy + dz * dz).sqrt()
+                let ex = (a.mins.x - p.x).max(p.x - a.maxs.x);
+                let ey = (a.mins.y - p.y).max(p.y - a.maxs.y);
+                let ez = (a.mins.z - p.z).max(p.z - a.maxs.z);
+                if ex <= 0.0 && ey <= 0.0 && ez <= 0.0 {
+                    // Inside: each e is minus the distance to the nearer face on that axis.
+                    ex.max(ey).max(ez)
+                } else {
+                    let (dx, dy, dz) = (ex.max(0.0), ey.max(0.0), ez.max(0.0));
+                    (dx * dx + dy * dy + dz * dz).sqrt()
+                }
             }
         }
     }

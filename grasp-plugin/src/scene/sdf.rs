@@ -133,6 +133,23 @@ mod tests {
     use super::*;
     use nalgebra::{Isometry3, Vector3};
 
+    #[test]
+    fn deep_spheres_are_not_skipped_by_the_bounding_box_test() {
+        // One box; the first sphere is shallowly inside, the second deep inside. The deeper one
+        // must win although the first already made `best` negative.
+        let text = "[[robots]]\nname = \"a\"\nmodel = \"panda\"\nbase = { xyz = [2.0, 0.0, 0.0] }\n\
+                    [[obstacles]]\nname = \"block\"\npose = { xyz = [0.0, 0.0, 0.0] }\n\
+                    shape = { type = \"box\", size = [0.2, 0.2, 0.2] }\n\
+                    [object]\npose = { xyz = [1.0, 0.0, 0.05] }\nshape = { type = \"sphere\", radius = 0.05 }\n";
+        let scene = crate::scene::Scene::from_toml_str(text, "deep", None).unwrap();
+        let centres = [Point3::new(0.095, 0.0, 0.0), Point3::new(0.0, 0.0, 0.0)];
+        let radii = [0.01, 0.01];
+        let c = min_clearance(scene.obstacles(), &centres, &radii).unwrap();
+        // The centre sphere is 0.1 deep, minus its radius.
+        assert!((c.distance + 0.11).abs() < 1e-9, "{c:?}");
+        assert_eq!(c.sphere, Some(1));
+    }
+
     fn table() -> Vec<Obstacle> {
         vec![
             Obstacle::new_box(

@@ -1,0 +1,159 @@
+//! [`SteerRunner`]: the steering pipeline ([`crate::steer`]) and its baselines as a
+//! [`MethodRunner`], so the suite compares plain sampling, rejection, oversampling, gradient
+//! guidance, FK steering and FK + LR of the learned priors on the same scenes.
+//!
+//! Each run is one [`Steer2Grasp`] call on the scene with the arm's default configuration (the
+//! paper's `N`, `M`, `τ`, `𝒯_s`) and `n` particles; the returned grasps keep the pipeline's own
+//! verdicts (the same evaluator the rewards use), its quality score (discriminator confidence or
+//! dual force-closure) and its reward as the feasibility score. Generation time is the run's own
+//! total minus nothing: the final verdicts are part of every method's output.
+
+use crate::data::dataset::rows_to_pose;
+use crate::data::pipeline::ArmKind;
+use crate::physics::HoldConfig;
+use crate::steer::{GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig};
+
+use super::case::EvalScene;
+use super::hold::HoldOracle;
+use super::outcome::{CollisionFlags, GraspOutcome};
+use super::runner::{MethodOutput, MethodRunner};
+
+/// The learned-prior methods as a [`MethodRunner`]; method names are [`Method::name`].
+#[derive(Debug, Clone)]
+pub struct SteerRunner {
+    /// Single-arm configuration (its `n` and `seed` are replaced per run).
+    pub single: SteerConfig,
+    /// Dual-arm configuration (its `n` and `seed` are replaced per run).
+    pub dual: SteerConfig,
+    /// Run the physics hold test on the returned grasps (SR_hold is "—" without it).
+    pub hold: Option<HoldConfig>,
+    /// Which methods `--methods all` means (default: every [`Method`]).
+    pub methods: Vec<Method>,
+}
+
+impl Default for SteerRunner {
+    fn default() -> Self {
+        SteerRunner {
+            single: SteerConfig::single_arm(),
+            dual: SteerConfig::dual_arm(),
+            hold: None,
+            methods: Method::ALL.to_vec(),
+        }
+    }
+}
+
+/// The method of a name, or an error listing the known ones.
+pub fn parse_method(name: &str) -> Result<Method, String> {
+    Method::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
+        let known: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
+        format!("unknown method `{name}` (known: {})", known.join(", "))
+    })
+}
+
+/// `[x, y, z, qx, qy, qz, qw]` of a 4×4 row-major pose.
+fn pose7(rows: &[[f64; 4]; 4]) -> Result<[f64; 7], String> {
+    let p = rows_to_pose(rows)?;
+    let (t, q) = (p.translation.vector, p.rotation.coords);
+    Ok([t.x, t.y, t.z, q.x, q.y, q.z, q.w])
+}
+
+/// One pipeline grasp record as the suite's outcome.
+fn outcome(g: &GraspRecord) -> Result<GraspOutcome, String> {
+    let v = &g.verdicts;
+    Ok(GraspOutcome {
+        reachable: v.reachable,
+        collisions: CollisionFlags {
+            env: !v.collision_free_env,
+            object: !v.collision_free_object,
+            self_collision: !v.collision_free_self,
+            inter_arm: v.collision_free_inter == Some(false),
+        },
+        // A missing quality (no force closure computable) ranks last after min-max scaling.
+        quality: g.quality.unwrap_or(0.0),
+        feasibility: g.reward.total,
+        hold: None,
+        poses: g.poses.iter().map(pose7).collect::<Result<_, _>>()?,
+    })
+}
+
+impl SteerRunner {
+    /// Runs the pipeline; the record is returned for callers that want its diagnostics.
+    pub fn run_record(&self, scene: &EvalScene, method: Method, n: usize, seed: u64) -> Result<RunOutput, String> {
+        let out = match scene.arm {
+            ArmKind::Single => {
+                let config = SteerConfig { n, oversample_m: self.single.oversample_m.max(n), ..self.single.clone() };
+                Steer2Grasp::single(scene.scene.clone()).method(method).config(config).run(seed)
+            }
+            ArmKind::Dual => {
+                let config = SteerConfig { n, oversample_m: self.dual.oversample_m.max(n), ..self.dual.clone() };
+                Steer2Grasp::dual(scene.scene.clone()).method(method).config(config).run(seed)
+            }
+        };
+        out.map_err(|e| format!("scene {}: {method}: {e}", scene.id))
+    }
+}
+
+impl MethodRunner for SteerRunner {
+    fn methods(&self) -> Vec<String> {
+        self.methods.iter().map(|m| m.name().to_string()).collect()
+    }
+
+    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String> {
+        let method = parse_method(method)?;
+        let record = self.run_record(scene, method, n, seed)?;
+        let mut grasps: Vec<GraspOutcome> = record.grasps.iter().map(outcome).collect::<Result<_, _>>()?;
+        if let Some(cfg) = &self.hold {
+            let gripper = crate::reward::robot_for_placement(&scene.scene.robots()[0])
+                .map_err(|e| e.to_string())?
+                .gripper()
+                .cloned()
+                .ok_or("robot has no gripper")?;
+            let oracle = HoldOracle::new(scene, gripper, cfg.clone()).map_err(|e| e.to_string())?;
+            let poses: Vec<Vec<_>> = record
+                .grasps
+                .iter()
+                .map(|g| g.poses.iter().map(rows_to_pose).collect::<Result<Vec<_>, _>>())
+                .collect::<Result<_, _>>()?;
+            let held = match scene.arm {
+                ArmKind::Single => oracle.hold_single(&poses.iter().map(|p| p[0]).collect::<Vec<_>>()),
+                ArmKind::Dual => oracle.hold_pairs(&poses.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>()),
+            };
+            for (g, h) in grasps.iter_mut().zip(held) {
+                g.hold = Some(h);
+            }
+        }
+        let generation_seconds = record.timing.as_ref().map(|t| t.total_ms / 1e3);
+        Ok(MethodOutput { grasps, generation_seconds, peak_memory_bytes: None })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::builtin;
+
+    #[test]
+    fn names_round_trip_and_unknown_ones_list_the_known() {
+        for m in Method::ALL {
+            assert_eq!(parse_method(m.name()).unwrap(), m);
+        }
+        let e = parse_method("magic").unwrap_err();
+        assert!(e.contains("magic") && e.contains("fk-lr"), "{e}");
+    }
+
+    #[test]
+    fn outcomes_carry_the_pipelines_verdicts() {
+        let scene = builtin::load("single_arm_shelf").unwrap();
+        let case = EvalScene::from_scene("shelf", ArmKind::Single, scene, crate::object::DEFAULT_DENSITY).unwrap();
+        let runner = SteerRunner::default();
+        let record = runner.run_record(&case, Method::Plain, 6, 3).unwrap();
+        let out = runner.run(&case, "plain", 6, 3).unwrap();
+        assert_eq!(out.grasps.len(), 6);
+        for (o, g) in out.grasps.iter().zip(&record.grasps) {
+            assert_eq!(o.constraint_satisfying(), g.verdicts.feasible);
+            assert_eq!(o.feasibility, g.reward.total);
+            let p = rows_to_pose(&g.poses[0]).unwrap();
+            assert!((o.poses[0][2] - p.translation.z).abs() < 1e-12);
+        }
+    }
+}
