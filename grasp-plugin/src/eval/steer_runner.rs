@@ -16,7 +16,7 @@ use crate::steer::{GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig};
 use super::case::EvalScene;
 use super::hold::HoldOracle;
 use super::outcome::{CollisionFlags, GraspOutcome};
-use super::runner::{MethodOutput, MethodRunner};
+use super::runner::{MethodOutput, MethodRunner, SamplerRunner};
 
 /// The learned-prior methods as a [`MethodRunner`]; method names are [`Method::name`].
 #[derive(Debug, Clone)]
@@ -124,6 +124,31 @@ impl MethodRunner for SteerRunner {
         }
         let generation_seconds = record.timing.as_ref().map(|t| t.total_ms / 1e3);
         Ok(MethodOutput { grasps, generation_seconds, peak_memory_bytes: None })
+    }
+}
+
+/// The suite's runner: the pipeline's methods (what `all` means, in the paper's table order)
+/// and, by name, the analytic antipodal sampler baselines (`sampler-plain`, …) of
+/// [`SamplerRunner`], a scene-blind reference without a learned prior.
+#[derive(Debug, Clone, Default)]
+pub struct SuiteRunner {
+    /// The learned-prior methods.
+    pub steer: SteerRunner,
+    /// The antipodal-sampler baselines.
+    pub sampler: SamplerRunner,
+}
+
+impl MethodRunner for SuiteRunner {
+    fn methods(&self) -> Vec<String> {
+        self.steer.methods()
+    }
+
+    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String> {
+        if SamplerRunner::METHODS.contains(&method) {
+            self.sampler.run(scene, method, n, seed)
+        } else {
+            self.steer.run(scene, method, n, seed)
+        }
     }
 }
 

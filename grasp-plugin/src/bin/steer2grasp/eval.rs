@@ -1,8 +1,9 @@
 //! `steer2grasp eval`: run the evaluation suite (large-scale or curated scenes) and
 //! `steer2grasp eval merge`: join shard directories.
 //!
-//! This branch ships one runner, the antipodal sampling baselines (`sampler-*`); the steering
-//! methods plug in through `grasp_plugin::eval::MethodRunner`.
+//! Methods: the pipeline's `plain`, `rejection`, `oversample`, `guidance`, `fk`, `fk-lr` (what
+//! `all` means) and the analytic antipodal sampler baselines `sampler-plain`, `sampler-reject`,
+//! `sampler-oversample` by name (`grasp_plugin::eval::steer_runner::SuiteRunner`).
 
 use std::path::PathBuf;
 
@@ -12,6 +13,7 @@ use grasp_plugin::data::pipeline::ArmKind;
 use grasp_plugin::eval::curated::curated_scenes;
 use grasp_plugin::eval::large_scale::{LargeScaleConfig, generate};
 use grasp_plugin::eval::runner::SamplerRunner;
+use grasp_plugin::eval::steer_runner::{SteerRunner, SuiteRunner};
 use grasp_plugin::eval::suite::{RunInfo, Shard, merge, run_suite};
 use grasp_plugin::eval::{EvalScene, MethodRunner};
 use grasp_plugin::physics::HoldConfig;
@@ -76,7 +78,8 @@ struct RunArgs {
     /// Robot at every base (large-scale scenes follow the paper with the Panda).
     #[arg(long, value_enum, default_value = "panda")]
     robot: RobotChoice,
-    /// `all` or a comma-separated list of method names.
+    /// `all` (plain, rejection, oversample, guidance, fk, fk-lr) or a comma-separated list of
+    /// method names, which may include sampler-plain, sampler-reject, sampler-oversample.
     #[arg(long, default_value = "all")]
     methods: String,
     /// Large-scale: kept scenes per object (paper: 50). Curated: at most this many scenes.
@@ -133,7 +136,11 @@ fn run(a: &RunArgs) -> Result<(), String> {
         ArmKind::Single => 50,
         ArmKind::Dual => 100,
     });
-    let runner = SamplerRunner { hold: a.hold.then(HoldConfig::default), ..SamplerRunner::default() };
+    let hold = a.hold.then(HoldConfig::default);
+    let runner = SuiteRunner {
+        steer: SteerRunner { hold: hold.clone(), ..SteerRunner::default() },
+        sampler: SamplerRunner { hold, ..SamplerRunner::default() },
+    };
     let methods = if a.methods == "all" {
         runner.methods()
     } else {
