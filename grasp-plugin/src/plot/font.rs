@@ -238,6 +238,27 @@ pub fn text_box(text: &str, style: &TextStyle, at: (i32, i32)) -> (i32, i32, i32
     (x, y, w, h)
 }
 
+/// Fills the `w × h` block of screen pixels whose top-left pixel is `at`, exactly.
+///
+/// This goes pixel by pixel on purpose: a filled plotters `Rectangle` covers its corners
+/// inclusively on the generic rasterizer but half-open (right and bottom edges left out) on the
+/// bitmap backend's fast path, so a 1 × 1 square `[(x, y), (x, y)]` draws nothing into a PNG.
+/// Pixels outside the area are clipped.
+pub fn fill_block<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    (w, h): (i32, i32),
+    colour: RGBColor,
+) -> Result<(), PlotError> {
+    let (aw, ah) = area.dim_in_pixel();
+    for y in at.1.max(0)..(at.1 + h).min(ah as i32) {
+        for x in at.0.max(0)..(at.0 + w).min(aw as i32) {
+            area.draw_pixel((x, y), &colour).map_err(|e| PlotError::Draw(e.to_string()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Draws `text` at `at` (interpreted by the style's anchor) onto `area`.
 ///
 /// Pixels falling outside the area are clipped by plotters, so long labels never fail.
@@ -249,7 +270,6 @@ pub fn draw_text<DB: DrawingBackend>(
 ) -> Result<(), PlotError> {
     let ((x0, y0), (_, box_h)) = placed_box(text, style, at);
     let s = style.scale as i32;
-    let fill = style.colour.filled();
     for (line_no, line) in text.split('\n').enumerate() {
         for (col, ch) in line.chars().enumerate() {
             let rows = glyph(ch).unwrap_or_else(|| parse(TOFU));
@@ -266,8 +286,7 @@ pub fn draw_text<DB: DrawingBackend>(
                         // Rotating anticlockwise: text x runs up the screen, text y runs right.
                         Direction::Up => (x0 + v * s, y0 + box_h - (u + 1) * s),
                     };
-                    area.draw(&Rectangle::new([(px, py), (px + s - 1, py + s - 1)], fill))
-                        .map_err(|e| PlotError::Draw(e.to_string()))?;
+                    fill_block(area, (px, py), (s, s), style.colour)?;
                 }
             }
         }
@@ -350,6 +369,31 @@ mod tests {
         let (a, b, c, d) = ink_box("HHHH", up, (5, 5), (40, 40)).unwrap();
         assert!(a >= ux && b >= uy && c < ux + uw && d < uy + uh);
         assert!(d - b > c - a, "rotated text should be taller than wide");
+    }
+
+    #[test]
+    fn fill_block_fills_exactly_its_pixels() {
+        let size = (8u32, 6u32);
+        let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+        {
+            let area = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+            fill_block(&area, (2, 1), (1, 1), RED).unwrap();
+            fill_block(&area, (4, 2), (3, 2), BLUE).unwrap();
+            // Partly and wholly outside: clipped, not an error.
+            fill_block(&area, (-1, 5), (2, 4), GREEN).unwrap();
+            fill_block(&area, (20, 20), (2, 2), GREEN).unwrap();
+            area.present().unwrap();
+        }
+        let at = |x: u32, y: u32| {
+            let k = ((y * size.0 + x) * 3) as usize;
+            [buf[k], buf[k + 1], buf[k + 2]]
+        };
+        let count = |c: [u8; 3]| (0..size.1).flat_map(|y| (0..size.0).map(move |x| (x, y))).filter(|(x, y)| at(*x, *y) == c).count();
+        assert_eq!(at(2, 1), [255, 0, 0]);
+        assert_eq!(count([255, 0, 0]), 1);
+        assert_eq!(count([0, 0, 255]), 6);
+        assert_eq!((at(4, 2), at(6, 3), at(7, 3), at(4, 4)), ([0, 0, 255], [0, 0, 255], [255; 3], [255; 3]));
+        assert_eq!((at(0, 5), count([0, 255, 0])), ([0, 255, 0], 1));
     }
 
     #[test]

@@ -239,6 +239,25 @@ mod tests {
         buf.chunks(3).filter(|p| p == &[c.0, c.1, c.2]).count()
     }
 
+    /// How much of `c` a pixel holds if it is `c` blended over white: `Some(w)` with
+    /// `pixel ≈ w·c + (1 − w)·white` (to within rounding) and `w ≥ 0.5`, else `None`.
+    fn ink(p: &[u8], c: RGBColor) -> Option<f64> {
+        let cs = [c.0, c.1, c.2];
+        // The weight from the channel where the colour differs most from white.
+        let k = (0..3).max_by_key(|k| 255 - cs[*k] as i32)?;
+        let span = 255.0 - cs[k] as f64;
+        if span < 1.0 {
+            return None;
+        }
+        let w = (255.0 - p[k] as f64) / span;
+        let fits = (0..3).all(|j| (p[j] as f64 - (w * cs[j] as f64 + (1.0 - w) * 255.0)).abs() <= 3.0);
+        (fits && w >= 0.5 && w <= 1.0 + 1e-9).then_some(w)
+    }
+
+    fn count_ink(buf: &[u8], c: RGBColor) -> usize {
+        buf.chunks(3).filter(|p| ink(p, c).is_some()).count()
+    }
+
     #[test]
     fn writes_a_png_of_the_requested_size() {
         let path = temp_png("lineplot");
@@ -259,8 +278,21 @@ mod tests {
         let red = RGBColor(250, 0, 0);
         let plot = LinePlot::new("T").series("a", [(0.0, 0.0), (1.0, 1.0)]).add(Series::new("b", [(0.0, 1.0), (1.0, 0.0)]).colour(red));
         let (buf, _) = render(&plot, (300, 200));
-        assert!(count(&buf, red) > 100, "red line and swatch");
-        assert!(count(&buf, PALETTE[0]) > 100, "palette line");
+        // 1-pixel lines are anti-aliased by plotters (each column splits its ink between two
+        // pixels), so line pixels are mostly blends of the colour with the white background.
+        // The legend swatch alone is 14 × 3 = 42 exact pixels; a diagonal across the frame
+        // adds well over a hundred pixels that are at least half ink.
+        assert!(count(&buf, red) >= 42, "red swatch");
+        assert!(count(&buf, PALETTE[0]) >= 42, "palette swatch");
+        assert!(count_ink(&buf, red) > 150, "red line: {}", count_ink(&buf, red));
+        assert!(count_ink(&buf, PALETTE[0]) > 150, "palette line: {}", count_ink(&buf, PALETTE[0]));
+        // Each line runs where its points are: on the left third of the picture, series b
+        // (from y = 1) is in the upper half and series a (from y = 0) in the lower half.
+        let mean_row = |c: RGBColor| {
+            let rows: Vec<usize> = (0..200).flat_map(|y| (0..100).map(move |x| (x, y))).filter(|(x, y)| ink(&buf[3 * (y * 300 + x)..][..3], c).is_some()).map(|(_, y)| y).collect();
+            rows.iter().sum::<usize>() as f64 / rows.len().max(1) as f64
+        };
+        assert!(mean_row(red) < 100.0 && mean_row(PALETTE[0]) > 100.0, "{} {}", mean_row(red), mean_row(PALETTE[0]));
         // Title ink in the top band (black pixels above the frame).
         let top_black = buf[..300 * 20 * 3].chunks(3).filter(|p| p == &[0, 0, 0]).count();
         assert!(top_black > 10, "{top_black}");

@@ -3,6 +3,7 @@
 use super::*;
 use crate::plot::test_util::{png_size, temp_png};
 use crate::robot::builtin;
+use crate::scene::Scene;
 use crate::scene::builtin as scenes;
 
 /// A grasp in front of the shelf's can, approaching along +x, closing along y.
@@ -46,27 +47,76 @@ fn shelf_scene_with_a_panda_writes_a_png() {
     std::fs::remove_file(&path).ok();
 }
 
+/// A grasp from the front (+x approach, closing along world y) whose fingertips straddle the
+/// scene object's centre, as it stands in the scene file.
+fn front_grasp(scene: &Scene, gripper: &Gripper) -> Isometry3<f64> {
+    let centre = scene.object().pose * object_centre_offset(scene);
+    grasp_pose(centre - Vector3::x() * (gripper.tcp_depth - 0.01), Vector3::x(), Vector3::y()).unwrap()
+}
+
+/// The object's geometric centre in its own frame (procedural objects stand on their origin).
+fn object_centre_offset(scene: &Scene) -> Point3<f64> {
+    match &scene.object().geometry {
+        crate::scene::ObjectGeometry::Procedural { mesh, .. } | crate::scene::ObjectGeometry::Mesh { mesh, .. } => {
+            let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+            for v in &mesh.vertices {
+                lo = lo.inf(&v.coords);
+                hi = hi.sup(&v.coords);
+            }
+            Point3::from(0.5 * (lo + hi))
+        }
+        _ => Point3::origin(),
+    }
+}
+
 #[test]
 fn a_green_gripper_appears_where_the_grasp_is_in_the_top_view() {
     let scene = scenes::load("single_arm_shelf").unwrap();
     let size = (600, 500);
-    let pose = can_grasp();
-    let render = SceneRender::new(&scene).grasp(pose, &Gripper::franka_hand(), Verdict::Feasible);
+    let gripper = Gripper::franka_hand();
+    let pose = front_grasp(&scene, &gripper);
+    let render = SceneRender::new(&scene).grasp(pose, &gripper, Verdict::Feasible);
     let (rgb, _) = render.render_rgb(size).unwrap();
-    let top = render.layout(size).unwrap().into_iter().find(|p| p.view == View::Top).unwrap();
-    // The palm centre, a few centimetres along the approach from the grasp origin.
-    let palm = pose * Point3::new(0.0, 0.0, 0.06);
-    let (x, y) = top.to_pixel(&palm);
-    let near = count_where(&rgb, size, (x - 6, y - 6, x + 7, y + 7), is_green);
-    assert!(near > 10, "only {near} green pixels around ({x}, {y})");
-    // Without the grasp there is no green there: the pixels come from the gripper.
     let (bare, _) = SceneRender::new(&scene).render_rgb(size).unwrap();
-    assert_eq!(count_where(&bare, size, (x - 6, y - 6, x + 7, y + 7), is_green), 0);
-    // And nowhere far from the grasp in that panel.
+    let top = render.layout(size).unwrap().into_iter().find(|p| p.view == View::Top).unwrap();
+    assert_eq!(top, SceneRender::new(&scene).layout(size).unwrap()[1], "the small gripper must not change the fit");
+    // The palm centre, from the gripper's own palm box. The shelf's upper board and roof are
+    // over it in the top view, each see-through (α = OBSTACLE_ALPHA), so the pixel is a muted
+    // green: compare against the same pixel of the render without the grasp.
+    let palm = pose * Point3::from(gripper.palm.center);
+    let (x, y) = top.to_pixel(&palm);
+    let window = (x - 6, y - 6, x + 7, y + 7);
+    let near = count_greener(&rgb, &bare, size, window);
+    assert!(near > 100, "only {near} greener pixels around ({x}, {y})");
+    // The bare scene has no green of its own in any panel (the legend's swatch is below them).
+    for p in render.layout(size).unwrap() {
+        let (l, t, w, h) = p.panel;
+        assert_eq!(count_where(&bare, size, (l, t, l + w, t + h), is_green), 0, "{:?}", p.view);
+    }
+    // And nowhere far from the grasp in that panel: the gripper is 20 cm across its closing
+    // axis (70 px at this scale), 10 cm along its approach.
     let (l, t, w, h) = top.panel;
-    let all = count_where(&rgb, size, (l, t, l + w, t + h), is_green);
-    let around = count_where(&rgb, size, (x - 40, y - 40, x + 40, y + 40), is_green);
+    let all = count_greener(&rgb, &bare, size, (l, t, l + w, t + h));
+    let around = count_greener(&rgb, &bare, size, (x - 45, y - 45, x + 45, y + 45));
+    assert!(all > 500, "{all}");
     assert_eq!(all, around, "green pixels away from the grasp");
+}
+
+/// Pixels of `rgb` in `rect` that the render made distinctly greener than `bare`: green
+/// gained at least 25 levels on both red and blue.
+fn count_greener(rgb: &[u8], bare: &[u8], size: (u32, u32), rect: (i32, i32, i32, i32)) -> usize {
+    let (x0, y0, x1, y1) = rect;
+    let mut n = 0;
+    for y in y0.max(0)..y1.min(size.1 as i32) {
+        for x in x0.max(0)..x1.min(size.0 as i32) {
+            let k = 3 * (y as usize * size.0 as usize + x as usize);
+            let d = |c: usize| rgb[k + c] as i32 - bare[k + c] as i32;
+            if d(1) - d(0) >= 25 && d(1) - d(2) >= 25 {
+                n += 1;
+            }
+        }
+    }
+    n
 }
 
 #[test]

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::geometry::{Facing, Prim};
 use crate::plot::PlotError;
-use crate::plot::font::{Anchor, TextStyle, draw_text, text_size};
+use crate::plot::font::{Anchor, TextStyle, draw_text, fill_block, text_size};
 
 /// One of the four panels of a scene render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -193,7 +193,8 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, proj
             }
             Prim::Dot { at, colour } => {
                 let (c, _) = local(at);
-                panel.draw(&Rectangle::new([(c.0 - 1, c.1 - 1), (c.0, c.1)], colour.filled())).map_err(err)?;
+                // 2 × 2 pixels, exactly (a filled `Rectangle` would be 1 × 1 on the bitmap backend).
+                fill_block(&panel, (c.0 - 1, c.1 - 1), (2, 2), *colour)?;
             }
             Prim::Line { a, b, colour, width, .. } => {
                 panel.draw(&PathElement::new(vec![local(a).0, local(b).0], colour.stroke_width(*width))).map_err(err)?;
