@@ -1,6 +1,7 @@
 //! Software rendering of a grasping scene to PNG: obstacles, the object and its point cloud,
 //! grippers at grasp poses coloured by verdict, and robot arms as their collision spheres, in
-//! four orthographic views (iso, top, front, side) on a 2×2 grid.
+//! four orthographic views (iso, top, front, side) on a 2×2 grid, or a chosen subset of them.
+//! [`run`] draws the run records of `steer2grasp generate`.
 //!
 //! Rendering is a painter's algorithm on flat-shaded primitives: every face, sphere, cloud
 //! point and line is projected, sorted far to near and drawn with plotters, so near things
@@ -30,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod geometry;
+pub mod run;
 pub mod view;
 
 use std::path::Path;
@@ -162,12 +164,21 @@ pub struct SceneRender<'a> {
     grasps: Vec<GraspItem>,
     arms: Vec<ArmItem<'a>>,
     title: String,
+    views: Vec<View>,
 }
 
 impl<'a> SceneRender<'a> {
     /// A render of `scene`'s obstacles and object (and its point cloud, if it has one).
     pub fn new(scene: &'a Scene) -> Self {
-        SceneRender { scene, cloud: Vec::new(), scene_cloud: true, grasps: Vec::new(), arms: Vec::new(), title: String::new() }
+        SceneRender {
+            scene,
+            cloud: Vec::new(),
+            scene_cloud: true,
+            grasps: Vec::new(),
+            arms: Vec::new(),
+            title: String::new(),
+            views: View::ALL.to_vec(),
+        }
     }
 
     /// Adds world-frame cloud points (drawn dark grey, on top of the scene's own cloud).
@@ -197,6 +208,19 @@ impl<'a> SceneRender<'a> {
     /// robot's gripper spheres included, fully open) in `colour`.
     pub fn arm(mut self, robot: &'a Robot, base: &Isometry3<f64>, q: &[f64], colour: RGBColor) -> Self {
         self.arms.push(ArmItem { robot, base: *base, q: q.to_vec(), colour });
+        self
+    }
+
+    /// Chooses the panels, in order (duplicates dropped; empty = all four). One view fills the
+    /// picture, two sit side by side, three or four share a 2×2 grid.
+    pub fn views(mut self, views: &[View]) -> Self {
+        let mut chosen = Vec::new();
+        for v in views {
+            if !chosen.contains(v) {
+                chosen.push(*v);
+            }
+        }
+        self.views = if chosen.is_empty() { View::ALL.to_vec() } else { chosen };
         self
     }
 
@@ -274,8 +298,9 @@ impl<'a> SceneRender<'a> {
         (prims, report)
     }
 
-    /// The panel layout for a picture of `size`: one [`Projection`] per [`View`], fitted to
-    /// the scene's bounded contents (so callers can annotate or check pixels).
+    /// The panel layout for a picture of `size`: one [`Projection`] per chosen [`View`] (all
+    /// four by default, see [`SceneRender::views`]), fitted to the scene's bounded contents (so
+    /// callers can annotate or check pixels).
     pub fn layout(&self, size: (u32, u32)) -> Result<Vec<Projection>, RenderError> {
         let (prims, _) = self.primitives();
         self.layout_of(&prims, size)
@@ -288,13 +313,17 @@ impl<'a> SceneRender<'a> {
         let s = text_scale((w, h));
         let top = if self.title.is_empty() { 0 } else { text_size(&self.title, s + 1).1 as i32 + 8 * s as i32 };
         let bottom = legend_height(s);
-        let (pw, ph) = (w as i32 / 2, (h as i32 - top - bottom) / 2);
+        let n = self.views.len().max(1) as i32;
+        let cols = if n == 1 { 1 } else { 2 };
+        let rows = (n + cols - 1) / cols;
+        let (pw, ph) = (w as i32 / cols, (h as i32 - top - bottom) / rows);
         let extent: Vec<(Point3<f64>, f64)> = prims.iter().flat_map(|p| p.extent()).collect();
-        Ok(View::ALL
+        Ok(self
+            .views
             .iter()
             .enumerate()
             .map(|(k, v)| {
-                let panel = ((k as i32 % 2) * pw, top + (k as i32 / 2) * ph, pw, ph);
+                let panel = ((k as i32 % cols) * pw, top + (k as i32 / cols) * ph, pw, ph);
                 Projection::fit(*v, panel, &extent)
             })
             .collect())
@@ -333,6 +362,10 @@ impl<'a> SceneRender<'a> {
         if let Some(c) = arm_colours.first() {
             entries.push(("arm", *c));
         }
+        // One line: at a smaller text scale if the labels would run off the right edge.
+        let width = |s: u32| entries.iter().map(|(l, _)| text_size("A", s).1 as i32 + 13 * s as i32 + text_size(l, s).0 as i32).sum::<i32>();
+        let s = if s > 1 && x + width(s) > size.0 as i32 { s - 1 } else { s };
+        let si = s as i32;
         let box_h = text_size("A", s).1 as i32;
         for (label, colour) in entries {
             area.draw(&Rectangle::new([(x, y), (x + box_h, y + box_h - 2 * si)], colour.filled())).map_err(|e| PlotError::Draw(e.to_string()))?;

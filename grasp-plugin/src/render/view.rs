@@ -42,6 +42,25 @@ impl View {
         (right, up, toward)
     }
 
+    /// The short name used on the command line (`iso`, `top`, `front`, `side`).
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Iso => "iso",
+            View::Top => "top",
+            View::Front => "front",
+            View::Side => "side",
+        }
+    }
+
+    /// Parses a comma-separated list of view names (`"iso,top"`; `"all"` = every view).
+    pub fn parse_list(text: &str) -> Result<Vec<View>, String> {
+        if text.trim() == "all" {
+            return Ok(View::ALL.to_vec());
+        }
+        let views = text.split(',').map(|t| t.trim().parse::<View>()).collect::<Result<Vec<_>, _>>()?;
+        if views.is_empty() { Err("no view given".into()) } else { Ok(views) }
+    }
+
     /// The panel caption.
     pub fn caption(self) -> &'static str {
         match self {
@@ -50,6 +69,15 @@ impl View {
             View::Front => "front (x right, z up)",
             View::Side => "side (-y right, z up)",
         }
+    }
+}
+
+impl std::str::FromStr for View {
+    type Err = String;
+
+    /// A view from its [`View::name`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        View::ALL.into_iter().find(|v| v.name() == s).ok_or_else(|| format!("unknown view {s:?} (expected iso, top, front or side)"))
     }
 }
 

@@ -4,6 +4,7 @@ mod data;
 mod quality;
 mod generate;
 mod eval;
+mod render;
 mod train;
 
 use std::process::ExitCode;
@@ -38,6 +39,8 @@ enum Command {
     /// Evaluate methods on large-scale or curated scenes (Table I/II metrics), resumable and
     /// shardable; `eval merge` joins shards.
     Eval(eval::EvalArgs),
+    /// Draw a run record from `generate` as a PNG: scene, cloud, grippers by verdict, arms.
+    Render(render::RenderArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::PriorQuality(args) => quality::quality(args),
         Command::Generate(args) => generate::generate(args),
         Command::Eval(args) => eval::eval(args),
+        Command::Render(args) => render::render(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
