@@ -1,4 +1,4 @@
-//! Pictures of the built-in scenes for `docs/scenes.md`: each scene's robots at the IK
+//! Pictures of the built-in scenes for `docs/render.md` and `docs/scenes.md`: each scene's robots at the IK
 //! solution of a grasp on the object, and a ring of candidate grasps around the object
 //! coloured by their verdict (IK reachability, then sphere clearance against the obstacles).
 //!
@@ -110,7 +110,8 @@ fn render_builtin_scene_pictures() {
             };
         }
         let path = dir.join(format!("{name}.png"));
-        let report = render.save(&path, (1100, 900)).unwrap();
+        // Small enough for the repository (under 200 KB each), large enough to read.
+        let report = render.save(&path, (760, 620)).unwrap();
         assert_eq!(report.warnings, Vec::<String>::new());
         let bytes = std::fs::read(&path).unwrap();
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"));
