@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use super::geometry::{Facing, Prim};
 use crate::plot::PlotError;
-use crate::plot::font::{Anchor, TextStyle, draw_text, text_size};
+use crate::plot::font::{Anchor, TextStyle, draw_text, fill_block, text_size};
 
 /// One of the four panels of a scene render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +42,25 @@ impl View {
         (right, up, toward)
     }
 
+    /// The short name used on the command line (`iso`, `top`, `front`, `side`).
+    pub fn name(self) -> &'static str {
+        match self {
+            View::Iso => "iso",
+            View::Top => "top",
+            View::Front => "front",
+            View::Side => "side",
+        }
+    }
+
+    /// Parses a comma-separated list of view names (`"iso,top"`; `"all"` = every view).
+    pub fn parse_list(text: &str) -> Result<Vec<View>, String> {
+        if text.trim() == "all" {
+            return Ok(View::ALL.to_vec());
+        }
+        let views = text.split(',').map(|t| t.trim().parse::<View>()).collect::<Result<Vec<_>, _>>()?;
+        if views.is_empty() { Err("no view given".into()) } else { Ok(views) }
+    }
+
     /// The panel caption.
     pub fn caption(self) -> &'static str {
         match self {
@@ -50,6 +69,15 @@ impl View {
             View::Front => "front (x right, z up)",
             View::Side => "side (-y right, z up)",
         }
+    }
+}
+
+impl std::str::FromStr for View {
+    type Err = String;
+
+    /// A view from its [`View::name`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        View::ALL.into_iter().find(|v| v.name() == s).ok_or_else(|| format!("unknown view {s:?} (expected iso, top, front or side)"))
     }
 }
 
@@ -193,7 +221,8 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, proj
             }
             Prim::Dot { at, colour } => {
                 let (c, _) = local(at);
-                panel.draw(&Rectangle::new([(c.0 - 1, c.1 - 1), (c.0, c.1)], colour.filled())).map_err(err)?;
+                // 2 × 2 pixels, exactly (a filled `Rectangle` would be 1 × 1 on the bitmap backend).
+                fill_block(&panel, (c.0 - 1, c.1 - 1), (2, 2), *colour)?;
             }
             Prim::Line { a, b, colour, width, .. } => {
                 panel.draw(&PathElement::new(vec![local(a).0, local(b).0], colour.stroke_width(*width))).map_err(err)?;
