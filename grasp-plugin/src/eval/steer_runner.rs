@@ -13,6 +13,7 @@ use crate::data::pipeline::ArmKind;
 use crate::physics::HoldConfig;
 use crate::steer::{GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig};
 
+use super::ablation::{AblationOutput, AblationSetting, ConfiguredRunner};
 use super::case::EvalScene;
 use super::hold::HoldOracle;
 use super::outcome::{CollisionFlags, GraspOutcome};
@@ -147,8 +148,59 @@ impl MethodRunner for SuiteRunner {
         if SamplerRunner::METHODS.contains(&method) {
             self.sampler.run(scene, method, n, seed)
         } else {
-            self.steer.run(scene, method, n, seed)
+            MethodRunner::run(&self.steer, scene, method, n, seed)
         }
+    }
+}
+
+/// `k` steering levels spread evenly over `1..T` (highest first), for the schedule-density
+/// ablation: `k = 4` of `T = 10` gives `[8, 6, 4, 2]`, the single-arm default.
+pub fn even_levels(k: usize, num_steps: usize) -> Vec<usize> {
+    let mut levels: Vec<usize> = (1..=k)
+        .map(|i| ((i * num_steps) as f64 / (k + 1) as f64).round() as usize)
+        .filter(|&l| l >= 1 && l < num_steps)
+        .collect();
+    levels.sort_unstable_by(|a, b| b.cmp(a));
+    levels.dedup();
+    levels
+}
+
+impl SteerRunner {
+    /// The arm's configuration with one ablation setting applied.
+    pub fn ablated(&self, arm: ArmKind, setting: &AblationSetting) -> SteerConfig {
+        let (mut c, num_steps) = match arm {
+            ArmKind::Single => (self.single.clone(), crate::steer::SINGLE_ARM_STEPS),
+            ArmKind::Dual => (self.dual.clone(), crate::steer::DUAL_ARM_STEPS),
+        };
+        match *setting {
+            AblationSetting::Temperature(tau) => c.tau = tau,
+            AblationSetting::RewardTerms { collision, reachability } => {
+                let w = &mut c.reward.weights;
+                if !collision {
+                    (w.env, w.obj, w.self_, w.inter) = (0.0, 0.0, 0.0, 0.0);
+                }
+                if !reachability {
+                    w.ik = 0.0;
+                }
+            }
+            AblationSetting::Particles(_) => {}
+            AblationSetting::ScheduleSteps(k) => c.steps = even_levels(k, num_steps),
+        }
+        c
+    }
+}
+
+/// The ablations run FK steering ("Ours, O") with the setting applied to the arm's defaults.
+impl ConfiguredRunner for SteerRunner {
+    fn run(&self, scene: &EvalScene, setting: &AblationSetting, n: usize, seed: u64) -> Result<AblationOutput, String> {
+        let config = self.ablated(scene.arm, setting);
+        let runner = SteerRunner { single: config.clone(), dual: config, hold: self.hold.clone(), methods: self.methods.clone() };
+        let record = runner.run_record(scene, Method::Fk, n, seed)?;
+        let events: Vec<f64> = record.diagnostics.steps.iter().filter(|s| s.event).map(|s| s.ess / n.max(1) as f64).collect();
+        let ess_fraction = (!events.is_empty()).then(|| events.iter().sum::<f64>() / events.len() as f64);
+        let grasps = record.grasps.iter().map(outcome).collect::<Result<_, _>>()?;
+        let generation_seconds = record.timing.as_ref().map(|t| t.total_ms / 1e3);
+        Ok(AblationOutput { output: MethodOutput { grasps, generation_seconds, peak_memory_bytes: None }, ess_fraction })
     }
 }
 
@@ -167,12 +219,34 @@ mod tests {
     }
 
     #[test]
+    fn even_levels_reproduce_the_single_arm_default_and_stay_inside() {
+        assert_eq!(even_levels(4, 10), vec![8, 6, 4, 2]);
+        assert_eq!(even_levels(1, 10), vec![5]);
+        assert_eq!(even_levels(20, 10), (1..10).rev().collect::<Vec<_>>());
+        assert!(even_levels(8, 225).iter().all(|&l| (1..225).contains(&l)));
+        assert_eq!(even_levels(0, 10), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn ablated_configs_change_only_their_knob() {
+        let r = SteerRunner::default();
+        let base = SteerConfig::single_arm();
+        let c = r.ablated(ArmKind::Single, &AblationSetting::Temperature(0.7));
+        assert_eq!(SteerConfig { tau: base.tau, ..c.clone() }, base);
+        assert_eq!(c.tau, 0.7);
+        let c = r.ablated(ArmKind::Single, &AblationSetting::RewardTerms { collision: false, reachability: true });
+        assert_eq!((c.reward.weights.env, c.reward.weights.obj, c.reward.weights.ik), (0.0, 0.0, base.reward.weights.ik));
+        let c = r.ablated(ArmKind::Dual, &AblationSetting::ScheduleSteps(2));
+        assert_eq!(c.steps, vec![150, 75]);
+    }
+
+    #[test]
     fn outcomes_carry_the_pipelines_verdicts() {
         let scene = builtin::load("single_arm_shelf").unwrap();
         let case = EvalScene::from_scene("shelf", ArmKind::Single, scene, crate::object::DEFAULT_DENSITY).unwrap();
         let runner = SteerRunner::default();
         let record = runner.run_record(&case, Method::Plain, 6, 3).unwrap();
-        let out = runner.run(&case, "plain", 6, 3).unwrap();
+        let out = MethodRunner::run(&runner, &case, "plain", 6, 3).unwrap();
         assert_eq!(out.grasps.len(), 6);
         for (o, g) in out.grasps.iter().zip(&record.grasps) {
             assert_eq!(o.constraint_satisfying(), g.verdicts.feasible);

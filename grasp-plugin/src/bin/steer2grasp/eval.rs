@@ -27,7 +27,7 @@ enum SuiteChoice {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum ArmChoice {
+pub enum ArmChoice {
     /// One arm, single grasps.
     Single,
     /// Two arms, grasp pairs.
@@ -55,6 +55,8 @@ pub struct EvalArgs {
 enum EvalCommand {
     /// Join shard directories into one (equal to an unsharded run).
     Merge(MergeArgs),
+    /// The ablations of paper Fig. 5 (τ, reward terms, particles, schedule) with FK steering.
+    Ablate(crate::ablate::AblateArgs),
 }
 
 #[derive(Args)]
@@ -115,6 +117,7 @@ pub fn eval(args: &EvalArgs) -> Result<(), String> {
             println!("merged {count} records into {}", m.out.display());
             Ok(())
         }
+        Some(EvalCommand::Ablate(a)) => crate::ablate::ablate(a),
         None => run(&args.run),
     }
 }

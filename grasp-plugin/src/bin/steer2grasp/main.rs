@@ -1,5 +1,6 @@
 //! `steer2grasp`: the command-line front end of the grasping plugin. One file per subcommand.
 
+mod ablate;
 mod data;
 mod quality;
 mod generate;
