@@ -100,6 +100,18 @@ impl Common {
         Ok(EvaluatorOptions { reward: config.reward, seed: config.seed, cloud, ..EvaluatorOptions::default() })
     }
 
+    /// The run's configuration (seeded) and evaluator options, after the checks every run
+    /// makes first: at least one particle, well-formed user terms, a usable cloud.
+    fn prepare<G>(&self, seed: u64, extra: &[super::extra::ExtraTerm<G>]) -> Result<(SteerConfig, EvaluatorOptions), SteerError> {
+        let config = SteerConfig { seed, ..self.config.clone() };
+        if config.n == 0 {
+            return Err(SteerError::config("n", "at least 1", 0));
+        }
+        validate_terms(extra)?;
+        let options = self.options(&config)?;
+        Ok((config, options))
+    }
+
     /// The cloud the evaluator uses, as the networks' `f32` input.
     fn network_cloud(&self, options: &EvaluatorOptions) -> Result<Vec<[f32; 3]>, SteerError> {
         let cloud = resolve_cloud(&self.scene, options)?;
@@ -239,12 +251,7 @@ impl SingleArm {
     pub fn run(&self, seed: u64) -> Result<RunOutput, SteerError> {
         let start = Instant::now();
         let c = &self.common;
-        let config = SteerConfig { seed, ..c.config.clone() };
-        if config.n == 0 {
-            return Err(SteerError::config("n", "at least 1", 0));
-        }
-        validate_terms(&self.extra)?;
-        let options = c.options(&config)?;
+        let (config, options) = c.prepare(seed, &self.extra)?;
         let evaluator = std::sync::Arc::new(SingleArmEvaluator::from_scene(&c.scene, self.placement, &options)?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<EpsNet>()?;
@@ -293,12 +300,7 @@ impl DualArm {
     pub fn run(&self, seed: u64) -> Result<RunOutput, SteerError> {
         let start = Instant::now();
         let c = &self.common;
-        let config = SteerConfig { seed, ..c.config.clone() };
-        if config.n == 0 {
-            return Err(SteerError::config("n", "at least 1", 0));
-        }
-        validate_terms(&self.extra)?;
-        let options = c.options(&config)?;
+        let (config, options) = c.prepare(seed, &self.extra)?;
         let evaluator = std::sync::Arc::new(DualArmEvaluator::from_scene(&c.scene, DualPlacement::Scene, &options)?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<ScoreNet>()?;

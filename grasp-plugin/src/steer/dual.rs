@@ -1,7 +1,6 @@
 //! Dual-arm generation: the DAGDiff-style prior over `[SE3; 2]`, the Eq. 15 reward, and every
 //! method.
 
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use manifolds::{LieGroup, SE3, SO3};
@@ -12,7 +11,7 @@ use smc_core::{Manifold, NoRejuvenation, Potential, TangentPerturbation};
 
 use super::config::SteerConfig;
 use super::error::SteerError;
-use super::extra::{PairTerm, extra_total};
+use super::extra::{PairTerm, extra_breakdown, extra_total};
 use super::guidance::{DualArmCost, GuidedPrior};
 use super::refine::LocalRefinement;
 use super::method::Method;
@@ -135,12 +134,8 @@ pub(crate) fn generate<S: ScorePredictor>(
         .into_iter()
         .zip(evaluations)
         .map(|(pair, e)| {
-            let mut terms = BTreeMap::new();
-            for t in extra {
-                let (v, ok) = t.value(&pair);
-                bad_extra += usize::from(!ok);
-                terms.insert(t.name.clone(), t.weight * v);
-            }
+            let (terms, bad) = extra_breakdown(extra, &pair);
+            bad_extra += bad;
             Candidate::dual(pair, e, terms)
         })
         .collect();

@@ -59,6 +59,20 @@ pub(crate) fn extra_total<G>(terms: &[ExtraTerm<G>], g: &G) -> (f64, usize) {
 }
 
 /// Checks names (non-empty, distinct) and weights (finite, non-negative).
+/// Each term's weighted contribution by name, and how many values were not finite.
+pub(crate) fn extra_breakdown<G>(terms: &[ExtraTerm<G>], g: &G) -> (std::collections::BTreeMap<String, f64>, usize) {
+    let mut bad = 0;
+    let named = terms
+        .iter()
+        .map(|t| {
+            let (v, ok) = t.value(g);
+            bad += usize::from(!ok);
+            (t.name.clone(), t.weight * v)
+        })
+        .collect();
+    (named, bad)
+}
+
 pub(crate) fn validate_terms<G>(terms: &[ExtraTerm<G>]) -> Result<(), super::SteerError> {
     for (i, t) in terms.iter().enumerate() {
         if t.name.is_empty() || terms[..i].iter().any(|o| o.name == t.name) {

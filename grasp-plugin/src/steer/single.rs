@@ -1,6 +1,5 @@
 //! Single-arm generation: the GraspGen-style prior, the Eq. 14 reward, and every method.
 
-use std::collections::BTreeMap;
 
 use std::sync::Arc;
 
@@ -11,7 +10,7 @@ use smc_core::{NoRejuvenation, Potential, TangentPerturbation};
 
 use super::config::SteerConfig;
 use super::error::SteerError;
-use super::extra::{PoseTerm, extra_total};
+use super::extra::{PoseTerm, extra_breakdown, extra_total};
 use super::guidance::{GuidedPrior, SingleArmCost};
 use super::method::Method;
 use super::output::Diagnostics;
@@ -99,12 +98,8 @@ pub(crate) fn generate<P: NoisePredictor>(
         .into_iter()
         .zip(evaluations)
         .map(|(pose, e)| {
-            let mut terms = BTreeMap::new();
-            for t in extra {
-                let (v, ok) = t.value(&pose);
-                bad_extra += usize::from(!ok);
-                terms.insert(t.name.clone(), t.weight * v);
-            }
+            let (terms, bad) = extra_breakdown(extra, &pose);
+            bad_extra += bad;
             Candidate::single(pose, e, terms)
         })
         .collect();
