@@ -37,6 +37,8 @@ fn tiny_suite_runs_end_to_end_and_resumes() {
             assert!(r.grasps.iter().all(|g| g.feasibility > 0.0));
         }
     }
+    let png = std::fs::read(out.join("metrics.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 1000, "metrics.png is a PNG");
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     for m in SamplerRunner::METHODS {
         assert!(table.contains(&format!("| {m} |")), "{table}");

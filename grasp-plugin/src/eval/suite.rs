@@ -192,10 +192,33 @@ pub fn run_suite(info: &RunInfo, scenes: &[EvalScene], runner: &dyn MethodRunner
     Ok(summary)
 }
 
-/// Writes `<out>/table.md` from records.
+/// Writes `<out>/table.md` and the bar chart `<out>/metrics.png` from records.
 pub fn write_table(info: &RunInfo, records: &BTreeMap<(String, String), Record>, out: &Path) -> Result<(), EvalError> {
-    let text = table::render(&info.title, &table::rows(&info.methods, records));
-    write_atomic(&out.join("table.md"), text.as_bytes())
+    let rows = table::rows(&info.methods, records);
+    let text = table::render(&info.title, &rows);
+    write_atomic(&out.join("table.md"), text.as_bytes())?;
+    write_metrics_plot(&info.title, &rows, &out.join("metrics.png"))
+}
+
+/// One group of bars per method: Reach, Coll, CS@10, CS@all and SR_hold in percent (an
+/// undefined rate draws no bar).
+fn write_metrics_plot(title: &str, rows: &[table::MethodRow], path: &Path) -> Result<(), EvalError> {
+    let pct = |f: &dyn Fn(&table::MethodRow) -> Option<f64>| -> Vec<f64> {
+        rows.iter().map(|r| f(r).map_or(f64::NAN, |v| 100.0 * v)).collect()
+    };
+    // The bitmap font has no em dash; labels on bars would overlap at five bars per group.
+    crate::plot::BarChart::new(&title.replace('—', "-"))
+        .y_label("%")
+        .value_labels(false)
+        .groups(rows.iter().map(|r| r.method.clone()))
+        .series("Reach", pct(&|r| r.metrics.reach.value))
+        .series("Coll", pct(&|r| r.metrics.coll.value))
+        .series("CS at 10", pct(&|r| r.metrics.cs_at_10.value))
+        .series("CS at all", pct(&|r| r.metrics.cs_at_all.value))
+        .series("SR hold", pct(&|r| r.metrics.sr_hold.value))
+        .save(path, (960, 480))
+        .map(|_| ())
+        .map_err(|e| EvalError::Input(format!("{}: {e}", path.display())))
 }
 
 /// `eval merge`: joins shard directories into `out` (records sorted by key, `run.json`,
