@@ -143,8 +143,8 @@ impl SteerConfig {
         if self.cloud_points < MIN_CLOUD_POINTS {
             return Err(SteerError::config("cloud_points", format!("at least {MIN_CLOUD_POINTS}"), self.cloud_points));
         }
-        self.refine.validate().map_err(|e| SteerError::Refine(e.to_string()))?;
-        self.guidance.validate().map_err(|e| SteerError::Guidance(e.to_string()))?;
+        self.refine.validate()?;
+        self.guidance.validate()?;
         self.reward.validate().map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
     }
 

@@ -11,12 +11,12 @@ use smc_core::{Manifold, NoRejuvenation, Potential, TangentPerturbation};
 
 use super::config::SteerConfig;
 use super::error::SteerError;
-use super::extra::{PairTerm, extra_breakdown, extra_total};
+use super::extra::{PairTerm, extra_total};
 use super::guidance::{DualArmCost, GuidedPrior};
 use super::refine::LocalRefinement;
 use super::method::Method;
 use super::sampling::{StepHook, sample};
-use super::select::{Candidate, select};
+use super::select::Candidate;
 use super::single::Generated;
 use crate::prior::dagdiff::Pair;
 use crate::prior::{DagDiffPrior, ScorePredictor};
@@ -111,37 +111,22 @@ pub(crate) fn generate<S: ScorePredictor>(
             sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
         }
         Method::Guidance => {
-            let cost = DualArmCost::new(Arc::clone(evaluator), config.guidance.clone())
-                .map_err(|e| SteerError::Guidance(e.to_string()))?;
+            let cost = DualArmCost::new(Arc::clone(evaluator), config.guidance.clone())?;
             sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
         }
         Method::FkLr => {
             // As for single arm: FK steering, then refinement of the clean population.
             let move_ = TangentPerturbation { manifold: PairChartSpace { kappa: prior.frame().kappa }, gamma: config.gamma };
             let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
-            let refine = LocalRefinement::dual(Arc::clone(evaluator), config.refine.clone())
-                .map_err(|e| SteerError::Refine(e.to_string()))?;
+            let refine = LocalRefinement::dual(Arc::clone(evaluator), config.refine.clone())?;
             diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
             (states, diagnostics)
         }
     };
     let evaluation = std::time::Instant::now();
-    let sampled = states.len();
     let pairs: Vec<[Isometry3<f64>; 2]> = states.iter().map(to_isometries).collect();
     let evaluations = evaluator.evaluate(&pairs);
-    let mut bad_extra = 0;
-    let candidates = pairs
-        .into_iter()
-        .zip(evaluations)
-        .map(|(pair, e)| {
-            let (terms, bad) = extra_breakdown(extra, &pair);
-            bad_extra += bad;
-            Candidate::dual(pair, e, terms)
-        })
-        .collect();
-    let candidates = select(method, candidates, config.n);
-    let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
-    Ok(Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms })
+    Ok(Generated::assemble(pairs, evaluations, extra, Candidate::dual, method, config.n, diagnostics, evaluation))
 }
 
 #[cfg(test)]

@@ -60,12 +60,12 @@ pub enum SteerError {
     Smc(#[from] smc_core::SmcError),
     /// The local refinement could not be set up (bad `refine` settings, or its per-arm
     /// screening evaluators).
-    #[error("{0}")]
-    Refine(String),
+    #[error(transparent)]
+    Refine(#[from] super::refine::RefineError),
     /// The gradient guidance could not be set up (bad `guidance` settings, or its per-arm
     /// evaluators).
-    #[error("{0}")]
-    Guidance(String),
+    #[error(transparent)]
+    Guidance(#[from] super::guidance::GuidanceError),
     /// A file could not be read or written.
     #[error("{}: {message}", path.display())]
     Io {

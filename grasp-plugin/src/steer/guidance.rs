@@ -688,37 +688,6 @@ mod tests {
         assert!((0..2).all(|p| a[p].translation == b[p].translation));
     }
 
-    /// Wall-clock cost of one guided step on 50 particles (run with `--ignored --nocapture`).
-    #[test]
-    #[ignore = "timing, not a check"]
-    fn timing_guidance_on_50_particles() {
-        let cost = single_cost();
-        let mut rng = StdRng::seed_from_u64(1);
-        let poses: Vec<SE3> = (0..50)
-            .map(|_| {
-                let v = Vector6::from_fn(|d, _| (rng.random::<f64>() - 0.5) * if d < 3 { 0.02 } else { 0.2 });
-                top_grasp().compose(&SE3::exp(&v))
-            })
-            .collect();
-        let mut states: Vec<GraspGenState> = poses.iter().map(|p| GraspGenState { chart: frame().encode(p), pose: *p }).collect();
-        let t = std::time::Instant::now();
-        let tw = states.clone();
-        states.par_iter_mut().zip(tw.par_iter()).for_each(|(s, x)| cost.guide(x, s));
-        eprintln!("single-arm guidance, 50 particles, one step: {:?}", t.elapsed());
-
-        let scene = builtin::load("dual_arm_box").unwrap();
-        let ev = DualArmEvaluator::from_scene(&scene, DualPlacement::Scene, &EvaluatorOptions::default()).unwrap();
-        let home: [SE3; 2] = std::array::from_fn(|k| SE3::from_isometry(&ev.robot(k).fk_tool(ev.base(k), ev.robot(k).home()).unwrap()));
-        let dual = DualArmCost::new(Arc::new(ev), GuidanceConfig::default()).unwrap();
-        let mut pairs: Vec<[SE3; 2]> = (0..50)
-            .map(|_| home.map(|h| h.compose(&SE3::exp(&Vector6::from_fn(|d, _| (rng.random::<f64>() - 0.5) * if d < 3 { 0.05 } else { 0.2 })))))
-            .collect();
-        let t = std::time::Instant::now();
-        let tw = pairs.clone();
-        pairs.par_iter_mut().zip(tw.par_iter()).for_each(|(s, x)| dual.guide(x, s));
-        eprintln!("dual-arm guidance, 50 pairs, one step: {:?}", t.elapsed());
-    }
-
     #[test]
     fn bad_configs_name_the_field() {
         for (c, field) in [

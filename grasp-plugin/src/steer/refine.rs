@@ -326,6 +326,16 @@ fn particle_seeds(n: usize, rng: &mut dyn Rng) -> Vec<u64> {
     (0..n).map(|_| rng.next_u64()).collect()
 }
 
+/// Refines every particle in parallel, each with its own seed from [`particle_seeds`].
+fn refine_all<S: Send>(states: &mut [S], rng: &mut dyn Rng, one: impl Fn(&mut S, u64) -> RefineStats + Sync) -> RefineStats {
+    let seeds = particle_seeds(states.len(), rng);
+    states
+        .par_iter_mut()
+        .zip(seeds.par_iter())
+        .map(|(s, &seed)| one(s, seed))
+        .reduce(RefineStats::default, RefineStats::add)
+}
+
 /// Ranks screened candidates: smaller local penetration first, then higher local score, then
 /// draw order (a total order, so sorting is deterministic).
 fn screen_order(a: &(usize, f64, f64), b: &(usize, f64, f64)) -> Ordering {
@@ -363,12 +373,7 @@ impl LocalRefinement<SingleArm> {
     /// Refines every eligible particle of `states`, whatever the level (in parallel; the result
     /// depends only on the states and the rng). Moved states get `pose` and `chart` in sync.
     pub fn refine(&self, states: &mut [GraspGenState], rng: &mut dyn Rng) -> RefineStats {
-        let seeds = particle_seeds(states.len(), rng);
-        states
-            .par_iter_mut()
-            .zip(seeds.par_iter())
-            .map(|(s, &seed)| self.refine_one(s, seed))
-            .reduce(RefineStats::default, RefineStats::add)
+        refine_all(states, rng, |s, seed| self.refine_one(s, seed))
     }
 
     /// The refined pose of one grasp, with its evaluation, or `None` when the grasp is not
@@ -486,12 +491,7 @@ impl LocalRefinement<DualArm> {
     /// Refines every eligible pair of `states`, whatever the level (in parallel; the result
     /// depends only on the states and the rng).
     pub fn refine(&self, states: &mut [[SE3; 2]], rng: &mut dyn Rng) -> RefineStats {
-        let seeds = particle_seeds(states.len(), rng);
-        states
-            .par_iter_mut()
-            .zip(seeds.par_iter())
-            .map(|(s, &seed)| self.refine_one(s, seed))
-            .reduce(RefineStats::default, RefineStats::add)
+        refine_all(states, rng, |s, seed| self.refine_one(s, seed))
     }
 
     /// The refined pair with its evaluation, or `None` when the pair is not eligible or no
@@ -885,29 +885,6 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         assert_eq!(sa, sb);
         assert!(a.iter().zip(&b).all(|(x, y)| same(x, y)));
         assert!(sa.moved > 0, "{sa:?}");
-    }
-
-    /// Wall-clock cost of one refinement pass on 50 particles (`--ignored --nocapture`).
-    #[test]
-    #[ignore = "timing, not a check"]
-    fn timing_refinement_on_50_particles() {
-        let scene = grazing_scene(0.004);
-        let lr = refinement(&scene, RefineConfig::default());
-        let mut rng = StdRng::seed_from_u64(3);
-        let mut states: Vec<GraspGenState> =
-            (0..50).map(|_| state(perturb_pose(&top_grasp(), 0.004, 0.03, &mut rng))).collect();
-        let t = std::time::Instant::now();
-        let stats = lr.refine(&mut states, &mut StdRng::seed_from_u64(0));
-        eprintln!("single-arm LR, 50 particles: {:?}, {stats:?}", t.elapsed());
-
-        let scene = crate::scene::builtin::load("dual_arm_box").unwrap();
-        let ev = DualArmEvaluator::from_scene(&scene, crate::reward::DualPlacement::Scene, &EvaluatorOptions::default()).unwrap();
-        let home: [SE3; 2] = std::array::from_fn(|k| SE3::from_isometry(&ev.robot(k).fk_tool(ev.base(k), ev.robot(k).home()).unwrap()));
-        let lr = LocalRefinement::dual(Arc::new(ev), RefineConfig { near_feasible: 1.0, ..RefineConfig::dual_arm() }).unwrap();
-        let mut pairs: Vec<[SE3; 2]> = (0..50).map(|_| home.map(|h| perturb_pose(&h, 0.05, 0.2, &mut rng))).collect();
-        let t = std::time::Instant::now();
-        let stats = lr.refine(&mut pairs, &mut StdRng::seed_from_u64(0));
-        eprintln!("dual-arm LR, 50 pairs (near_feasible = 1 m): {:?}, {stats:?}", t.elapsed());
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Single-arm generation: the GraspGen-style prior, the Eq. 14 reward, and every method.
 
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use nalgebra::Isometry3;
@@ -10,7 +11,7 @@ use smc_core::{NoRejuvenation, Potential, TangentPerturbation};
 
 use super::config::SteerConfig;
 use super::error::SteerError;
-use super::extra::{PoseTerm, extra_breakdown, extra_total};
+use super::extra::{ExtraTerm, PoseTerm, extra_breakdown, extra_total};
 use super::guidance::{GuidedPrior, SingleArmCost};
 use super::method::Method;
 use super::output::Diagnostics;
@@ -52,6 +53,37 @@ pub(crate) struct Generated {
     pub evaluation_ms: f64,
 }
 
+impl Generated {
+    /// The final population's candidates (evaluation plus user terms, built by `candidate`),
+    /// after `method`'s selection; `evaluation` is when the final evaluation began.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn assemble<G, E>(
+        grasps: Vec<G>,
+        evaluations: Vec<E>,
+        extra: &[ExtraTerm<G>],
+        candidate: impl Fn(G, E, BTreeMap<String, f64>) -> Candidate,
+        method: Method,
+        n: usize,
+        diagnostics: Diagnostics,
+        evaluation: std::time::Instant,
+    ) -> Generated {
+        let sampled = grasps.len();
+        let mut bad_extra = 0;
+        let candidates = grasps
+            .into_iter()
+            .zip(evaluations)
+            .map(|(g, e)| {
+                let (terms, bad) = extra_breakdown(extra, &g);
+                bad_extra += bad;
+                candidate(g, e, terms)
+            })
+            .collect();
+        let candidates = select(method, candidates, n);
+        let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
+        Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms }
+    }
+}
+
 /// Runs `method` with any single-arm prior (the trained network or an analytic stand-in).
 /// Deterministic in `config.seed`.
 pub(crate) fn generate<P: NoisePredictor>(
@@ -74,8 +106,7 @@ pub(crate) fn generate<P: NoisePredictor>(
             sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
         }
         Method::Guidance => {
-            let cost = SingleArmCost::new(Arc::clone(evaluator), *prior.frame(), config.guidance.clone())
-                .map_err(|e| SteerError::Guidance(e.to_string()))?;
+            let cost = SingleArmCost::new(Arc::clone(evaluator), *prior.frame(), config.guidance.clone())?;
             sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
         }
         Method::FkLr => {
@@ -83,29 +114,15 @@ pub(crate) fn generate<P: NoisePredictor>(
             // paper's 𝒯_LR levels; the engine calls rejuvenators only after resampling events).
             let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
             let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
-            let refine = LocalRefinement::single(Arc::clone(evaluator), *prior.frame(), config.refine.clone())
-                .map_err(|e| SteerError::Refine(e.to_string()))?;
+            let refine = LocalRefinement::single(Arc::clone(evaluator), *prior.frame(), config.refine.clone())?;
             diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
             (states, diagnostics)
         }
     };
     let evaluation = std::time::Instant::now();
-    let sampled = states.len();
     let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
     let evaluations = evaluator.evaluate(&poses);
-    let mut bad_extra = 0;
-    let candidates = poses
-        .into_iter()
-        .zip(evaluations)
-        .map(|(pose, e)| {
-            let (terms, bad) = extra_breakdown(extra, &pose);
-            bad_extra += bad;
-            Candidate::single(pose, e, terms)
-        })
-        .collect();
-    let candidates = select(method, candidates, config.n);
-    let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
-    Ok(Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms })
+    Ok(Generated::assemble(poses, evaluations, extra, Candidate::single, method, config.n, diagnostics, evaluation))
 }
 
 #[cfg(test)]
