@@ -1,5 +1,5 @@
-//! Sampling cost of the learned priors at their default (shipping) sizes, untrained weights
-//! (the cost does not depend on the weight values):
+//! Sampling cost of the shipped priors (their weights and configurations, local surface
+//! features included):
 //! - single arm: condition on a 1,024-point cloud (encoder once) and run 50 grasps through all
 //!   10 DDPM steps (target < 100 ms);
 //! - dual arm: 100 pairs through all 225 annealed Langevin steps (target < 2 s);
@@ -14,15 +14,14 @@ use grasp_plugin::prior::batch::{BatchContent, BatchShape, GraspBatch};
 use grasp_plugin::prior::checkpoint::LearnedModel;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::{
-    DagDiffConfig, DagDiffPrior, EpsNet, GraspGenConfig, GraspGenPrior, ScoreNet, inference_device, training_device,
+    DagDiffPrior, EpsNet, GraspGenPrior, ScoreNet, Weights, training_device,
 };
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 
 fn single_arm(c: &mut Criterion) {
-    let config = GraspGenConfig::default();
+    let (net, config) = Weights::Shipped.load::<EpsNet>().unwrap();
     let cloud = box_dataset(1, 1024, 4, 0).objects[0].cloud.clone();
-    let net = EpsNet::new(&config, 0, &inference_device()).unwrap();
     let mut rng = StdRng::seed_from_u64(0);
     c.bench_function("graspgen_50_grasps_10_steps_with_encoder", |b| {
         b.iter(|| {
@@ -33,9 +32,8 @@ fn single_arm(c: &mut Criterion) {
 }
 
 fn dual_arm(c: &mut Criterion) {
-    let config = DagDiffConfig::default();
+    let (net, config) = Weights::Shipped.load::<ScoreNet>().unwrap();
     let cloud = box_dataset(1, 1024, 4, 0).objects[0].cloud.clone();
-    let net = ScoreNet::new(&config, 0, &inference_device()).unwrap();
     let mut rng = StdRng::seed_from_u64(0);
     let mut group = c.benchmark_group("dagdiff");
     group.sample_size(10).measurement_time(Duration::from_secs(20));
@@ -49,7 +47,7 @@ fn dual_arm(c: &mut Criterion) {
 }
 
 fn training_step(c: &mut Criterion) {
-    let config = GraspGenConfig::default();
+    let (_, config) = Weights::Shipped.load::<EpsNet>().unwrap();
     let data = box_dataset(16, 2048, 256, 1);
     let device = training_device();
     let mut model = EpsNet::new(&config, 0, &device).unwrap();

@@ -6,7 +6,7 @@ use grasp_plugin::prior::checkpoint::load_weights;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::{
     Checkpoint, DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, GraspGenPrior,
-    PointNetConfig, PriorError, ScoreNet, inference_device,
+    LocalFeatureConfig, PointNetConfig, PriorError, ScoreNet, inference_device,
 };
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -23,7 +23,13 @@ fn small_graspgen() -> GraspGenConfig {
 }
 
 fn small_discriminator() -> DiscriminatorConfig {
-    DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![16, 32] }, pose_dim: 16, head: vec![32], kappa: 5.0 }
+    DiscriminatorConfig {
+        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pose_dim: 16,
+        head: vec![32],
+        kappa: 5.0,
+        local: None,
+    }
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -57,25 +63,28 @@ fn save_then_load_gives_identical_samples() {
     let c = GraspGenPrior::new(&other, &config, &cloud).unwrap().sample(16, &mut StdRng::seed_from_u64(0));
     assert!(a.iter().zip(&c).any(|(x, y)| x.translation != y.translation));
 
-    // The same for the dual-arm network and the discriminator.
+    // The same for the dual-arm network and the discriminator, both with local surface features
+    // (their configuration must survive the round trip too).
     let dconfig = DagDiffConfig {
         pointnet: PointNetConfig { widths: vec![16, 32] },
         head: vec![32],
         langevin_steps: 10,
         noise_free_steps: 2,
+        local: Some(LocalFeatureConfig::franka_hand(0.04)),
         ..Default::default()
     };
     let score = ScoreNet::new(&dconfig, 4, &inference_device()).unwrap();
     let dckpt = Checkpoint::at(dir.join("dagdiff"));
     dckpt.save(&score, &dconfig).unwrap();
-    let (score2, _): (ScoreNet, DagDiffConfig) = dckpt.load(&inference_device()).unwrap();
+    let (score2, dconfig2): (ScoreNet, DagDiffConfig) = dckpt.load(&inference_device()).unwrap();
+    assert_eq!(dconfig2, dconfig);
     let p = DagDiffPrior::new(&score, &dconfig, &cloud).unwrap().sample(4, &mut StdRng::seed_from_u64(1));
     let q = DagDiffPrior::new(&score2, &dconfig, &cloud).unwrap().sample(4, &mut StdRng::seed_from_u64(1));
     assert!(
         p.iter().zip(&q).all(|(x, y)| x[0].translation == y[0].translation && x[1].translation == y[1].translation)
     );
 
-    let dcfg = small_discriminator();
+    let dcfg = DiscriminatorConfig { local: Some(LocalFeatureConfig::franka_hand(0.03)), ..small_discriminator() };
     let disc = Discriminator::new(&dcfg, 5, &inference_device()).unwrap();
     let xckpt = Checkpoint::at(dir.join("disc"));
     xckpt.save(&disc, &dcfg).unwrap();
@@ -113,7 +122,7 @@ fn mismatched_weight_files_are_refused_with_the_file_named() {
     assert!(matches!(err, PriorError::Mismatch { .. }) && mentions(&err, &ckpt.weights), "{err}");
 
     // The other prior's file, through its description …
-    let dcfg = small_discriminator();
+    let dcfg = DiscriminatorConfig { local: Some(LocalFeatureConfig::franka_hand(0.03)), ..small_discriminator() };
     let disc = Discriminator::new(&dcfg, 0, &inference_device()).unwrap();
     let dckpt = Checkpoint::at(dir.join("disc"));
     dckpt.save(&disc, &dcfg).unwrap();

@@ -76,6 +76,7 @@ fn discriminator_confidences_are_probabilities_and_deterministic() {
         pose_dim: 16,
         head: vec![32],
         kappa: 5.0,
+        local: None,
     };
     let data = box_dataset(1, 128, 12, 2);
     let net = Discriminator::new(&config, 3, &inference_device()).unwrap();

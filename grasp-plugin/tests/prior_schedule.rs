@@ -29,7 +29,9 @@ fn translation_betas_are_scaled_linear_and_alpha_bar_is_their_product() {
         }
     }
     // The defaults reach almost pure noise at T.
-    assert!(s.alpha_bar(10)[0] < 0.02 && s.alpha_bar(10)[0] > 0.005);
+    assert!(s.alpha_bar(10)[0] < 0.01 && s.alpha_bar(10)[0] > 0.001);
+    // ... and the first step barely blurs (2 mm at κ = 5): the sample is E[x0 | x_1].
+    assert!((1.0 - s.alpha_bar(1)[0]).sqrt() < 0.011);
     assert_eq!(s.alpha_bar(0), [1.0; 6]);
 }
 
@@ -47,7 +49,7 @@ fn rotation_alpha_bar_is_the_squared_cosine_ratio() {
     assert!(close(s.beta(10)[4], 0.999, 1e-12));
     assert!(close(s.alpha_bar(10)[5], 0.001 * f(9.0) / f(0.0), 1e-9));
     // Rotations and translations really differ (compositional schedule): at T rotations are
-    // almost pure noise while translations keep ~1 % of the signal.
+    // almost pure noise while translations keep ~0.4 % of the signal.
     assert!(s.alpha_bar(10)[0] > 100.0 * s.alpha_bar(10)[3]);
     assert!((s.alpha_bar(9)[0] - s.alpha_bar(9)[3]).abs() > 0.01);
 }

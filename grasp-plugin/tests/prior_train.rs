@@ -6,8 +6,8 @@ use std::time::Instant;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::train::train;
 use grasp_plugin::prior::{
-    DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, PointNetConfig, ScoreNet, TrainConfig,
-    TrainReport,
+    DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
+    ScoreNet, TrainConfig, TrainReport,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -78,6 +78,7 @@ fn discriminator_loss_falls() {
         pose_dim: 64,
         head: vec![64, 64],
         kappa: 5.0,
+        local: None,
     };
     let (net, report) = train::<Discriminator>(&data, &config, &tiny_run(8), &scratch("disc")).unwrap();
     let (first, last) = drop_ratio(&report);
@@ -108,6 +109,41 @@ fn dagdiff_score_matching_loss_falls() {
     let (first, last) = drop_ratio(&report);
     eprintln!("dagdiff: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
     assert!(last < 0.7 * first, "loss {first} → {last}");
+}
+
+/// The networks with local surface features train too: the features are computed for the
+/// noisy poses of every batch (after the yaw augmentation) and the losses fall.
+#[test]
+fn networks_with_local_features_train() {
+    let data = box_dataset(4, 512, 64, 5);
+    let local = Some(LocalFeatureConfig::franka_hand(0.03));
+    let run = TrainConfig { yaw_augmentation: true, ..tiny_run(6) };
+    let config = GraspGenConfig { local: local.clone(), ..small_graspgen() };
+    let (_, report) = train::<EpsNet>(&data, &config, &run, &scratch("local-graspgen")).unwrap();
+    let (first, last) = drop_ratio(&report);
+    assert!(last < 0.7 * first, "graspgen loss {first} → {last}");
+    let config = DagDiffConfig {
+        pointnet: PointNetConfig { widths: vec![32, 64] },
+        time_features: 16,
+        time_dim: 32,
+        sample_dim: 64,
+        head: vec![128, 128],
+        local: local.clone(),
+        ..Default::default()
+    };
+    let (_, report) = train::<ScoreNet>(&data, &config, &run, &scratch("local-dagdiff")).unwrap();
+    let (first, last) = drop_ratio(&report);
+    assert!(last < 0.7 * first, "dagdiff loss {first} → {last}");
+    let config = DiscriminatorConfig {
+        pointnet: PointNetConfig { widths: vec![32, 64] },
+        pose_dim: 64,
+        head: vec![64, 64],
+        kappa: 5.0,
+        local,
+    };
+    let (_, report) = train::<Discriminator>(&data, &config, &run, &scratch("local-disc")).unwrap();
+    let (first, last) = drop_ratio(&report);
+    assert!(last < 0.7 * first, "discriminator loss {first} → {last}");
 }
 
 #[test]

@@ -19,8 +19,8 @@ use serde::Serialize;
 use crate::data::training_set::LoadedObject;
 use crate::physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use crate::prior::{
-    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, GraspGenPrior,
-    PriorError,
+    DagDiffConfig, DagDiffPrior, DdpmSchedule, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore,
+    EpsNet, GraspGenConfig, GraspGenPrior, ObjectFrame, PriorError,
 };
 use crate::robot::Gripper;
 
@@ -40,6 +40,9 @@ pub struct SingleArmQuality {
     pub hold_tested_per_object: usize,
     /// Share of tested samples that hold.
     pub hold_rate: f64,
+    /// The ceiling: the same share for the same sampler driven by the exact ε of each object's
+    /// own positives ([`EmpiricalNoise`]), i.e. a network that had learned them perfectly.
+    pub oracle_hold_rate: f64,
     /// Held-out positive grasps.
     pub positives: usize,
     /// Share of them within [`MATCH_DISTANCE`] and [`MATCH_ANGLE`] of a sample.
@@ -61,10 +64,16 @@ pub struct DualArmQuality {
     pub samples_per_object: usize,
     /// Share of sampled pairs that hold with both grippers.
     pub hold_rate: f64,
+    /// The ceiling: the same share for the same sampler driven by the exact score of each
+    /// object's own positive pairs ([`EmpiricalScore`]).
+    pub oracle_hold_rate: f64,
     /// Mean number of modes holding at least 5 % of an object's samples.
     pub mean_modes: f64,
-    /// Per object: id, hold rate, modes.
-    pub per_object: Vec<(String, f64, usize)>,
+    /// Mean number of distinct modes among an object's *holding* pairs (clusters of any size,
+    /// the same clustering): how many different ways of holding the object the samples found.
+    pub mean_holding_modes: f64,
+    /// Per object: id, hold rate, modes (≥ 5 %), distinct holding modes.
+    pub per_object: Vec<(String, f64, usize, usize)>,
 }
 
 /// The single-arm figures on `objects` (held out from training).
@@ -82,6 +91,7 @@ pub fn single_arm_quality(
 ) -> Result<SingleArmQuality, PriorError> {
     let hold = HoldConfig::default();
     let (mut held, mut tested, mut covered, mut positives) = (0usize, 0usize, 0usize, 0usize);
+    let mut oracle_held = 0usize;
     let mut scored: Vec<(f64, bool)> = Vec::new();
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -89,26 +99,38 @@ pub fn single_arm_quality(
         let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let drawn = prior.sample(samples, &mut rng);
         let body = hold_body(o);
-        let poses: Vec<Isometry3<f64>> = drawn.iter().take(hold_samples).map(SE3::to_isometry).collect();
-        let passed = match &body {
-            Some(b) => hold_test_batch(b, gripper, &poses, &hold).into_iter().filter(|r| r.as_ref().is_ok_and(|h| h.success)).count(),
-            None => 0,
+        let count_held = |drawn: &[SE3]| {
+            let poses: Vec<Isometry3<f64>> = drawn.iter().take(hold_samples).map(SE3::to_isometry).collect();
+            match &body {
+                Some(b) => hold_test_batch(b, gripper, &poses, &hold).into_iter().filter(|r| r.as_ref().is_ok_and(|h| h.success)).count(),
+                None => 0,
+            }
         };
+        let poses = drawn.len().min(hold_samples);
+        let passed = count_held(&drawn);
         let gt: Vec<&SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
+        let gt_owned: Vec<SE3> = gt.iter().map(|g| **g).collect();
+        let frame = ObjectFrame::of_cloud(&o.grasps.cloud, config.kappa)?;
+        let schedule = DdpmSchedule::new(&config.schedule);
+        if let Some(oracle) = EmpiricalNoise::new(&gt_owned, &frame, schedule.clone()) {
+            let oracle = GraspGenPrior::with_predictor(oracle, schedule, frame);
+            oracle_held += count_held(&oracle.sample(hold_samples.min(samples), &mut rng));
+        }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
         held += passed;
-        tested += poses.len();
+        tested += poses;
         covered += hit;
         positives += gt.len();
         let conf = discriminator.confidence(disc_config, &o.grasps.cloud, &o.grasps.grasps)?;
         scored.extend(conf.into_iter().zip(o.grasps.labels.iter().copied()));
-        per_object.push((o.id.clone(), ratio(passed, poses.len()), ratio(hit, gt.len())));
+        per_object.push((o.id.clone(), ratio(passed, poses), ratio(hit, gt.len())));
     }
     Ok(SingleArmQuality {
         objects: objects.len(),
         samples_per_object: samples,
         hold_tested_per_object: hold_samples.min(samples),
         hold_rate: ratio(held, tested),
+        oracle_hold_rate: ratio(oracle_held, tested),
         positives,
         coverage: ratio(covered, positives),
         labelled: scored.len(),
@@ -127,32 +149,44 @@ pub fn dual_arm_quality(
     seed: u64,
 ) -> Result<DualArmQuality, PriorError> {
     let hold = HoldConfig::default();
-    let (mut held, mut tested) = (0usize, 0usize);
-    let mut modes_sum = 0usize;
+    let (mut held, mut tested, mut oracle_held) = (0usize, 0usize, 0usize);
+    let (mut modes_sum, mut ways_sum) = (0usize, 0usize);
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
         let prior = DagDiffPrior::new(net, config, &o.grasps.cloud)?;
         let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let pairs = prior.sample(samples, &mut rng);
-        let isos: Vec<[Isometry3<f64>; 2]> = pairs.iter().map(|[a, b]| [a.to_isometry(), b.to_isometry()]).collect();
-        let passed = match hold_body(o) {
-            Some(b) => hold_test_batch_dual(&b, [gripper, gripper], &isos, &hold)
-                .into_iter()
-                .filter(|r| r.as_ref().is_ok_and(|h| h.success))
-                .count(),
-            None => 0,
+        let body = hold_body(o);
+        let holds = |pairs: &[[SE3; 2]]| -> Vec<bool> {
+            let isos: Vec<[Isometry3<f64>; 2]> = pairs.iter().map(|[a, b]| [a.to_isometry(), b.to_isometry()]).collect();
+            match &body {
+                Some(b) => hold_test_batch_dual(b, [gripper, gripper], &isos, &hold)
+                    .into_iter()
+                    .map(|r| r.is_ok_and(|h| h.success))
+                    .collect(),
+                None => vec![false; pairs.len()],
+            }
         };
+        let holding: Vec<[SE3; 2]> = pairs.iter().zip(holds(&pairs)).filter(|(_, h)| *h).map(|(p, _)| *p).collect();
+        if let Some(oracle) = EmpiricalScore::new(&o.grasps.pairs, *prior.frame()) {
+            let oracle = DagDiffPrior::with_predictor(oracle, config, *prior.frame())?;
+            oracle_held += holds(&oracle.sample(samples, &mut rng)).into_iter().filter(|h| *h).count();
+        }
         let modes = count_pair_modes(&pairs, 0.05);
-        held += passed;
-        tested += isos.len();
+        let ways = count_pair_modes(&holding, 0.0);
+        held += holding.len();
+        tested += pairs.len();
         modes_sum += modes;
-        per_object.push((o.id.clone(), ratio(passed, isos.len()), modes));
+        ways_sum += ways;
+        per_object.push((o.id.clone(), ratio(holding.len(), pairs.len()), modes, ways));
     }
     Ok(DualArmQuality {
         objects: objects.len(),
         samples_per_object: samples,
         hold_rate: ratio(held, tested),
+        oracle_hold_rate: ratio(oracle_held, tested),
         mean_modes: if objects.is_empty() { 0.0 } else { modes_sum as f64 / objects.len() as f64 },
+        mean_holding_modes: if objects.is_empty() { 0.0 } else { ways_sum as f64 / objects.len() as f64 },
         per_object,
     })
 }

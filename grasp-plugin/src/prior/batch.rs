@@ -98,6 +98,9 @@ pub struct GraspBatch {
     pub labels: Vec<bool>,
     /// World-frame pairs (pair batches only).
     pub pairs: Vec<[SE3; 2]>,
+    /// Every object's whole cloud, world frame, after augmentation (for local surface queries,
+    /// which need more points than the encoder's sample).
+    pub surfaces: Vec<Vec<[f32; 3]>>,
 }
 
 impl GraspBatch {
@@ -136,6 +139,7 @@ impl GraspBatch {
             grasps: Vec::new(),
             labels: Vec::new(),
             pairs: Vec::new(),
+            surfaces: Vec::with_capacity(shape.objects),
         };
         for _ in 0..shape.objects {
             let drawn = dataset.object(usable[rng.random_range(0..usable.len())]);
@@ -149,6 +153,7 @@ impl GraspBatch {
                 (0..shape.points).map(|_| obj.cloud[rng.random_range(0..obj.cloud.len())]).collect();
             batch.clouds.extend(frame.normalize_cloud(&picked));
             batch.frames.push(frame);
+            batch.surfaces.push(obj.cloud.clone());
             match content {
                 BatchContent::Positives => {
                     let pos: Vec<&SE3> =

@@ -98,11 +98,11 @@ impl LearnedModel for Discriminator {
     fn batch_loss(
         &self,
         batch: &GraspBatch,
-        _config: &DiscriminatorConfig,
+        config: &DiscriminatorConfig,
         _rng: &mut StdRng,
         device: &Device,
     ) -> Tensor<1> {
-        self.loss(batch, device)
+        self.loss(batch, config, device)
     }
 }
 

@@ -7,9 +7,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::PriorError;
+use super::local::LocalFeatureConfig;
 
 /// PointNet object encoder: a shared per-point MLP followed by a max-pool over points.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PointNetConfig {
     /// Output widths of the shared per-point layers (the input width is 3); the last one is the
     /// embedding size. GraspGen's design: 64 → 128 → 256.
@@ -39,6 +41,7 @@ impl PointNetConfig {
 /// The DDPM compositional schedule: scaled-linear betas on translation dimensions, squared-cosine
 /// on rotation dimensions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DdpmScheduleConfig {
     /// Number of diffusion steps `T`, for training and sampling alike.
     pub num_steps: usize,
@@ -54,14 +57,19 @@ pub struct DdpmScheduleConfig {
 
 impl Default for DdpmScheduleConfig {
     fn default() -> Self {
-        // With only 10 steps the betas must be large for ᾱ_T to reach ~0: these give
-        // ᾱ_10 ≈ 0.012 on translations (and ≈ 2e-5 on rotations).
-        Self { num_steps: 10, beta_start: 0.05, beta_end: 0.7, cosine_offset: 0.008, max_beta: 0.999 }
+        // With only 10 steps the last betas must be large for ᾱ_T to reach ~0 (ᾱ_10 ≈ 0.004 on
+        // translations, ≈ 2e-5 on rotations), and the first one small: the sample is the
+        // posterior mean E[x0 | x_1], blurred over √(1 − ᾱ_1). β_1 = 1e-4 blurs translations by
+        // 0.01 scaled units (2 mm at κ = 5). The earlier β_1 = 0.05 blurred them by 4 cm, which
+        // averaged neighbouring grasps into ones that miss: with the exact ε of the held-out
+        // positives (`prior::oracle`) 65 % of samples held, against 88 % with these betas.
+        Self { num_steps: 10, beta_start: 1e-4, beta_end: 0.9, cosine_offset: 0.008, max_beta: 0.999 }
     }
 }
 
 /// GraspGen-style ε-network and sampler.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GraspGenConfig {
     /// Object encoder.
     pub pointnet: PointNetConfig,
@@ -78,6 +86,11 @@ pub struct GraspGenConfig {
     /// Translation scale κ (1/m): a data-set constant that maps object-centred translations
     /// into roughly [−1, 1]; points are scaled by the same κ.
     pub kappa: f64,
+    /// Local surface features at the control points of the pose each noisy sample decodes to,
+    /// fed beside the sample ([`super::local`]); `None` (the default, and what older weight
+    /// files describe) feeds the sample alone.
+    #[serde(default)]
+    pub local: Option<LocalFeatureConfig>,
 }
 
 impl Default for GraspGenConfig {
@@ -90,6 +103,7 @@ impl Default for GraspGenConfig {
             head: vec![512, 512],
             schedule: DdpmScheduleConfig::default(),
             kappa: 5.0,
+            local: None,
         }
     }
 }
@@ -110,12 +124,16 @@ impl GraspGenConfig {
         if !betas_ok(s.beta_start) || !betas_ok(s.beta_end) || !betas_ok(s.max_beta) || s.cosine_offset < 0.0 {
             return Err(PriorError::InvalidConfig("betas must lie in (0, 1) and the cosine offset be ≥ 0".into()));
         }
+        if let Some(local) = &self.local {
+            local.validate()?;
+        }
         positive_scale(self.kappa)
     }
 }
 
 /// Grasp discriminator: object embedding + pose embedding → logit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DiscriminatorConfig {
     /// Object encoder (the discriminator has its own).
     pub pointnet: PointNetConfig,
@@ -125,11 +143,15 @@ pub struct DiscriminatorConfig {
     pub head: Vec<usize>,
     /// Translation scale κ, as for [`GraspGenConfig::kappa`].
     pub kappa: f64,
+    /// Local surface features at the control points, fed beside the pose ([`super::local`]);
+    /// `None` (the default, and what older weight files describe) feeds the pose alone.
+    #[serde(default)]
+    pub local: Option<LocalFeatureConfig>,
 }
 
 impl Default for DiscriminatorConfig {
     fn default() -> Self {
-        Self { pointnet: PointNetConfig::default(), pose_dim: 128, head: vec![256, 256], kappa: 5.0 }
+        Self { pointnet: PointNetConfig::default(), pose_dim: 128, head: vec![256, 256], kappa: 5.0, local: None }
     }
 }
 
@@ -138,12 +160,16 @@ impl DiscriminatorConfig {
     pub fn validate(&self) -> Result<(), PriorError> {
         self.pointnet.validate()?;
         positive_widths(&[self.pose_dim], &self.head)?;
+        if let Some(local) = &self.local {
+            local.validate()?;
+        }
         positive_scale(self.kappa)
     }
 }
 
 /// DAGDiff-style dual-arm score network and annealed Langevin sampler.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DagDiffConfig {
     /// Object encoder.
     pub pointnet: PointNetConfig,
@@ -167,6 +193,11 @@ pub struct DagDiffConfig {
     pub step_scale: f64,
     /// Translation scale κ, as for [`GraspGenConfig::kappa`].
     pub kappa: f64,
+    /// Local surface features at each arm's control points, fed to the network beside the pose
+    /// ([`super::local`]); `None` (the default, and what older weight files describe) feeds
+    /// the pose alone.
+    #[serde(default)]
+    pub local: Option<LocalFeatureConfig>,
 }
 
 impl Default for DagDiffConfig {
@@ -183,6 +214,7 @@ impl Default for DagDiffConfig {
             noise_free_steps: 25,
             step_scale: 0.5,
             kappa: 5.0,
+            local: None,
         }
     }
 }
@@ -204,6 +236,9 @@ impl DagDiffConfig {
         if !(self.step_scale > 0.0 && self.step_scale.is_finite()) {
             return Err(PriorError::InvalidConfig("step_scale must be positive".into()));
         }
+        if let Some(local) = &self.local {
+            local.validate()?;
+        }
         positive_scale(self.kappa)
     }
 }
@@ -220,5 +255,28 @@ fn positive_scale(kappa: f64) -> Result<(), PriorError> {
         Ok(())
     } else {
         Err(PriorError::InvalidConfig(format!("kappa must be positive and finite, got {kappa}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A misspelt or stale field in a configuration file is an error naming it, not silently
+    /// ignored (an ignored `local` once trained a network without the features it asked for).
+    #[test]
+    fn unknown_fields_are_refused_by_name() {
+        let mut value = serde_json::to_value(DagDiffConfig::default()).unwrap();
+        value["locale"] = serde_json::json!(null);
+        let err = serde_json::from_value::<DagDiffConfig>(value).unwrap_err().to_string();
+        assert!(err.contains("locale"), "{err}");
+        let mut value = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        value["schedule"]["beta_begin"] = serde_json::json!(0.1);
+        let err = serde_json::from_value::<GraspGenConfig>(value).unwrap_err().to_string();
+        assert!(err.contains("beta_begin"), "{err}");
+        // Files written before the `local` field existed still load.
+        let mut value = serde_json::to_value(DiscriminatorConfig::default()).unwrap();
+        value.as_object_mut().unwrap().remove("local");
+        assert_eq!(serde_json::from_value::<DiscriminatorConfig>(value).unwrap(), DiscriminatorConfig::default());
     }
 }

@@ -32,6 +32,7 @@ use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 use super::graspgen::read_rows;
 use super::layers::{Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::local::LocalGeometry;
 use super::pointnet::PointNet;
 use super::schedule::VeSchedule;
 
@@ -61,7 +62,7 @@ impl ScoreNet {
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
         let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
-        let sample_embed = seeded_linear(PAIR_FEATURES, config.sample_dim, &mut rng, device);
+        let sample_embed = seeded_linear(pair_width(config), config.sample_dim, &mut rng, device);
         let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
         widths.extend_from_slice(&config.head);
         widths.push(12);
@@ -69,7 +70,7 @@ impl ScoreNet {
     }
 
     /// The scaled score `σ·s` `[n, 12]` for object embeddings `[n|1, E]`, noise features
-    /// `[n|1, F]` and pair features `[n, 24]`.
+    /// `[n|1, F]` and pair features `[n, W]` ([`pair_features`]).
     pub fn forward(&self, object: Tensor<2>, noise: Tensor<2>, pairs: Tensor<2>) -> Tensor<2> {
         let [n, _] = pairs.dims();
         let sample = silu(self.sample_embed.forward(pairs));
@@ -91,27 +92,59 @@ impl ScoreNet {
         device: &Device,
     ) -> Tensor<1> {
         let n = batch.pairs.len();
-        let mut feats = Vec::with_capacity(n * PAIR_FEATURES);
+        let width = pair_width(config);
+        let locals: Vec<Option<LocalGeometry>> = batch
+            .surfaces
+            .iter()
+            .map(|c| {
+                config.local.as_ref().map(|l| {
+                    LocalGeometry::new(c, l)
+                        .expect("the config was validated when the network was built, and batch clouds are finite")
+                })
+            })
+            .collect();
+        let mut feats = Vec::with_capacity(n * width);
         let mut eps = Vec::with_capacity(n * 12);
         let mut log_sigmas = Vec::with_capacity(n);
         let noisy_levels = (schedule.num_steps() - config.noise_free_steps).max(1);
         for (i, pair) in batch.pairs.iter().enumerate() {
-            let frame = &batch.frames[i / batch.grasps_per_object];
+            let object = i / batch.grasps_per_object;
+            let frame = &batch.frames[object];
             let t = config.noise_free_steps + rng.random_range(1..=noisy_levels);
             let sigma = schedule.sigma(t);
-            for arm in pair {
+            let mut noisy = *pair;
+            for (arm, out) in pair.iter().zip(noisy.iter_mut()) {
                 let e: [f64; 6] = std::array::from_fn(|_| StandardNormal.sample(&mut *rng));
-                let noisy = perturb(frame, arm, &e, sigma);
-                feats.extend(frame.pose_features(&noisy));
+                *out = perturb(frame, arm, &e, sigma);
                 eps.extend(e.iter().map(|&v| v as f32));
             }
+            pair_features(frame, locals[object].as_ref(), &noisy, &mut feats);
             log_sigmas.push(sigma.ln());
         }
         let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
         let noise = sinusoidal_rows(&log_sigmas, config.time_features, device);
-        let pred = self.forward(object, noise, matrix(feats, n, PAIR_FEATURES, device));
+        let pred = self.forward(object, noise, matrix(feats, n, width, device));
         let diff = pred + matrix(eps, n, 12, device);
         (diff.clone() * diff).mean()
+    }
+}
+
+/// Width of the network's pair input: both arms' pose features, and their local surface
+/// features when the configuration asks for them.
+pub fn pair_width(config: &DagDiffConfig) -> usize {
+    PAIR_FEATURES + config.local.as_ref().map_or(0, |l| 2 * l.width())
+}
+
+/// Appends the network input of one pair: for each arm its pose features
+/// ([`ObjectFrame::pose_features`]), then for each arm its local surface features.
+pub fn pair_features(frame: &ObjectFrame, local: Option<&LocalGeometry>, pair: &Pair, out: &mut Vec<f32>) {
+    for arm in pair {
+        out.extend(frame.pose_features(arm));
+    }
+    if let Some(local) = local {
+        for arm in pair {
+            local.push_features(arm, out);
+        }
     }
 }
 
@@ -141,6 +174,8 @@ pub struct ConditionedScoreNet {
     net: ScoreNet,
     embedding: Tensor<2>,
     frame: ObjectFrame,
+    local: Option<LocalGeometry>,
+    width: usize,
     time_features: usize,
     device: Device,
 }
@@ -151,8 +186,11 @@ impl ScorePredictor for ConditionedScoreNet {
         if pairs.is_empty() {
             return;
         }
-        let feats: Vec<f32> = pairs.iter().flat_map(|p| p.iter().flat_map(|a| self.frame.pose_features(a))).collect();
-        let x = matrix(feats, pairs.len(), PAIR_FEATURES, &self.device);
+        let mut feats = Vec::with_capacity(pairs.len() * self.width);
+        for pair in pairs {
+            pair_features(&self.frame, self.local.as_ref(), pair, &mut feats);
+        }
+        let x = matrix(feats, pairs.len(), self.width, &self.device);
         let noise = sinusoidal_row(sigma.ln(), self.time_features, &self.device);
         let scaled = self.net.forward(self.embedding.clone(), noise, x);
         out.extend(read_rows::<12>(scaled).into_iter().map(|r| r.map(|v| v / sigma)));
@@ -180,7 +218,9 @@ impl DagDiffPrior<ConditionedScoreNet> {
         let points =
             Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
         let embedding = net.encoder.forward(points);
-        let predictor = ConditionedScoreNet { net, embedding, frame, time_features: config.time_features, device };
+        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
+        let width = pair_width(config);
+        let predictor = ConditionedScoreNet { net, embedding, frame, local, width, time_features: config.time_features, device };
         Ok(Self { predictor, schedule: VeSchedule::new(config), frame, step_scale: config.step_scale })
     }
 }

@@ -17,9 +17,10 @@ use rand::rngs::StdRng;
 use super::batch::GraspBatch;
 use super::config::DiscriminatorConfig;
 use super::error::PriorError;
-use super::frame::{ObjectFrame, POSE_FEATURES};
+use super::frame::ObjectFrame;
 use super::graspgen::read_rows;
 use super::layers::{Mlp, matrix, repeat_rows, seeded_linear};
+use super::local::{LocalGeometry, pose_input_width, push_pose_input};
 use super::pointnet::PointNet;
 
 /// The discriminator network.
@@ -39,15 +40,15 @@ impl Discriminator {
         config.validate()?;
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
-        let pose_embed = seeded_linear(POSE_FEATURES, config.pose_dim, &mut rng, device);
+        let pose_embed = seeded_linear(pose_input_width(config.local.as_ref()), config.pose_dim, &mut rng, device);
         let mut widths = vec![config.pointnet.embedding_dim() + config.pose_dim];
         widths.extend_from_slice(&config.head);
         widths.push(1);
         Ok(Self { encoder, pose_embed, head: Mlp::new(&widths, &mut rng, device) })
     }
 
-    /// Logits `[n, 1]` for object embeddings `[n, E]` (or `[1, E]`, broadcast) and pose features
-    /// `[n, 12]`.
+    /// Logits `[n, 1]` for object embeddings `[n, E]` (or `[1, E]`, broadcast) and pose inputs
+    /// `[n, W]` ([`push_pose_input`]).
     pub fn forward(&self, object: Tensor<2>, poses: Tensor<2>) -> Tensor<2> {
         let [n, _] = poses.dims();
         let [_, e] = object.dims();
@@ -57,15 +58,27 @@ impl Discriminator {
 
     /// Mean binary cross-entropy of the batch's labelled grasps, written with `log σ` for
     /// numerical stability: `−[y log σ(z) + (1 − y) log σ(−z)]`.
-    pub fn loss(&self, batch: &GraspBatch, device: &Device) -> Tensor<1> {
+    pub fn loss(&self, batch: &GraspBatch, config: &DiscriminatorConfig, device: &Device) -> Tensor<1> {
         let n = batch.grasps.len();
-        let mut feats = Vec::with_capacity(n * POSE_FEATURES);
+        let width = pose_input_width(config.local.as_ref());
+        let locals: Vec<Option<LocalGeometry>> = batch
+            .surfaces
+            .iter()
+            .map(|c| {
+                config.local.as_ref().map(|l| {
+                    LocalGeometry::new(c, l)
+                        .expect("the config was validated when the network was built, and batch clouds are finite")
+                })
+            })
+            .collect();
+        let mut feats = Vec::with_capacity(n * width);
         for (i, pose) in batch.grasps.iter().enumerate() {
-            feats.extend(batch.frames[i / batch.grasps_per_object].pose_features(pose));
+            let object = i / batch.grasps_per_object;
+            push_pose_input(&batch.frames[object], locals[object].as_ref(), pose, &mut feats);
         }
         let y: Vec<f32> = batch.labels.iter().map(|&l| if l { 1.0 } else { 0.0 }).collect();
         let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
-        let z = self.forward(object, matrix(feats, n, POSE_FEATURES, device));
+        let z = self.forward(object, matrix(feats, n, width, device));
         let y = matrix(y, n, 1, device);
         let ll = y.clone() * log_sigmoid(z.clone()) + (y.neg() + 1.0) * log_sigmoid(z.neg());
         ll.mean().neg()
@@ -87,8 +100,13 @@ impl Discriminator {
         let points =
             Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
         let object = net.encoder.forward(points);
-        let feats: Vec<f32> = grasps.iter().flat_map(|g| frame.pose_features(g)).collect();
-        let p = sigmoid(net.forward(object, matrix(feats, grasps.len(), POSE_FEATURES, &device)));
+        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
+        let width = pose_input_width(config.local.as_ref());
+        let mut feats = Vec::with_capacity(grasps.len() * width);
+        for g in grasps {
+            push_pose_input(&frame, local.as_ref(), g, &mut feats);
+        }
+        let p = sigmoid(net.forward(object, matrix(feats, grasps.len(), width, &device)));
         Ok(read_rows::<1>(p).into_iter().map(|r| r[0]).collect())
     }
 }

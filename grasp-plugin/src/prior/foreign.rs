@@ -420,7 +420,7 @@ mod tests {
     }
 
     fn tiny_discriminator() -> DiscriminatorConfig {
-        DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![8, 16] }, pose_dim: 8, head: vec![16], kappa: 5.0 }
+        DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![8, 16] }, pose_dim: 8, head: vec![16], kappa: 5.0, local: None }
     }
 
     /// The model's parameters in PyTorch layout (`[out, in]` linear weights), under our names.

@@ -25,6 +25,7 @@ use super::config::GraspGenConfig;
 use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::layers::{Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::local::{LocalFeatureConfig, LocalGeometry};
 use super::pointnet::PointNet;
 use super::schedule::DdpmSchedule;
 
@@ -51,7 +52,7 @@ impl EpsNet {
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
         let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
-        let sample_embed = seeded_linear(6, config.sample_dim, &mut rng, device);
+        let sample_embed = seeded_linear(sample_width(config), config.sample_dim, &mut rng, device);
         let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
         widths.extend_from_slice(&config.head);
         widths.push(6);
@@ -60,7 +61,8 @@ impl EpsNet {
     }
 
     /// ε̂ for `n` samples: `object` is `[n, E]` (or `[1, E]`, broadcast), `time` the sinusoidal
-    /// features `[n, F]` (or `[1, F]`), `x` the noisy charts `[n, 6]`.
+    /// features `[n, F]` (or `[1, F]`), `x` the noisy charts `[n, 6]`, each followed by its
+    /// local surface features when the configuration has them ([`push_sample_input`]).
     pub fn forward(&self, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
         let [n, _] = x.dims();
         let sample = silu(self.sample_embed.forward(x));
@@ -83,25 +85,54 @@ impl EpsNet {
         device: &Device,
     ) -> Tensor<1> {
         let n = batch.grasps.len();
-        let mut xt = Vec::with_capacity(n * 6);
+        let width = sample_width(config);
+        let locals: Vec<Option<LocalGeometry>> = batch
+            .surfaces
+            .iter()
+            .map(|c| {
+                config.local.as_ref().map(|l| {
+                    LocalGeometry::new(c, l)
+                        .expect("the config was validated when the network was built, and batch clouds are finite")
+                })
+            })
+            .collect();
+        let mut xt = Vec::with_capacity(n * width);
         let mut eps = Vec::with_capacity(n * 6);
         let mut levels = Vec::with_capacity(n);
         for (i, pose) in batch.grasps.iter().enumerate() {
-            let x0 = batch.frames[i / batch.grasps_per_object].encode(pose);
+            let object = i / batch.grasps_per_object;
+            let frame = &batch.frames[object];
+            let x0 = frame.encode(pose);
             let t = rng.random_range(1..=schedule.num_steps());
             let ab = schedule.alpha_bar(t);
-            for d in 0..6 {
+            let noisy = Vector6::from_fn(|d, _| {
                 let e: f64 = StandardNormal.sample(&mut *rng);
-                xt.push((ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e) as f32);
                 eps.push(e as f32);
-            }
+                ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
+            });
+            push_sample_input(frame, locals[object].as_ref(), &noisy, &mut xt);
             levels.push(t as f64);
         }
         let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
         let time = sinusoidal_rows(&levels, config.time_features, device);
-        let pred = self.forward(object, time, matrix(xt, n, 6, device));
+        let pred = self.forward(object, time, matrix(xt, n, width, device));
         let diff = pred - matrix(eps, n, 6, device);
         (diff.clone() * diff).mean()
+    }
+}
+
+/// Width of the network's sample input: the chart (6), then the local surface features of the
+/// pose it decodes to when the configuration asks for them.
+pub fn sample_width(config: &GraspGenConfig) -> usize {
+    6 + config.local.as_ref().map_or(0, LocalFeatureConfig::width)
+}
+
+/// Appends the network input of one noisy chart vector `x`: `x` itself, then (with `local`) the
+/// local surface features of the pose `x` decodes to.
+pub fn push_sample_input(frame: &ObjectFrame, local: Option<&LocalGeometry>, x: &Vector6<f64>, out: &mut Vec<f32>) {
+    out.extend(x.iter().map(|&v| v as f32));
+    if let Some(local) = local {
+        local.push_features(&frame.decode(x), out);
     }
 }
 
@@ -117,17 +148,28 @@ pub trait NoisePredictor {
 pub struct ConditionedEpsNet {
     net: EpsNet,
     embedding: Tensor<2>,
+    frame: ObjectFrame,
+    local: Option<LocalGeometry>,
+    width: usize,
     time_features: usize,
     device: Device,
 }
 
 impl ConditionedEpsNet {
-    /// Runs the encoder on the normalised cloud (`[P·3]`, row-major) once.
-    pub fn new(net: EpsNet, config: &GraspGenConfig, normalized_cloud: Vec<f32>, device: &Device) -> Self {
-        let p = normalized_cloud.len() / 3;
-        let points = Tensor::<3>::from_data(TensorData::new(normalized_cloud, [1, p, 3]), device);
+    /// Runs the encoder once on `cloud` (world frame) normalised by `frame`, and indexes the
+    /// cloud for the local features when the configuration has them.
+    pub fn new(
+        net: EpsNet,
+        config: &GraspGenConfig,
+        frame: ObjectFrame,
+        cloud: &[[f32; 3]],
+        device: &Device,
+    ) -> Result<Self, PriorError> {
+        let points = Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), device);
         let embedding = net.encoder.forward(points);
-        Self { net, embedding, time_features: config.time_features, device: device.clone() }
+        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
+        let width = sample_width(config);
+        Ok(Self { net, embedding, frame, local, width, time_features: config.time_features, device: device.clone() })
     }
 }
 
@@ -137,8 +179,11 @@ impl NoisePredictor for ConditionedEpsNet {
         if xs.is_empty() {
             return;
         }
-        let flat: Vec<f32> = xs.iter().flat_map(|x| x.iter().map(|&v| v as f32)).collect();
-        let x = matrix(flat, xs.len(), 6, &self.device);
+        let mut flat = Vec::with_capacity(xs.len() * self.width);
+        for x in xs {
+            push_sample_input(&self.frame, self.local.as_ref(), x, &mut flat);
+        }
+        let x = matrix(flat, xs.len(), self.width, &self.device);
         let time = sinusoidal_row(t as f64, self.time_features, &self.device);
         let eps = self.net.forward(self.embedding.clone(), time, x);
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
@@ -192,7 +237,7 @@ impl GraspGenPrior<ConditionedEpsNet> {
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
         let device = super::inference_device();
         let net = net.valid().no_grad();
-        let predictor = ConditionedEpsNet::new(net, config, frame.normalize_cloud(cloud), &device);
+        let predictor = ConditionedEpsNet::new(net, config, frame, cloud, &device)?;
         Ok(Self { predictor, schedule: DdpmSchedule::new(&config.schedule), frame })
     }
 }

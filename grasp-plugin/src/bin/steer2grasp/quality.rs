@@ -51,26 +51,33 @@ pub struct QualityArgs {
     /// Seed of clouds and samples.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Measure on the training objects instead of the held-out ones (a prior that fails there
+    /// too is under-fitted, not failing to generalise).
+    #[arg(long)]
+    on_training_objects: bool,
 }
 
 /// Runs `steer2grasp prior-quality`.
 pub fn quality(args: &QualityArgs) -> Result<(), String> {
+    let split = if args.on_training_objects { Split::Train } else { Split::Validation };
+    let which = if args.on_training_objects { "training" } else { "held-out" };
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let gripper = Gripper::franka_hand();
     let mut report = serde_json::Map::new();
     if let Some(dir) = &args.single {
         let started = Instant::now();
-        let objects = load_folder(dir, Split::Validation, args.cloud_points, args.seed).map_err(|e| e.to_string())?;
+        let objects = load_folder(dir, split, args.cloud_points, args.seed).map_err(|e| e.to_string())?;
         let (net, config) = Weights::from_option(args.graspgen_weights.as_deref()).load::<EpsNet>().map_err(|e| e.to_string())?;
         let (disc, dconfig) =
             Weights::from_option(args.discriminator_weights.as_deref()).load::<Discriminator>().map_err(|e| e.to_string())?;
         let q = single_arm_quality(&objects, &net, &config, &disc, &dconfig, &gripper, args.samples, args.hold_samples, args.seed)
             .map_err(|e| e.to_string())?;
         println!(
-            "single arm, {} held-out objects: hold {:.1} % of {} samples, coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
+            "single arm, {} {which} objects: hold {:.1} % of {} samples (oracle {:.1} %), coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
             q.objects,
             100.0 * q.hold_rate,
             q.objects * q.hold_tested_per_object,
+            100.0 * q.oracle_hold_rate,
             100.0 * q.coverage,
             q.positives,
             q.auc,
@@ -88,15 +95,17 @@ pub fn quality(args: &QualityArgs) -> Result<(), String> {
     }
     if let Some(dir) = &args.dual {
         let started = Instant::now();
-        let objects = load_folder(dir, Split::Validation, args.cloud_points, args.seed).map_err(|e| e.to_string())?;
+        let objects = load_folder(dir, split, args.cloud_points, args.seed).map_err(|e| e.to_string())?;
         let (net, config) = Weights::from_option(args.dagdiff_weights.as_deref()).load::<ScoreNet>().map_err(|e| e.to_string())?;
         let q = dual_arm_quality(&objects, &net, &config, &gripper, args.dual_samples, args.seed).map_err(|e| e.to_string())?;
         println!(
-            "dual arm, {} held-out objects: hold {:.1} % of {} pairs, {:.1} modes per object on average ({:.0} s)",
+            "dual arm, {} {which} objects: hold {:.1} % of {} pairs (oracle {:.1} %), {:.1} modes (≥ 5 % of samples) and {:.1} distinct holding modes per object ({:.0} s)",
             q.objects,
             100.0 * q.hold_rate,
             q.objects * q.samples_per_object,
+            100.0 * q.oracle_hold_rate,
             q.mean_modes,
+            q.mean_holding_modes,
             started.elapsed().as_secs_f64()
         );
         if let Some(o) = objects.iter().max_by_key(|o| o.grasps.pairs.len()) {

@@ -1,0 +1,185 @@
+//! Exact denoisers of a finite set of grasps: the priors a network would be if it had learned
+//! the smoothed empirical distribution of those grasps perfectly.
+//!
+//! They answer "how good can a learned prior be, through this sampler and this hold test?":
+//! `steer2grasp prior-quality` runs the same samplers with these predictors built from each
+//! held-out object's own ground-truth grasps, which gives the ceiling the networks are measured
+//! against (and separates a sampler or protocol problem from a network problem).
+//!
+//! * [`EmpiricalNoise`] (single arm): for data `x0_i` in the GraspGen chart and the DDPM noising
+//!   `x_t = √ᾱ x0 + √(1−ᾱ) ε` (per dimension), the posterior over which `x0_i` produced `x_t`
+//!   has weights `w_i ∝ exp(−Σ_d (x_d − √ᾱ_d x0_{i,d})² / 2(1−ᾱ_d))`; the exact ε prediction is
+//!   `(x_t − √ᾱ Σ w_i x0_i) / √(1−ᾱ)`.
+//! * [`EmpiricalScore`] (dual arm): for pairs `μ_i` and the VE noising of the chart
+//!   `[t1, ω1, t2, ω2]`, with `δ_i` the tangent from the state to `μ_i` (κ-scaled translation
+//!   difference, left rotation `Log(R_i Rᵀ)`), the score is `Σ w_i δ_i / σ²` with
+//!   `w_i ∝ exp(−‖δ_i‖² / 2σ²)` (exact in the chart, to first order on the rotation group).
+
+use manifolds::{LieGroup, SE3};
+use nalgebra::Vector6;
+
+use super::dagdiff::{Pair, ScorePredictor};
+use super::frame::ObjectFrame;
+use super::graspgen::NoisePredictor;
+use super::schedule::DdpmSchedule;
+
+/// Softmax weights of log-weights (the largest subtracted first, so nothing overflows).
+fn softmax(logw: &[f64]) -> Vec<f64> {
+    let max = logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let w: Vec<f64> = logw.iter().map(|l| (l - max).exp()).collect();
+    let total: f64 = w.iter().sum();
+    w.into_iter().map(|v| v / total).collect()
+}
+
+/// The exact ε predictor of the empirical distribution of some single-arm grasps.
+#[derive(Clone, Debug)]
+pub struct EmpiricalNoise {
+    data: Vec<Vector6<f64>>,
+    schedule: DdpmSchedule,
+}
+
+impl EmpiricalNoise {
+    /// The predictor for `grasps` (world frame) in `frame`'s chart under `schedule`.
+    /// `None` when `grasps` is empty (the empirical distribution does not exist).
+    pub fn new(grasps: &[SE3], frame: &ObjectFrame, schedule: DdpmSchedule) -> Option<Self> {
+        if grasps.is_empty() {
+            return None;
+        }
+        Some(Self { data: grasps.iter().map(|g| frame.encode(g)).collect(), schedule })
+    }
+}
+
+impl NoisePredictor for EmpiricalNoise {
+    fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
+        out.clear();
+        let ab = self.schedule.alpha_bar(t);
+        let (sa, sv): ([f64; 6], [f64; 6]) = (ab.map(f64::sqrt), ab.map(|a| (1.0 - a).max(1e-12).sqrt()));
+        for x in xs {
+            let logw: Vec<f64> = self
+                .data
+                .iter()
+                .map(|x0| -(0..6).map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2)).sum::<f64>() / 2.0)
+                .collect();
+            let w = softmax(&logw);
+            let mean: Vector6<f64> = self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum();
+            out.push(Vector6::from_fn(|d, _| (x[d] - sa[d] * mean[d]) / sv[d]));
+        }
+    }
+}
+
+/// The exact score of the σ-smoothed empirical distribution of some grasp pairs.
+#[derive(Clone, Debug)]
+pub struct EmpiricalScore {
+    pairs: Vec<Pair>,
+    frame: ObjectFrame,
+}
+
+impl EmpiricalScore {
+    /// The score of `pairs` (world frame) in `frame`'s chart. Both arm orders of every pair are
+    /// included (the two arms are interchangeable). `None` when `pairs` is empty.
+    pub fn new(pairs: &[Pair], frame: ObjectFrame) -> Option<Self> {
+        if pairs.is_empty() {
+            return None;
+        }
+        let pairs = pairs.iter().flat_map(|[a, b]| [[*a, *b], [*b, *a]]).collect();
+        Some(Self { pairs, frame })
+    }
+
+    /// The chart tangent `[κ(t_i − t), Log(R_i Rᵀ)]` from `from` to `to`.
+    fn tangent(&self, from: &SE3, to: &SE3) -> [f64; 6] {
+        let dt = (to.translation - from.translation) * self.frame.kappa;
+        let dr = (to.rotation * from.rotation.inverse()).log();
+        [dt.x, dt.y, dt.z, dr.x, dr.y, dr.z]
+    }
+}
+
+impl ScorePredictor for EmpiricalScore {
+    fn predict_score(&self, _t: usize, sigma: f64, pairs: &[Pair], out: &mut Vec<[f64; 12]>) {
+        out.clear();
+        let var = sigma * sigma;
+        for x in pairs {
+            let deltas: Vec<[f64; 12]> = self
+                .pairs
+                .iter()
+                .map(|mu| {
+                    let (a, b) = (self.tangent(&x[0], &mu[0]), self.tangent(&x[1], &mu[1]));
+                    std::array::from_fn(|d| if d < 6 { a[d] } else { b[d - 6] })
+                })
+                .collect();
+            let logw: Vec<f64> = deltas.iter().map(|d| -d.iter().map(|v| v * v).sum::<f64>() / (2.0 * var)).collect();
+            let w = softmax(&logw);
+            let mut s = [0.0; 12];
+            for (d, w) in deltas.iter().zip(&w) {
+                for k in 0..12 {
+                    s[k] += w * d[k] / var;
+                }
+            }
+            out.push(s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prior::config::{DagDiffConfig, DdpmScheduleConfig};
+    use crate::prior::{DagDiffPrior, GraspGenPrior};
+    use manifolds::SO3;
+    use nalgebra::Vector3;
+    use rand::SeedableRng;
+    use rand::rngs::StdRng;
+
+    fn frame() -> ObjectFrame {
+        ObjectFrame::of_cloud(&[[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]], 5.0).unwrap()
+    }
+
+    fn grasp(x: f64, yaw: f64) -> SE3 {
+        SE3::new(SO3::exp(&Vector3::new(0.0, 0.0, yaw)), Vector3::new(x, 0.02, 0.1))
+    }
+
+    fn error(a: &SE3, b: &SE3) -> f64 {
+        (a.translation - b.translation).norm() + (a.rotation.inverse() * b.rotation).log().norm()
+    }
+
+    /// The DDPM chain driven by the exact ε of two grasps ends on one of them (its last step is
+    /// noise-free and the posterior is then a point mass), and reaches both over many samples.
+    #[test]
+    fn ddpm_with_the_empirical_noise_lands_on_the_data() {
+        let data = [grasp(0.0, 0.3), grasp(0.08, -1.0)];
+        let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
+        let oracle = EmpiricalNoise::new(&data, &frame(), schedule.clone()).unwrap();
+        let prior = GraspGenPrior::with_predictor(oracle, schedule, frame());
+        let samples = prior.sample(200, &mut StdRng::seed_from_u64(1));
+        let mut hits = [0usize; 2];
+        for s in &samples {
+            let (e0, e1) = (error(s, &data[0]), error(s, &data[1]));
+            assert!(e0.min(e1) < 1e-3, "sample {s:?} is {e0} / {e1} from the data");
+            hits[usize::from(e1 < e0)] += 1;
+        }
+        // Each mode has prior mass 1/2: below 50 of 200 would be a > 7 σ binomial deviation.
+        assert!(hits.iter().all(|&h| h > 50), "{hits:?}");
+    }
+
+    /// Annealed Langevin with the exact score of one pair ends within the σ_min blur of it, in
+    /// either arm order.
+    #[test]
+    fn langevin_with_the_empirical_score_lands_on_the_pair() {
+        let pair = [grasp(-0.3, 0.2), grasp(0.3, 2.5)];
+        let config = DagDiffConfig { kappa: 5.0, ..DagDiffConfig::default() };
+        let oracle = EmpiricalScore::new(&[pair], frame()).unwrap();
+        let prior = DagDiffPrior::with_predictor(oracle, &config, frame()).unwrap();
+        for s in prior.sample(20, &mut StdRng::seed_from_u64(2)) {
+            let straight = error(&s[0], &pair[0]) + error(&s[1], &pair[1]);
+            let swapped = error(&s[0], &pair[1]) + error(&s[1], &pair[0]);
+            // σ_min = 0.01: the chain's last noise is a few σ_min, far below 0.05.
+            assert!(straight.min(swapped) < 0.05, "{straight} / {swapped}");
+        }
+    }
+
+    #[test]
+    fn empty_data_has_no_oracle() {
+        let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
+        assert!(EmpiricalNoise::new(&[], &frame(), schedule).is_none());
+        assert!(EmpiricalScore::new(&[], frame()).is_none());
+    }
+}
