@@ -16,7 +16,9 @@ fn main() {
     let top_down = |pose: &Isometry3<f64>| (pose.rotation * Vector3::z()).dot(&-Vector3::z());
 
     let plain = Steer2Grasp::single(scene.clone()).method(Method::Fk);
-    let custom = plain.clone().reward_term("top_down", 1.5, top_down);
+    // The weight sets the trade-off: the term competes with the feasibility terms, so a strong
+    // preference buys more top-down grasps at the price of some feasible ones (both printed).
+    let custom = plain.clone().reward_term("top_down", 3.0, top_down);
 
     for (name, run) in [("feasibility only", plain), ("+ top-down term", custom)] {
         let out = run.run(seed).unwrap_or_else(|e| steer2grasp_examples::fail(e));

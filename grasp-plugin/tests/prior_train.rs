@@ -27,6 +27,27 @@ fn small_graspgen() -> GraspGenConfig {
     }
 }
 
+fn small_dagdiff() -> DagDiffConfig {
+    DagDiffConfig {
+        pointnet: PointNetConfig { widths: vec![32, 64] },
+        time_features: 16,
+        time_dim: 32,
+        sample_dim: 64,
+        head: vec![128, 128],
+        ..Default::default()
+    }
+}
+
+fn small_discriminator() -> DiscriminatorConfig {
+    DiscriminatorConfig {
+        pointnet: PointNetConfig { widths: vec![32, 64] },
+        pose_dim: 64,
+        head: vec![64, 64],
+        kappa: 5.0,
+        local: None,
+    }
+}
+
 fn tiny_run(epochs: usize) -> TrainConfig {
     TrainConfig {
         seed: 7,
@@ -73,13 +94,7 @@ fn graspgen_loss_falls_and_the_run_files_appear() {
 #[test]
 fn discriminator_loss_falls() {
     let data = box_dataset(4, 512, 64, 2);
-    let config = DiscriminatorConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
-        pose_dim: 64,
-        head: vec![64, 64],
-        kappa: 5.0,
-        local: None,
-    };
+    let config = small_discriminator();
     let (net, report) = train::<Discriminator>(&data, &config, &tiny_run(8), &scratch("disc")).unwrap();
     let (first, last) = drop_ratio(&report);
     eprintln!("discriminator: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
@@ -97,14 +112,7 @@ fn discriminator_loss_falls() {
 #[test]
 fn dagdiff_score_matching_loss_falls() {
     let data = box_dataset(4, 512, 64, 3);
-    let config = DagDiffConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
-        time_features: 16,
-        time_dim: 32,
-        sample_dim: 64,
-        head: vec![128, 128],
-        ..Default::default()
-    };
+    let config = small_dagdiff();
     let (_net, report) = train::<ScoreNet>(&data, &config, &tiny_run(8), &scratch("dagdiff")).unwrap();
     let (first, last) = drop_ratio(&report);
     eprintln!("dagdiff: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
@@ -122,25 +130,11 @@ fn networks_with_local_features_train() {
     let (_, report) = train::<EpsNet>(&data, &config, &run, &scratch("local-graspgen")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "graspgen loss {first} → {last}");
-    let config = DagDiffConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
-        time_features: 16,
-        time_dim: 32,
-        sample_dim: 64,
-        head: vec![128, 128],
-        local: local.clone(),
-        ..Default::default()
-    };
+    let config = DagDiffConfig { local: local.clone(), ..small_dagdiff() };
     let (_, report) = train::<ScoreNet>(&data, &config, &run, &scratch("local-dagdiff")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "dagdiff loss {first} → {last}");
-    let config = DiscriminatorConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
-        pose_dim: 64,
-        head: vec![64, 64],
-        kappa: 5.0,
-        local,
-    };
+    let config = DiscriminatorConfig { local, ..small_discriminator() };
     let (_, report) = train::<Discriminator>(&data, &config, &run, &scratch("local-disc")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "discriminator loss {first} → {last}");

@@ -1,8 +1,13 @@
 //! The engine allocates per run and per resampling event (the genealogy it returns), never per
 //! particle per step: with a counting global allocator, the number of allocations of a run must
 //! not depend on the number of particles.
+//!
+//! Only allocations of the thread running the engine are counted: the allocator is global, and
+//! the test harness's own threads allocate now and then (under load a run once counted 4 more
+//! allocations for the larger population, none of them the engine's).
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rand::rngs::StdRng;
@@ -13,16 +18,28 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether allocations of this thread are counted (a const-initialised `Cell`, so reading it
+    /// never allocates).
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -57,8 +74,11 @@ fn allocations_of_a_run(n: usize, schedule: Schedule) -> usize {
     let smc = Smc::new(&Drift, &reward, SmcConfig::new(n, 1.0, schedule));
     let mut rng = StdRng::seed_from_u64(0);
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let out = smc.run(&mut rng).unwrap();
+    COUNTED.with(|c| c.set(true));
+    let out = smc.run(&mut rng);
+    COUNTED.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let out = out.unwrap();
     drop(out);
     after - before
 }

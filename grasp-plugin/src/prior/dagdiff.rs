@@ -93,16 +93,7 @@ impl ScoreNet {
     ) -> Tensor<1> {
         let n = batch.pairs.len();
         let width = pair_width(config);
-        let locals: Vec<Option<LocalGeometry>> = batch
-            .surfaces
-            .iter()
-            .map(|c| {
-                config.local.as_ref().map(|l| {
-                    LocalGeometry::new(c, l)
-                        .expect("the config was validated when the network was built, and batch clouds are finite")
-                })
-            })
-            .collect();
+        let locals = LocalGeometry::for_batch(batch, config.local.as_ref());
         let mut feats = Vec::with_capacity(n * width);
         let mut eps = Vec::with_capacity(n * 12);
         let mut log_sigmas = Vec::with_capacity(n);

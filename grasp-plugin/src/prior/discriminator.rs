@@ -61,16 +61,7 @@ impl Discriminator {
     pub fn loss(&self, batch: &GraspBatch, config: &DiscriminatorConfig, device: &Device) -> Tensor<1> {
         let n = batch.grasps.len();
         let width = pose_input_width(config.local.as_ref());
-        let locals: Vec<Option<LocalGeometry>> = batch
-            .surfaces
-            .iter()
-            .map(|c| {
-                config.local.as_ref().map(|l| {
-                    LocalGeometry::new(c, l)
-                        .expect("the config was validated when the network was built, and batch clouds are finite")
-                })
-            })
-            .collect();
+        let locals = LocalGeometry::for_batch(batch, config.local.as_ref());
         let mut feats = Vec::with_capacity(n * width);
         for (i, pose) in batch.grasps.iter().enumerate() {
             let object = i / batch.grasps_per_object;

@@ -86,16 +86,7 @@ impl EpsNet {
     ) -> Tensor<1> {
         let n = batch.grasps.len();
         let width = sample_width(config);
-        let locals: Vec<Option<LocalGeometry>> = batch
-            .surfaces
-            .iter()
-            .map(|c| {
-                config.local.as_ref().map(|l| {
-                    LocalGeometry::new(c, l)
-                        .expect("the config was validated when the network was built, and batch clouds are finite")
-                })
-            })
-            .collect();
+        let locals = LocalGeometry::for_batch(batch, config.local.as_ref());
         let mut xt = Vec::with_capacity(n * width);
         let mut eps = Vec::with_capacity(n * 6);
         let mut levels = Vec::with_capacity(n);

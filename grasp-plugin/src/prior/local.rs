@@ -23,6 +23,7 @@ use manifolds::{LieGroup, SE3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::batch::GraspBatch;
 use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 
@@ -111,6 +112,25 @@ impl LocalGeometry {
     /// Features per pose.
     pub fn width(&self) -> usize {
         FEATURES_PER_POINT * self.control_points.len()
+    }
+
+    /// One index per object of a training batch (over its whole cloud, after augmentation), or
+    /// none at all when `config` is `None`.
+    ///
+    /// # Panics
+    /// If `config` is invalid or a batch cloud has a non-finite point: the networks validate
+    /// their configuration when they are built and batches are drawn from validated clouds, so
+    /// either would be a bug here, not bad input.
+    pub fn for_batch(batch: &GraspBatch, config: Option<&LocalFeatureConfig>) -> Vec<Option<Self>> {
+        batch
+            .surfaces
+            .iter()
+            .map(|c| {
+                config.map(|l| {
+                    Self::new(c, l).expect("the config was validated when the network was built, and batch clouds are finite")
+                })
+            })
+            .collect()
     }
 
     /// Appends the features of `pose` (gripper frame in the world) to `out`.
