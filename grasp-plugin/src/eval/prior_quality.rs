@@ -19,8 +19,8 @@ use serde::Serialize;
 use crate::data::training_set::LoadedObject;
 use crate::physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use crate::prior::{
-    DagDiffConfig, DagDiffPrior, DdpmSchedule, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore,
-    EpsNet, GraspGenConfig, GraspGenPrior, ObjectFrame, PriorError,
+    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore, EpsNet,
+    GraspGenConfig, GraspGenPrior, PriorError,
 };
 use crate::robot::Gripper;
 
@@ -108,12 +108,9 @@ pub fn single_arm_quality(
         };
         let poses = drawn.len().min(hold_samples);
         let passed = count_held(&drawn);
-        let gt: Vec<&SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
-        let gt_owned: Vec<SE3> = gt.iter().map(|g| **g).collect();
-        let frame = ObjectFrame::of_cloud(&o.grasps.cloud, config.kappa)?;
-        let schedule = DdpmSchedule::new(&config.schedule);
-        if let Some(oracle) = EmpiricalNoise::new(&gt_owned, &frame, schedule.clone()) {
-            let oracle = GraspGenPrior::with_predictor(oracle, schedule, frame);
+        let gt: Vec<SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| *g).collect();
+        if let Some(oracle) = EmpiricalNoise::new(&gt, prior.frame(), prior.schedule().clone()) {
+            let oracle = GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame());
             oracle_held += count_held(&oracle.sample(hold_samples.min(samples), &mut rng));
         }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();

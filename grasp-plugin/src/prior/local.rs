@@ -136,6 +136,7 @@ impl LocalGeometry {
     /// Appends the features of `pose` (gripper frame in the world) to `out`.
     pub fn push_features(&self, pose: &SE3, out: &mut Vec<f32>) {
         let r2 = self.radius * self.radius;
+        let to_gripper = pose.rotation.inverse();
         for c in &self.control_points {
             let q = pose.rotation.act(c) + pose.translation;
             let (cx, cy, cz) = cell_of(&q, self.radius);
@@ -156,7 +157,7 @@ impl LocalGeometry {
                     }
                 }
             }
-            let offset = pose.rotation.inverse().act(&(sum / weight.max(1.0))) / self.radius;
+            let offset = to_gripper.act(&(sum / weight.max(1.0))) / self.radius;
             out.extend([offset.x as f32, offset.y as f32, offset.z as f32, (weight / 4.0).tanh() as f32]);
         }
     }
