@@ -237,6 +237,22 @@ mod tests {
     use super::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
+    /// Dual-arm objects 55–59 of the seed-0 run are the ones a 160-object run was generating
+    /// when parry's V-HACD panicked inside its own convex hull and took the whole run down. Their
+    /// physics bodies must now build (the failed voxelisation is retried at another resolution).
+    #[test]
+    fn the_objects_that_crashed_the_decomposition_now_build() {
+        use crate::object::Object;
+        use crate::physics::{HoldObject, MeshMode};
+        for i in 55..60 {
+            let mut rng = StdRng::seed_from_u64(object_seed(0, i));
+            let spec = random_dual_arm(None, &mut rng);
+            let object = Object::from_spec(&spec, GeneratorConfig::default().density).unwrap();
+            let body = HoldObject::from_mesh(object.mesh(), MeshMode::Auto, object.mass(), Some(object.center_of_mass()));
+            assert!(body.is_ok(), "object {i}: {:?}", body.err());
+        }
+    }
+
     #[test]
     fn a_small_run_writes_files_and_resumes_identically() {
         let dir = std::env::temp_dir().join(format!("s2g_pipeline_{}", std::process::id()));

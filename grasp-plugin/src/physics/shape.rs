@@ -368,23 +368,49 @@ fn mesh_parts(
             "decomposition parameters out of range: {params:?}"
         )));
     }
+    let before = out.len();
+    if let Some(parts) = decomposition_attempts(&params).find_map(|p| decompose(&points, &mesh.triangles, &p)) {
+        out.extend(parts.into_iter().map(|part| (*at, part)));
+    }
+    if out.len() == before {
+        let tried: Vec<u32> = decomposition_attempts(&params).map(|p| p.resolution).collect();
+        return Err(PhysicsError::InvalidObject(format!(
+            "convex decomposition produced no parts at voxel resolutions {tried:?}"
+        )));
+    }
+    Ok(())
+}
+
+/// The decomposition settings to try in turn: the requested ones, then two finer voxel grids.
+/// parry's V-HACD can fail on a particular voxelisation (see [`decompose`]); a slightly
+/// different grid of the same object almost always succeeds.
+fn decomposition_attempts(params: &DecompositionParams) -> impl Iterator<Item = DecompositionParams> {
+    let first = *params;
+    [0u32, 8, 16].into_iter().map(move |extra| DecompositionParams { resolution: (first.resolution + extra).min(256), ..first })
+}
+
+/// Convex parts of a mesh by V-HACD, or `None` if the decomposition failed.
+///
+/// parry 0.31's V-HACD unwraps the result of an internal convex hull that can fail on
+/// degenerate voxel clusters ("exiting an unfinished work"), which panics. That is a property of
+/// one voxelisation of one mesh, not of the caller's input, so the panic is caught here and
+/// reported as a failed attempt (the caller tries another grid, then returns an error naming
+/// the mesh problem) instead of taking down a whole data-generation run.
+fn decompose(points: &[Vector], triangles: &[[u32; 3]], params: &DecompositionParams) -> Option<Vec<SharedShape>> {
     let vhacd_params = VHACDParameters {
         resolution: params.resolution,
         concavity: params.concavity,
         max_convex_hulls: params.max_convex_hulls,
         ..VHACDParameters::default()
     };
-    let decomposition = VHACD::decompose(&vhacd_params, &points, &mesh.triangles, true);
-    let before = out.len();
-    for (vertices, _) in decomposition.compute_exact_convex_hulls(&points, &mesh.triangles) {
-        if let Some(part) = SharedShape::convex_hull(&vertices) {
-            out.push((*at, part));
-        }
-    }
-    if out.len() == before {
-        return Err(PhysicsError::InvalidObject(
-            "convex decomposition produced no parts".into(),
-        ));
-    }
-    Ok(())
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let decomposition = VHACD::decompose(&vhacd_params, points, triangles, true);
+        decomposition
+            .compute_exact_convex_hulls(points, triangles)
+            .into_iter()
+            .filter_map(|(vertices, _)| SharedShape::convex_hull(&vertices))
+            .collect::<Vec<_>>()
+    }))
+    .ok()
+    .filter(|parts| !parts.is_empty())
 }
