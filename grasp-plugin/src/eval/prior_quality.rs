@@ -18,10 +18,12 @@ use serde::Serialize;
 
 use crate::data::training_set::LoadedObject;
 use crate::physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use crate::prior::graspgen::ConditionedEpsNet;
 use crate::prior::{
     DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore, EpsNet,
-    GraspGenConfig, GraspGenPrior, PriorError,
+    GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError, inference_device,
 };
+use burn::module::Module;
 use crate::robot::Gripper;
 
 /// Translation tolerance of coverage and of mode clustering (m).
@@ -43,6 +45,9 @@ pub struct SingleArmQuality {
     /// The ceiling: the same share for the same sampler driven by the exact ε of each object's
     /// own positives ([`EmpiricalNoise`]), i.e. a network that had learned them perfectly.
     pub oracle_hold_rate: f64,
+    /// The same share with the network at every level but the last and the oracle at the last
+    /// (`t = 1`, [`LevelSwitch`]): how much of the gap to the ceiling the final step alone loses.
+    pub oracle_last_step_hold_rate: f64,
     /// Held-out positive grasps.
     pub positives: usize,
     /// Share of them within [`MATCH_DISTANCE`] and [`MATCH_ANGLE`] of a sample.
@@ -91,7 +96,7 @@ pub fn single_arm_quality(
 ) -> Result<SingleArmQuality, PriorError> {
     let hold = HoldConfig::default();
     let (mut held, mut tested, mut covered, mut positives) = (0usize, 0usize, 0usize, 0usize);
-    let mut oracle_held = 0usize;
+    let (mut oracle_held, mut last_step_held) = (0usize, 0usize);
     let mut scored: Vec<(f64, bool)> = Vec::new();
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -110,8 +115,12 @@ pub fn single_arm_quality(
         let passed = count_held(&drawn);
         let gt: Vec<SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| *g).collect();
         if let Some(oracle) = EmpiricalNoise::new(&gt, prior.frame(), prior.schedule().clone()) {
+            let network = ConditionedEpsNet::new(net.valid().no_grad(), config, *prior.frame(), &o.grasps.cloud, &inference_device())?;
+            let last_step = LevelSwitch { high: network, low: oracle.clone(), level: 1 };
             let oracle = GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame());
             oracle_held += count_held(&oracle.sample(hold_samples.min(samples), &mut rng));
+            let last_step = GraspGenPrior::with_predictor(last_step, prior.schedule().clone(), *prior.frame());
+            last_step_held += count_held(&last_step.sample(hold_samples.min(samples), &mut rng));
         }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
         held += passed;
@@ -128,6 +137,7 @@ pub fn single_arm_quality(
         hold_tested_per_object: hold_samples.min(samples),
         hold_rate: ratio(held, tested),
         oracle_hold_rate: ratio(oracle_held, tested),
+        oracle_last_step_hold_rate: ratio(last_step_held, tested),
         positives,
         coverage: ratio(covered, positives),
         labelled: scored.len(),

@@ -43,7 +43,7 @@ pub use foreign::{ForeignOptions, load_foreign};
 pub use frame::ObjectFrame;
 pub use graspgen::{EpsNet, GraspGenPrior, GraspGenState, NoisePredictor};
 pub use local::{LocalFeatureConfig, LocalGeometry};
-pub use oracle::{EmpiricalNoise, EmpiricalScore};
+pub use oracle::{EmpiricalNoise, EmpiricalScore, LevelSwitch};
 pub use schedule::{DdpmSchedule, VeSchedule};
 pub use shipped::{Shipped, Weights};
 pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated};

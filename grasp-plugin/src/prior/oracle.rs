@@ -10,6 +10,9 @@
 //!   `x_t = √ᾱ x0 + √(1−ᾱ) ε` (per dimension), the posterior over which `x0_i` produced `x_t`
 //!   has weights `w_i ∝ exp(−Σ_d (x_d − √ᾱ_d x0_{i,d})² / 2(1−ᾱ_d))`; the exact ε prediction is
 //!   `(x_t − √ᾱ Σ w_i x0_i) / √(1−ᾱ)`.
+//! * [`LevelSwitch`] drives the levels above a threshold with one predictor and the rest with
+//!   another. With the network above and the oracle below it answers "at which levels does the
+//!   network lose the samples?" (for the shipped single-arm prior: at the last one).
 //! * [`EmpiricalScore`] (dual arm): for pairs `μ_i` and the VE noising of the chart
 //!   `[t1, ω1, t2, ω2]`, with `δ_i` the tangent from the state to `μ_i` (κ-scaled translation
 //!   difference, left rotation `Log(R_i Rᵀ)`), the score is `Σ w_i δ_i / σ²` with
@@ -63,6 +66,27 @@ impl NoisePredictor for EmpiricalNoise {
             let w = softmax(&logw);
             let mean: Vector6<f64> = self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum();
             out.push(Vector6::from_fn(|d, _| (x[d] - sa[d] * mean[d]) / sv[d]));
+        }
+    }
+}
+
+/// A noise predictor that hands levels `t > level` to `high` and levels `t ≤ level` to `low`.
+#[derive(Debug)]
+pub struct LevelSwitch<H, L> {
+    /// Predictor of the noisy levels `t > level`.
+    pub high: H,
+    /// Predictor of the levels `t ≤ level`, nearest the data.
+    pub low: L,
+    /// The highest level `low` answers.
+    pub level: usize,
+}
+
+impl<H: NoisePredictor, L: NoisePredictor> NoisePredictor for LevelSwitch<H, L> {
+    fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
+        if t <= self.level {
+            self.low.predict_noise(t, xs, out);
+        } else {
+            self.high.predict_noise(t, xs, out);
         }
     }
 }
@@ -173,6 +197,27 @@ mod tests {
             let swapped = error(&s[0], &pair[1]) + error(&s[1], &pair[0]);
             // σ_min = 0.01: the chain's last noise is a few σ_min, far below 0.05.
             assert!(straight.min(swapped) < 0.05, "{straight} / {swapped}");
+        }
+    }
+
+    /// A predictor that answers a constant, to see who was asked.
+    struct Constant(f64);
+    impl NoisePredictor for Constant {
+        fn predict_noise(&self, _t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
+            out.clear();
+            out.extend(xs.iter().map(|_| Vector6::repeat(self.0)));
+        }
+    }
+
+    #[test]
+    fn the_level_switch_hands_the_low_levels_to_the_low_predictor() {
+        let switch = LevelSwitch { high: Constant(1.0), low: Constant(-1.0), level: 2 };
+        let mut out = Vec::new();
+        for t in 1..=10 {
+            switch.predict_noise(t, &[Vector6::zeros(); 3], &mut out);
+            assert_eq!(out.len(), 3);
+            let expected = if t <= 2 { -1.0 } else { 1.0 };
+            assert!(out.iter().all(|e| *e == Vector6::repeat(expected)), "level {t}");
         }
     }
 

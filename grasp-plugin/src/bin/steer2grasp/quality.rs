@@ -73,11 +73,12 @@ pub fn quality(args: &QualityArgs) -> Result<(), String> {
         let q = single_arm_quality(&objects, &net, &config, &disc, &dconfig, &gripper, args.samples, args.hold_samples, args.seed)
             .map_err(|e| e.to_string())?;
         println!(
-            "single arm, {} {which} objects: hold {:.1} % of {} samples (oracle {:.1} %), coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
+            "single arm, {} {which} objects: hold {:.1} % of {} samples (oracle {:.1} %, oracle at the last step only {:.1} %), coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
             q.objects,
             100.0 * q.hold_rate,
             q.objects * q.hold_tested_per_object,
             100.0 * q.oracle_hold_rate,
+            100.0 * q.oracle_last_step_hold_rate,
             100.0 * q.coverage,
             q.positives,
             q.auc,
