@@ -56,7 +56,7 @@ pub struct DataArgs {
     #[arg(long, default_value_t = 120)]
     single_objects: usize,
     /// Objects in the dual-arm dataset.
-    #[arg(long, default_value_t = 48)]
+    #[arg(long, default_value_t = 160)]
     dual_objects: usize,
     /// Every N-th object is held out for validation (0: none).
     #[arg(long, default_value_t = 6)]
