@@ -10,6 +10,7 @@
 //! symmetric under a half turn about its approach axis (+Z in the GraspGen frame: the jaws swap),
 //! so a sample matches a ground-truth grasp if either it or its half-turned twin is close.
 
+use burn::module::Module;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::{Isometry3, Vector3};
 use rand::SeedableRng;
@@ -23,7 +24,6 @@ use crate::prior::{
     DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore, EpsNet,
     GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError, inference_device,
 };
-use burn::module::Module;
 use crate::robot::Gripper;
 
 /// Translation tolerance of coverage and of mode clustering (m).

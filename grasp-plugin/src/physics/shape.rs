@@ -368,25 +368,19 @@ fn mesh_parts(
             "decomposition parameters out of range: {params:?}"
         )));
     }
-    let before = out.len();
-    if let Some(parts) = decomposition_attempts(&params).find_map(|p| decompose(&points, &mesh.triangles, &p)) {
-        out.extend(parts.into_iter().map(|part| (*at, part)));
-    }
-    if out.len() == before {
-        let tried: Vec<u32> = decomposition_attempts(&params).map(|p| p.resolution).collect();
-        return Err(PhysicsError::InvalidObject(format!(
-            "convex decomposition produced no parts at voxel resolutions {tried:?}"
-        )));
-    }
+    // parry's V-HACD can fail on one voxelisation (see [`decompose`]); a slightly finer grid of
+    // the same object almost always succeeds. The cap at 256 can make grids coincide, and a
+    // repeated grid would fail again, so each is tried once.
+    let mut resolutions: Vec<u32> = [0, 8, 16].iter().map(|extra| (params.resolution + extra).min(256)).collect();
+    resolutions.dedup();
+    let parts = resolutions
+        .iter()
+        .find_map(|&resolution| decompose(&points, &mesh.triangles, &DecompositionParams { resolution, ..params }))
+        .ok_or_else(|| {
+            PhysicsError::InvalidObject(format!("convex decomposition produced no parts at voxel resolutions {resolutions:?}"))
+        })?;
+    out.extend(parts.into_iter().map(|part| (*at, part)));
     Ok(())
-}
-
-/// The decomposition settings to try in turn: the requested ones, then two finer voxel grids.
-/// parry's V-HACD can fail on a particular voxelisation (see [`decompose`]); a slightly
-/// different grid of the same object almost always succeeds.
-fn decomposition_attempts(params: &DecompositionParams) -> impl Iterator<Item = DecompositionParams> {
-    let first = *params;
-    [0u32, 8, 16].into_iter().map(move |extra| DecompositionParams { resolution: (first.resolution + extra).min(256), ..first })
 }
 
 /// Convex parts of a mesh by V-HACD, or `None` if the decomposition failed.

@@ -31,7 +31,7 @@ use super::config::DagDiffConfig;
 use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 use super::graspgen::read_rows;
-use super::layers::{Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
 use super::local::LocalGeometry;
 use super::pointnet::PointNet;
 use super::schedule::VeSchedule;
@@ -206,9 +206,7 @@ impl DagDiffPrior<ConditionedScoreNet> {
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
         let device = super::inference_device();
         let net = net.valid().no_grad();
-        let points =
-            Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
-        let embedding = net.encoder.forward(points);
+        let embedding = net.encoder.forward(cloud_input(&frame, cloud, &device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = pair_width(config);
         let predictor = ConditionedScoreNet { net, embedding, frame, local, width, time_features: config.time_features, device };

@@ -19,7 +19,7 @@ use super::config::DiscriminatorConfig;
 use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::graspgen::read_rows;
-use super::layers::{Mlp, matrix, repeat_rows, seeded_linear};
+use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear};
 use super::local::{LocalGeometry, pose_input_width, push_pose_input};
 use super::pointnet::PointNet;
 
@@ -88,9 +88,7 @@ impl Discriminator {
         }
         let device = super::inference_device();
         let net = self.valid().no_grad();
-        let points =
-            Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), &device);
-        let object = net.encoder.forward(points);
+        let object = net.encoder.forward(cloud_input(&frame, cloud, &device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = pose_input_width(config.local.as_ref());
         let mut feats = Vec::with_capacity(grasps.len() * width);

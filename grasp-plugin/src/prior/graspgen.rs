@@ -24,7 +24,7 @@ use super::batch::GraspBatch;
 use super::config::GraspGenConfig;
 use super::error::PriorError;
 use super::frame::ObjectFrame;
-use super::layers::{Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
 use super::local::{LocalFeatureConfig, LocalGeometry};
 use super::pointnet::PointNet;
 use super::schedule::DdpmSchedule;
@@ -156,8 +156,7 @@ impl ConditionedEpsNet {
         cloud: &[[f32; 3]],
         device: &Device,
     ) -> Result<Self, PriorError> {
-        let points = Tensor::<3>::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), device);
-        let embedding = net.encoder.forward(points);
+        let embedding = net.encoder.forward(cloud_input(&frame, cloud, device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = sample_width(config);
         Ok(Self { net, embedding, frame, local, width, time_features: config.time_features, device: device.clone() })

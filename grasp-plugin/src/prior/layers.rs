@@ -12,6 +12,8 @@ use burn::tensor::activation::silu;
 use rand::RngExt;
 use rand::rngs::StdRng;
 
+use super::frame::ObjectFrame;
+
 /// A linear layer `d_in → d_out` with PyTorch's default initialisation range
 /// `U(−1/√d_in, 1/√d_in)` for weights and bias, drawn from `rng`.
 pub fn seeded_linear(d_in: usize, d_out: usize, rng: &mut StdRng, device: &Device) -> Linear {
@@ -77,6 +79,12 @@ pub fn sinusoidal_rows(values: &[f64], dim: usize, device: &Device) -> Tensor<2>
 /// Uploads `n` rows of width `w` (row-major `f32`) as a `[n, w]` tensor.
 pub fn matrix(data: Vec<f32>, n: usize, w: usize, device: &Device) -> Tensor<2> {
     Tensor::from_data(TensorData::new(data, [n, w]), device)
+}
+
+/// Uploads one object cloud (world frame, metres), normalised by `frame`, as the encoder's
+/// `[1, P, 3]` input.
+pub fn cloud_input(frame: &ObjectFrame, cloud: &[[f32; 3]], device: &Device) -> Tensor<3> {
+    Tensor::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), device)
 }
 
 /// Repeats each of the `[b, e]` rows `g` times, giving `[b·g, e]`: every grasp of an object sees
