@@ -397,14 +397,56 @@ fn decompose(points: &[Vector], triangles: &[[u32; 3]], params: &DecompositionPa
         max_convex_hulls: params.max_convex_hulls,
         ..VHACDParameters::default()
     };
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+    quiet_catch_unwind(|| {
         let decomposition = VHACD::decompose(&vhacd_params, points, triangles, true);
         decomposition
             .compute_exact_convex_hulls(points, triangles)
             .into_iter()
             .filter_map(|(vertices, _)| SharedShape::convex_hull(&vertices))
             .collect::<Vec<_>>()
-    }))
-    .ok()
+    })
     .filter(|parts| !parts.is_empty())
+}
+
+thread_local! {
+    /// Set while this thread runs a call whose panics are expected and handled.
+    static PANIC_EXPECTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `catch_unwind` that keeps the panic hook quiet for a panic it handles: without this every
+/// retried V-HACD grid printed a panic message (and, with `RUST_BACKTRACE` set, a backtrace)
+/// although the run went on. The hook is wrapped once per process; panics on other threads, or
+/// outside `f`, still reach the previous hook unchanged.
+fn quiet_catch_unwind<T>(f: impl FnOnce() -> T) -> Option<T> {
+    static WRAP_HOOK: std::sync::Once = std::sync::Once::new();
+    WRAP_HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !PANIC_EXPECTED.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let was = PANIC_EXPECTED.with(|flag| flag.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    PANIC_EXPECTED.with(|flag| flag.set(was));
+    result.ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quiet_catch_unwind_returns_the_value_or_none_and_clears_its_flag() {
+        assert_eq!(quiet_catch_unwind(|| 7), Some(7));
+        assert_eq!(quiet_catch_unwind(|| -> i32 { panic!("expected in this test") }), None);
+        // Nested: the inner call restores the outer call's flag, the outer one clears it.
+        let outer = quiet_catch_unwind(|| {
+            let inner = quiet_catch_unwind(|| -> i32 { panic!("expected in this test") });
+            (inner, PANIC_EXPECTED.with(std::cell::Cell::get))
+        });
+        assert_eq!(outer, Some((None, true)));
+        assert!(!PANIC_EXPECTED.with(std::cell::Cell::get), "the flag must not outlive the call");
+    }
 }

@@ -18,10 +18,10 @@ use grasp_plugin::robot::Gripper;
 /// Arguments of `steer2grasp prior-quality`.
 #[derive(Args)]
 pub struct QualityArgs {
-    /// Single-arm dataset folder (its `val` objects are used); skip with no value.
+    /// Single-arm dataset folder (its `val` objects are used); leave out to skip the single-arm measures.
     #[arg(long)]
     single: Option<PathBuf>,
-    /// Dual-arm dataset folder (its `val` objects are used).
+    /// Dual-arm dataset folder (its `val` objects are used); leave out to skip the dual-arm measures.
     #[arg(long)]
     dual: Option<PathBuf>,
     /// Output folder: prior_quality.json and pictures.
@@ -61,6 +61,9 @@ pub struct QualityArgs {
 pub fn quality(args: &QualityArgs) -> Result<(), String> {
     let split = if args.on_training_objects { Split::Train } else { Split::Validation };
     let which = if args.on_training_objects { "training" } else { "held-out" };
+    if args.single.is_none() && args.dual.is_none() {
+        return Err("nothing to measure: give --single DIR, --dual DIR or both".into());
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let gripper = Gripper::franka_hand();
     let mut report = serde_json::Map::new();
