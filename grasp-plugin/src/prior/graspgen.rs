@@ -135,10 +135,21 @@ pub trait NoisePredictor {
 }
 
 /// An [`EpsNet`] conditioned on one object: the encoder has run once and its embedding is kept.
+///
+/// The head's first layer sees `[object, time, sample]`; its object part (and the bias) is the
+/// same for every particle and step, so it is multiplied out once here, and each step only
+/// multiplies the sample part (the time part is one row). Same outputs as [`EpsNet::forward`]
+/// up to float rounding (tested), at a fraction of the first layer's cost.
 #[derive(Debug)]
 pub struct ConditionedEpsNet {
     net: EpsNet,
     embedding: Tensor<2>,
+    /// `embedding · W_object + b` of the head's first layer, `[1, H]`.
+    object_part: Tensor<2>,
+    /// Rows of the head's first weight matrix that multiply the time embedding, `[time_dim, H]`.
+    time_weight: Tensor<2>,
+    /// Rows that multiply the sample embedding, `[sample_dim, H]`.
+    sample_weight: Tensor<2>,
     frame: ObjectFrame,
     local: Option<LocalGeometry>,
     width: usize,
@@ -159,7 +170,33 @@ impl ConditionedEpsNet {
         let embedding = net.encoder.forward(cloud_input(&frame, cloud, device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = sample_width(config);
-        Ok(Self { net, embedding, frame, local, width, time_features: config.time_features, device: device.clone() })
+        let first = &net.head.layers[0];
+        let weight = first.weight.val();
+        let [_, hidden] = weight.dims();
+        let (e, td, sd) = (config.pointnet.embedding_dim(), config.time_dim, config.sample_dim);
+        let mut object_part = embedding.clone().matmul(weight.clone().slice([0..e, 0..hidden]));
+        if let Some(bias) = &first.bias {
+            object_part = object_part + bias.val().reshape([1, hidden]);
+        }
+        let time_weight = weight.clone().slice([e..e + td, 0..hidden]);
+        let sample_weight = weight.slice([e + td..e + td + sd, 0..hidden]);
+        Ok(Self {
+            net,
+            embedding,
+            object_part,
+            time_weight,
+            sample_weight,
+            frame,
+            local,
+            width,
+            time_features: config.time_features,
+            device: device.clone(),
+        })
+    }
+
+    /// The object embedding the encoder produced, `[1, E]`.
+    pub fn embedding(&self) -> &Tensor<2> {
+        &self.embedding
     }
 }
 
@@ -173,9 +210,14 @@ impl NoisePredictor for ConditionedEpsNet {
         for x in xs {
             push_sample_input(&self.frame, self.local.as_ref(), x, &mut flat);
         }
-        let x = matrix(flat, xs.len(), self.width, &self.device);
-        let time = sinusoidal_row(t as f64, self.time_features, &self.device);
-        let eps = self.net.forward(self.embedding.clone(), time, x);
+        let n = xs.len();
+        let x = matrix(flat, n, self.width, &self.device);
+        let time = silu(self.net.time_embed.forward(sinusoidal_row(t as f64, self.time_features, &self.device)));
+        let shared = self.object_part.clone() + time.matmul(self.time_weight.clone());
+        let [_, hidden] = shared.dims();
+        let sample = silu(self.net.sample_embed.forward(x));
+        let first = sample.matmul(self.sample_weight.clone()) + shared.expand([n, hidden]);
+        let eps = self.net.head.forward_after_first(first);
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
     }
 }
@@ -355,5 +397,59 @@ impl Manifold for GraspChartSpace {
         for (d, o) in out.iter_mut().enumerate().take(6) {
             *o = y.chart[d] - x.chart[d];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prior::inference_device;
+    use crate::prior::local::LocalFeatureConfig;
+    use crate::prior::synthetic::box_dataset;
+
+    /// The conditioned predictor splits the head's first layer; it must agree with the plain
+    /// forward pass over the concatenated embeddings.
+    fn split_first_layer_matches_forward(config: &GraspGenConfig) {
+        let device = inference_device();
+        let net = EpsNet::new(config, 3, &device).unwrap();
+        let cloud = box_dataset(1, 256, 4, 0).objects[0].cloud.clone();
+        let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
+        let cond = ConditionedEpsNet::new(net.clone(), config, frame, &cloud, &device).unwrap();
+        let mut rng = StdRng::seed_from_u64(5);
+        let xs: Vec<Vector6<f64>> =
+            (0..9).map(|_| Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng))).collect();
+        for t in [1, 4, config.schedule.num_steps] {
+            let mut split = Vec::new();
+            cond.predict_noise(t, &xs, &mut split);
+            let mut flat = Vec::new();
+            for x in &xs {
+                push_sample_input(&frame, cond.local.as_ref(), x, &mut flat);
+            }
+            let whole = net.forward(
+                cond.embedding().clone(),
+                sinusoidal_row(t as f64, config.time_features, &device),
+                matrix(flat, xs.len(), sample_width(config), &device),
+            );
+            for (a, b) in split.iter().zip(read_rows::<6>(whole)) {
+                for d in 0..6 {
+                    assert!((a[d] - b[d]).abs() < 1e-4, "level {t}, dim {d}: split {} vs forward {}", a[d], b[d]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn conditioned_predictor_matches_the_plain_forward_pass() {
+        split_first_layer_matches_forward(&GraspGenConfig::default());
+    }
+
+    #[test]
+    fn conditioned_predictor_matches_with_one_hidden_layer_and_local_features() {
+        let config = GraspGenConfig {
+            head: vec![32],
+            local: Some(LocalFeatureConfig::franka_hand(0.03)),
+            ..GraspGenConfig::default()
+        };
+        split_first_layer_matches_forward(&config);
     }
 }

@@ -46,6 +46,17 @@ impl Mlp {
             if i < last { silu(h) } else { h }
         })
     }
+
+    /// The rest of [`Mlp::forward`] given the first layer's output before its activation
+    /// (`layers[0]` applied by the caller, e.g. split into parts that are computed once).
+    pub fn forward_after_first<const D: usize>(&self, first: Tensor<D>) -> Tensor<D> {
+        let last = self.layers.len().saturating_sub(1);
+        let h = if last > 0 { silu(first) } else { first };
+        self.layers.iter().enumerate().skip(1).fold(h, |h, (i, layer)| {
+            let h = layer.forward(h);
+            if i < last { silu(h) } else { h }
+        })
+    }
 }
 
 /// Sinusoidal features `[sin(v·f_k), cos(v·f_k)]` of one scalar, with frequencies
