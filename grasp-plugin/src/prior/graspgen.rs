@@ -74,6 +74,38 @@ impl EpsNet {
         self.head.forward(Tensor::cat(vec![object, time, sample], 1))
     }
 
+    /// The head's first layer split by the parts of its input in [`EpsNet::forward`]'s order
+    /// (`[object, time, sample]`), with the object part multiplied out for one object
+    /// embedding `[1, E]`: what stays the same for every particle and level is computed once.
+    pub fn split_first_layer(&self, object: Tensor<2>) -> SplitFirstLayer {
+        let first = &self.head.layers[0];
+        let weight = first.weight.val();
+        let [_, hidden] = weight.dims();
+        let [_, e] = object.dims();
+        let [_, td] = self.time_embed.weight.val().dims();
+        let [_, sd] = self.sample_embed.weight.val().dims();
+        let mut object_part = object.matmul(weight.clone().slice([0..e, 0..hidden]));
+        if let Some(bias) = &first.bias {
+            object_part = object_part + bias.val().reshape([1, hidden]);
+        }
+        SplitFirstLayer {
+            object_part,
+            time_weight: weight.clone().slice([e..e + td, 0..hidden]),
+            sample_weight: weight.slice([e + td..e + td + sd, 0..hidden]),
+        }
+    }
+
+    /// [`EpsNet::forward`] for the object `split` was made for, at one level (`time` is `[1, F]`):
+    /// the same outputs up to float rounding, without the object part of the first layer.
+    pub fn forward_split(&self, split: &SplitFirstLayer, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
+        let [n, _] = x.dims();
+        let time = silu(self.time_embed.forward(time));
+        let shared = split.object_part.clone() + time.matmul(split.time_weight.clone());
+        let [_, hidden] = shared.dims();
+        let sample = silu(self.sample_embed.forward(x));
+        self.head.forward_after_first(sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]))
+    }
+
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
     /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
     pub fn loss(
@@ -134,22 +166,24 @@ pub trait NoisePredictor {
     fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>);
 }
 
-/// An [`EpsNet`] conditioned on one object: the encoder has run once and its embedding is kept.
-///
-/// The head's first layer sees `[object, time, sample]`; its object part (and the bias) is the
-/// same for every particle and step, so it is multiplied out once here, and each step only
-/// multiplies the sample part (the time part is one row). Same outputs as [`EpsNet::forward`]
-/// up to float rounding (tested), at a fraction of the first layer's cost.
-#[derive(Debug)]
-pub struct ConditionedEpsNet {
-    net: EpsNet,
-    embedding: Tensor<2>,
-    /// `embedding · W_object + b` of the head's first layer, `[1, H]`.
+/// The head's first layer of an [`EpsNet`] for one object ([`EpsNet::split_first_layer`]).
+#[derive(Clone, Debug)]
+pub struct SplitFirstLayer {
+    /// `embedding · W_object + b`, `[1, H]`.
     object_part: Tensor<2>,
-    /// Rows of the head's first weight matrix that multiply the time embedding, `[time_dim, H]`.
+    /// Rows of the first weight matrix that multiply the time embedding, `[time_dim, H]`.
     time_weight: Tensor<2>,
     /// Rows that multiply the sample embedding, `[sample_dim, H]`.
     sample_weight: Tensor<2>,
+}
+
+/// An [`EpsNet`] conditioned on one object: the encoder has run once, and the part of the
+/// head's first layer that sees its embedding is multiplied out ([`EpsNet::split_first_layer`]),
+/// so each step pays only for the sample part (tested against [`EpsNet::forward`]).
+#[derive(Debug)]
+pub struct ConditionedEpsNet {
+    net: EpsNet,
+    split: SplitFirstLayer,
     frame: ObjectFrame,
     local: Option<LocalGeometry>,
     width: usize,
@@ -170,33 +204,8 @@ impl ConditionedEpsNet {
         let embedding = net.encoder.forward(cloud_input(&frame, cloud, device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = sample_width(config);
-        let first = &net.head.layers[0];
-        let weight = first.weight.val();
-        let [_, hidden] = weight.dims();
-        let (e, td, sd) = (config.pointnet.embedding_dim(), config.time_dim, config.sample_dim);
-        let mut object_part = embedding.clone().matmul(weight.clone().slice([0..e, 0..hidden]));
-        if let Some(bias) = &first.bias {
-            object_part = object_part + bias.val().reshape([1, hidden]);
-        }
-        let time_weight = weight.clone().slice([e..e + td, 0..hidden]);
-        let sample_weight = weight.slice([e + td..e + td + sd, 0..hidden]);
-        Ok(Self {
-            net,
-            embedding,
-            object_part,
-            time_weight,
-            sample_weight,
-            frame,
-            local,
-            width,
-            time_features: config.time_features,
-            device: device.clone(),
-        })
-    }
-
-    /// The object embedding the encoder produced, `[1, E]`.
-    pub fn embedding(&self) -> &Tensor<2> {
-        &self.embedding
+        let split = net.split_first_layer(embedding);
+        Ok(Self { net, split, frame, local, width, time_features: config.time_features, device: device.clone() })
     }
 }
 
@@ -210,14 +219,9 @@ impl NoisePredictor for ConditionedEpsNet {
         for x in xs {
             push_sample_input(&self.frame, self.local.as_ref(), x, &mut flat);
         }
-        let n = xs.len();
-        let x = matrix(flat, n, self.width, &self.device);
-        let time = silu(self.net.time_embed.forward(sinusoidal_row(t as f64, self.time_features, &self.device)));
-        let shared = self.object_part.clone() + time.matmul(self.time_weight.clone());
-        let [_, hidden] = shared.dims();
-        let sample = silu(self.net.sample_embed.forward(x));
-        let first = sample.matmul(self.sample_weight.clone()) + shared.expand([n, hidden]);
-        let eps = self.net.head.forward_after_first(first);
+        let x = matrix(flat, xs.len(), self.width, &self.device);
+        let time = sinusoidal_row(t as f64, self.time_features, &self.device);
+        let eps = self.net.forward_split(&self.split, time, x);
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
     }
 }
@@ -426,7 +430,7 @@ mod tests {
                 push_sample_input(&frame, cond.local.as_ref(), x, &mut flat);
             }
             let whole = net.forward(
-                cond.embedding().clone(),
+                net.encoder.forward(cloud_input(&frame, &cloud, &device)),
                 sinusoidal_row(t as f64, config.time_features, &device),
                 matrix(flat, xs.len(), sample_width(config), &device),
             );
