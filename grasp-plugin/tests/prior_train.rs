@@ -7,7 +7,7 @@ use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::train::train;
 use grasp_plugin::prior::{
     DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
-    ScoreNet, TrainConfig, TrainReport,
+    SamplerStateConfig, ScoreNet, TrainConfig, TrainReport,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -166,6 +166,15 @@ fn a_resumed_run_matches_the_uninterrupted_one() {
         assert_eq!((a.epoch, a.step), (b.epoch, b.step));
         assert!((a.loss - b.loss).abs() <= 1e-5 * (1.0 + a.loss.abs()), "{a:?} vs {b:?}");
     }
+    // A training-only setting may change on resume (fine-tuning on sampler states); the run
+    // goes on from its epoch and the stored configuration records the new setting.
+    let fine_tune =
+        GraspGenConfig { sampler_states: Some(SamplerStateConfig { levels: 2, fraction: 0.5 }), ..config.clone() };
+    let (_, third) = train::<EpsNet>(&data, &fine_tune, &short(5), &resumed_dir).unwrap();
+    assert_eq!((third.start_epoch, third.epochs_done), (4, 5));
+    assert!(third.history.iter().all(|s| s.loss.is_finite()));
+    let stored = std::fs::read_to_string(resumed_dir.join("model.json")).unwrap();
+    assert!(stored.contains("sampler_states"), "{stored}");
     // Resuming a directory with another model configuration is refused.
     let other = GraspGenConfig { kappa: 4.0, ..config };
     assert!(train::<EpsNet>(&data, &other, &short(6), &resumed_dir).is_err());

@@ -101,6 +101,9 @@ pub struct GraspBatch {
     /// Every object's whole cloud, world frame, after augmentation (for local surface queries,
     /// which need more points than the encoder's sample).
     pub surfaces: Vec<Vec<[f32; 3]>>,
+    /// Every object's successful grasps, world frame, after augmentation (positive batches
+    /// only; the exact denoiser of [`super::sampler_states`] is built from them).
+    pub positives: Vec<Vec<SE3>>,
 }
 
 impl GraspBatch {
@@ -140,6 +143,7 @@ impl GraspBatch {
             labels: Vec::new(),
             pairs: Vec::new(),
             surfaces: Vec::with_capacity(shape.objects),
+            positives: Vec::new(),
         };
         for _ in 0..shape.objects {
             let drawn = dataset.object(usable[rng.random_range(0..usable.len())]);
@@ -162,6 +166,7 @@ impl GraspBatch {
                         batch.grasps.push(*pos[rng.random_range(0..pos.len())]);
                         batch.labels.push(true);
                     }
+                    batch.positives.push(pos.into_iter().copied().collect());
                 }
                 BatchContent::Labelled => {
                     for _ in 0..g {

@@ -62,6 +62,11 @@ pub trait LearnedModel: Module + Sized {
     fn kappa(config: &Self::Config) -> f64;
     /// The training loss on one batch.
     fn batch_loss(&self, batch: &GraspBatch, config: &Self::Config, rng: &mut StdRng, device: &Device) -> Tensor<1>;
+    /// Whether a run stored with `stored` may be resumed with `config`: by default only the
+    /// same configuration; a model with training-only settings allows those to change.
+    fn resumable(stored: &Self::Config, config: &Self::Config) -> bool {
+        stored == config
+    }
 }
 
 impl LearnedModel for EpsNet {
@@ -79,6 +84,9 @@ impl LearnedModel for EpsNet {
     }
     fn batch_loss(&self, batch: &GraspBatch, config: &GraspGenConfig, rng: &mut StdRng, device: &Device) -> Tensor<1> {
         self.loss(batch, config, &DdpmSchedule::new(&config.schedule), rng, device)
+    }
+    fn resumable(stored: &GraspGenConfig, config: &GraspGenConfig) -> bool {
+        stored.architecture() == config.architecture()
     }
 }
 

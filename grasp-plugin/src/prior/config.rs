@@ -91,6 +91,41 @@ pub struct GraspGenConfig {
     /// files describe) feeds the sample alone.
     #[serde(default)]
     pub local: Option<LocalFeatureConfig>,
+    /// Training only: teach the lowest levels on the states the sampler reaches there
+    /// ([`super::sampler_states`]); `None` (the default, and what older weight files describe)
+    /// trains on noised data alone. It does not change the architecture, so a run may be
+    /// resumed with it changed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sampler_states: Option<SamplerStateConfig>,
+}
+
+/// Which training examples of [`GraspGenConfig::sampler_states`] are sampler states.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplerStateConfig {
+    /// The levels `1..=levels` get sampler states (`1 ≤ levels < T`).
+    pub levels: usize,
+    /// Fraction of the training examples drawn at those levels that are sampler states, in
+    /// `[0, 1]` (the rest are noised data as usual).
+    pub fraction: f64,
+}
+
+impl SamplerStateConfig {
+    fn validate(&self, num_steps: usize) -> Result<(), PriorError> {
+        if self.levels == 0 || self.levels >= num_steps {
+            return Err(PriorError::InvalidConfig(format!(
+                "sampler_states.levels is {} but must lie in 1..{num_steps} (a level below the top one)",
+                self.levels
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.fraction) {
+            return Err(PriorError::InvalidConfig(format!(
+                "sampler_states.fraction is {} but must lie in [0, 1]",
+                self.fraction
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl Default for GraspGenConfig {
@@ -104,6 +139,7 @@ impl Default for GraspGenConfig {
             schedule: DdpmScheduleConfig::default(),
             kappa: 5.0,
             local: None,
+            sampler_states: None,
         }
     }
 }
@@ -127,7 +163,15 @@ impl GraspGenConfig {
         if let Some(local) = &self.local {
             local.validate()?;
         }
+        if let Some(states) = &self.sampler_states {
+            states.validate(s.num_steps)?;
+        }
         positive_scale(self.kappa)
+    }
+
+    /// The configuration without its training-only settings: what fixes the network.
+    pub fn architecture(&self) -> Self {
+        Self { sampler_states: None, ..self.clone() }
     }
 }
 
@@ -278,5 +322,23 @@ mod tests {
         let mut value = serde_json::to_value(DiscriminatorConfig::default()).unwrap();
         value.as_object_mut().unwrap().remove("local");
         assert_eq!(serde_json::from_value::<DiscriminatorConfig>(value).unwrap(), DiscriminatorConfig::default());
+    }
+
+    #[test]
+    fn sampler_state_settings_are_checked_and_left_out_of_the_architecture() {
+        let with = |levels, fraction| GraspGenConfig {
+            sampler_states: Some(SamplerStateConfig { levels, fraction }),
+            ..GraspGenConfig::default()
+        };
+        assert!(with(1, 0.5).validate().is_ok());
+        assert!(with(9, 1.0).validate().is_ok());
+        for (levels, fraction, named) in [(0, 0.5, "levels"), (10, 0.5, "levels"), (1, 1.5, "fraction"), (1, f64::NAN, "fraction")] {
+            let err = with(levels, fraction).validate().unwrap_err().to_string();
+            assert!(err.contains(named), "{levels} / {fraction}: {err}");
+        }
+        assert_eq!(with(2, 0.25).architecture(), GraspGenConfig::default());
+        // Weight files without the setting do not mention it, so they stay as they were.
+        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        assert!(json.get("sampler_states").is_none());
     }
 }

@@ -26,7 +26,9 @@ use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
 use super::local::{LocalFeatureConfig, LocalGeometry};
+use super::oracle::EmpiricalNoise;
 use super::pointnet::PointNet;
+use super::sampler_states::sampler_state;
 use super::schedule::DdpmSchedule;
 
 /// Half-width of the chart box that samples and `x̂0` predictions are clipped to.
@@ -108,6 +110,9 @@ impl EpsNet {
 
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
     /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
+    /// With [`GraspGenConfig::sampler_states`], that fraction of the examples drawn at its
+    /// levels is a sampler state with its exact-denoiser target instead
+    /// ([`super::sampler_states`]).
     pub fn loss(
         &self,
         batch: &GraspBatch,
@@ -122,17 +127,28 @@ impl EpsNet {
         let mut xt = Vec::with_capacity(n * width);
         let mut eps = Vec::with_capacity(n * 6);
         let mut levels = Vec::with_capacity(n);
+        let denoisers = sampler_state_denoisers(batch, config, schedule);
         for (i, pose) in batch.grasps.iter().enumerate() {
             let object = i / batch.grasps_per_object;
             let frame = &batch.frames[object];
             let x0 = frame.encode(pose);
             let t = rng.random_range(1..=schedule.num_steps());
-            let ab = schedule.alpha_bar(t);
-            let noisy = Vector6::from_fn(|d, _| {
-                let e: f64 = StandardNormal.sample(&mut *rng);
-                eps.push(e as f32);
-                ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
-            });
+            let exact = denoisers.get(object).and_then(Option::as_ref);
+            let noisy = match (&config.sampler_states, exact) {
+                (Some(states), Some(exact)) if t <= states.levels && rng.random_bool(states.fraction) => {
+                    let (state, target) = sampler_state(&x0, t, exact, schedule, rng);
+                    eps.extend(target.iter().map(|&e| e as f32));
+                    state
+                }
+                _ => {
+                    let ab = schedule.alpha_bar(t);
+                    Vector6::from_fn(|d, _| {
+                        let e: f64 = StandardNormal.sample(&mut *rng);
+                        eps.push(e as f32);
+                        ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
+                    })
+                }
+            };
             push_sample_input(frame, locals[object].as_ref(), &noisy, &mut xt);
             levels.push(t as f64);
         }
@@ -142,6 +158,24 @@ impl EpsNet {
         let diff = pred - matrix(eps, n, 6, device);
         (diff.clone() * diff).mean()
     }
+}
+
+/// The exact denoiser of each batch object's positives, in that object's chart, when the
+/// configuration trains on sampler states (empty otherwise).
+fn sampler_state_denoisers(
+    batch: &GraspBatch,
+    config: &GraspGenConfig,
+    schedule: &DdpmSchedule,
+) -> Vec<Option<EmpiricalNoise>> {
+    if config.sampler_states.is_none() {
+        return Vec::new();
+    }
+    batch
+        .positives
+        .iter()
+        .zip(&batch.frames)
+        .map(|(grasps, frame)| EmpiricalNoise::new(grasps, frame, schedule.clone()))
+        .collect()
 }
 
 /// Width of the network's sample input: the chart (6), then the local surface features of the

@@ -28,6 +28,7 @@ pub mod layers;
 pub mod local;
 pub mod oracle;
 pub mod pointnet;
+pub mod sampler_states;
 pub mod schedule;
 pub mod shipped;
 pub mod synthetic;
@@ -35,7 +36,7 @@ pub mod train;
 
 pub use batch::{GraspDataset, InMemoryDataset, ObjectGrasps};
 pub use checkpoint::{Checkpoint, ModelKind};
-pub use config::{DagDiffConfig, DiscriminatorConfig, GraspGenConfig, PointNetConfig};
+pub use config::{DagDiffConfig, DiscriminatorConfig, GraspGenConfig, PointNetConfig, SamplerStateConfig};
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
 pub use discriminator::Discriminator;
 pub use error::PriorError;

@@ -45,28 +45,43 @@ impl EmpiricalNoise {
     /// The predictor for `grasps` (world frame) in `frame`'s chart under `schedule`.
     /// `None` when `grasps` is empty (the empirical distribution does not exist).
     pub fn new(grasps: &[SE3], frame: &ObjectFrame, schedule: DdpmSchedule) -> Option<Self> {
-        if grasps.is_empty() {
-            return None;
-        }
-        Some(Self { data: grasps.iter().map(|g| frame.encode(g)).collect(), schedule })
+        Self::from_charts(grasps.iter().map(|g| frame.encode(g)).collect(), schedule)
+    }
+
+    /// The predictor for grasps already in the chart. `None` when `data` is empty.
+    pub fn from_charts(data: Vec<Vector6<f64>>, schedule: DdpmSchedule) -> Option<Self> {
+        (!data.is_empty()).then_some(Self { data, schedule })
+    }
+
+    /// The exact posterior mean `E[x0 | x_t = x]` of the data at level `t`.
+    pub fn posterior_mean(&self, t: usize, x: &Vector6<f64>) -> Vector6<f64> {
+        let (sa, sv) = self.scales(t);
+        let logw: Vec<f64> = self
+            .data
+            .iter()
+            .map(|x0| -(0..6).map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2)).sum::<f64>() / 2.0)
+            .collect();
+        let w = softmax(&logw);
+        self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum()
+    }
+
+    /// `(√ᾱ_t, √(1−ᾱ_t))` per dimension (the latter kept off zero).
+    fn scales(&self, t: usize) -> ([f64; 6], [f64; 6]) {
+        let ab = self.schedule.alpha_bar(t);
+        (ab.map(f64::sqrt), ab.map(|a| (1.0 - a).max(1e-12).sqrt()))
+    }
+
+    /// The ε that maps `x` at level `t` to the estimate `x0`: `(x − √ᾱ_t x0) / √(1−ᾱ_t)`.
+    pub fn noise_towards(&self, t: usize, x: &Vector6<f64>, x0: &Vector6<f64>) -> Vector6<f64> {
+        let (sa, sv) = self.scales(t);
+        Vector6::from_fn(|d, _| (x[d] - sa[d] * x0[d]) / sv[d])
     }
 }
 
 impl NoisePredictor for EmpiricalNoise {
     fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
         out.clear();
-        let ab = self.schedule.alpha_bar(t);
-        let (sa, sv): ([f64; 6], [f64; 6]) = (ab.map(f64::sqrt), ab.map(|a| (1.0 - a).max(1e-12).sqrt()));
-        for x in xs {
-            let logw: Vec<f64> = self
-                .data
-                .iter()
-                .map(|x0| -(0..6).map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2)).sum::<f64>() / 2.0)
-                .collect();
-            let w = softmax(&logw);
-            let mean: Vector6<f64> = self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum();
-            out.push(Vector6::from_fn(|d, _| (x[d] - sa[d] * mean[d]) / sv[d]));
-        }
+        out.extend(xs.iter().map(|x| self.noise_towards(t, x, &self.posterior_mean(t, x))));
     }
 }
 

@@ -167,9 +167,9 @@ impl RunFiles {
 }
 
 /// Trains `M` on `dataset`, writing checkpoints into `dir`. If `dir` already holds a run of the
-/// same model configuration, training resumes after its last completed epoch (model, Adam
-/// state, epoch counter and loss history are restored); a run of another configuration is
-/// refused rather than overwritten.
+/// same model configuration (up to what [`LearnedModel::resumable`] lets change), training
+/// resumes after its last completed epoch (model, Adam state, epoch counter and loss history
+/// are restored); a run of another configuration is refused rather than overwritten.
 pub fn train<M: LearnedModel>(
     dataset: &dyn GraspDataset,
     config: &M::Config,
@@ -202,7 +202,7 @@ pub fn train_validated<M: LearnedModel>(
         let text = fs::read_to_string(&files.state).map_err(|e| io_error(&files.state, e))?;
         let state: TrainState = serde_json::from_str(&text).map_err(|e| io_error(&files.state, e))?;
         let (model, stored): (M, M::Config) = files.model.load(&device)?;
-        if &stored != config {
+        if !M::resumable(&stored, config) {
             return Err(PriorError::InvalidConfig(format!(
                 "{} holds a run of another model configuration; use a fresh directory",
                 dir.display()
