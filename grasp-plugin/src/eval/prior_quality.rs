@@ -6,6 +6,12 @@
 //! * Dual arm: the share of sampled pairs that pass the two-gripper hold test, and how many
 //!   distinct modes the samples of one object spread over.
 //!
+//! Hold rates are over the held-out objects with at least one ground-truth positive (grasp or
+//! pair). On an object where none of the data generator's candidates held, no grasp of this
+//! gripper is known to hold, so a failure there measures the gripper, not the prior; the
+//! oracle ceiling cannot run there either. The rate over all held-out objects is reported
+//! beside it.
+//!
 //! Grasps are compared in the object frame the datasets use. A parallel-jaw gripper is
 //! symmetric under a half turn about its approach axis (+Z in the GraspGen frame: the jaws swap),
 //! so a sample matches a ground-truth grasp if either it or its half-turned twin is close.
@@ -40,8 +46,12 @@ pub struct SingleArmQuality {
     pub samples_per_object: usize,
     /// Samples per object that went through the hold test.
     pub hold_tested_per_object: usize,
-    /// Share of tested samples that hold.
+    /// Objects with at least one ground-truth positive grasp (those the hold rates are over).
+    pub graspable_objects: usize,
+    /// Share of the tested samples on graspable objects that hold.
     pub hold_rate: f64,
+    /// Share of the tested samples on all held-out objects that hold.
+    pub hold_rate_all_objects: f64,
     /// The ceiling: the same share for the same sampler driven by the exact ε of each object's
     /// own positives ([`EmpiricalNoise`]), i.e. a network that had learned them perfectly.
     pub oracle_hold_rate: f64,
@@ -67,8 +77,12 @@ pub struct DualArmQuality {
     pub objects: usize,
     /// Pairs sampled per object.
     pub samples_per_object: usize,
-    /// Share of sampled pairs that hold with both grippers.
+    /// Objects with at least one ground-truth positive pair (those the hold rates are over).
+    pub graspable_objects: usize,
+    /// Share of the pairs sampled on graspable objects that hold with both grippers.
     pub hold_rate: f64,
+    /// Share of the pairs sampled on all held-out objects that hold.
+    pub hold_rate_all_objects: f64,
     /// The ceiling: the same share for the same sampler driven by the exact score of each
     /// object's own positive pairs ([`EmpiricalScore`]).
     pub oracle_hold_rate: f64,
@@ -97,6 +111,7 @@ pub fn single_arm_quality(
     let hold = HoldConfig::default();
     let (mut held, mut tested, mut covered, mut positives) = (0usize, 0usize, 0usize, 0usize);
     let (mut oracle_held, mut last_step_held) = (0usize, 0usize);
+    let mut all = Rates::default();
     let mut scored: Vec<(f64, bool)> = Vec::new();
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -123,8 +138,11 @@ pub fn single_arm_quality(
             last_step_held += count_held(&last_step.sample(hold_samples.min(samples), &mut rng));
         }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
-        held += passed;
-        tested += poses;
+        all.add(passed, poses, !gt.is_empty());
+        if !gt.is_empty() {
+            held += passed;
+            tested += poses;
+        }
         covered += hit;
         positives += gt.len();
         let conf = discriminator.confidence(disc_config, &o.grasps.cloud, &o.grasps.grasps)?;
@@ -135,7 +153,9 @@ pub fn single_arm_quality(
         objects: objects.len(),
         samples_per_object: samples,
         hold_tested_per_object: hold_samples.min(samples),
+        graspable_objects: all.graspable,
         hold_rate: ratio(held, tested),
+        hold_rate_all_objects: ratio(all.held, all.tested),
         oracle_hold_rate: ratio(oracle_held, tested),
         oracle_last_step_hold_rate: ratio(last_step_held, tested),
         positives,
@@ -144,6 +164,22 @@ pub fn single_arm_quality(
         auc: roc_auc(&scored),
         per_object,
     })
+}
+
+/// Hold counts over all objects, and how many of them are graspable.
+#[derive(Default)]
+struct Rates {
+    held: usize,
+    tested: usize,
+    graspable: usize,
+}
+
+impl Rates {
+    fn add(&mut self, held: usize, tested: usize, graspable: bool) {
+        self.held += held;
+        self.tested += tested;
+        self.graspable += usize::from(graspable);
+    }
 }
 
 /// The dual-arm figures on `objects` (held out from training).
@@ -157,6 +193,7 @@ pub fn dual_arm_quality(
 ) -> Result<DualArmQuality, PriorError> {
     let hold = HoldConfig::default();
     let (mut held, mut tested, mut oracle_held) = (0usize, 0usize, 0usize);
+    let mut all = Rates::default();
     let (mut modes_sum, mut ways_sum) = (0usize, 0usize);
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -181,8 +218,12 @@ pub fn dual_arm_quality(
         }
         let modes = count_pair_modes(&pairs, 0.05);
         let ways = count_pair_modes(&holding, 0.0);
-        held += holding.len();
-        tested += pairs.len();
+        let graspable = !o.grasps.pairs.is_empty();
+        all.add(holding.len(), pairs.len(), graspable);
+        if graspable {
+            held += holding.len();
+            tested += pairs.len();
+        }
         modes_sum += modes;
         ways_sum += ways;
         per_object.push((o.id.clone(), ratio(holding.len(), pairs.len()), modes, ways));
@@ -190,7 +231,9 @@ pub fn dual_arm_quality(
     Ok(DualArmQuality {
         objects: objects.len(),
         samples_per_object: samples,
+        graspable_objects: all.graspable,
         hold_rate: ratio(held, tested),
+        hold_rate_all_objects: ratio(all.held, all.tested),
         oracle_hold_rate: ratio(oracle_held, tested),
         mean_modes: if objects.is_empty() { 0.0 } else { modes_sum as f64 / objects.len() as f64 },
         mean_holding_modes: if objects.is_empty() { 0.0 } else { ways_sum as f64 / objects.len() as f64 },

@@ -76,10 +76,12 @@ pub fn quality(args: &QualityArgs) -> Result<(), String> {
         let q = single_arm_quality(&objects, &net, &config, &disc, &dconfig, &gripper, args.samples, args.hold_samples, args.seed)
             .map_err(|e| e.to_string())?;
         println!(
-            "single arm, {} {which} objects: hold {:.1} % of {} samples (oracle {:.1} %, oracle at the last step only {:.1} %), coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
+            "single arm, {} {which} objects: hold {:.1} % of {} samples on the {} with a known grasp ({:.1} % on all), oracle {:.1} %, oracle at the last step only {:.1} %; coverage {:.1} % of {} positives, discriminator AUC {:.3} on {} grasps ({:.0} s)",
             q.objects,
             100.0 * q.hold_rate,
-            q.objects * q.hold_tested_per_object,
+            q.graspable_objects * q.hold_tested_per_object,
+            q.graspable_objects,
+            100.0 * q.hold_rate_all_objects,
             100.0 * q.oracle_hold_rate,
             100.0 * q.oracle_last_step_hold_rate,
             100.0 * q.coverage,
@@ -103,10 +105,12 @@ pub fn quality(args: &QualityArgs) -> Result<(), String> {
         let (net, config) = Weights::from_option(args.dagdiff_weights.as_deref()).load::<ScoreNet>().map_err(|e| e.to_string())?;
         let q = dual_arm_quality(&objects, &net, &config, &gripper, args.dual_samples, args.seed).map_err(|e| e.to_string())?;
         println!(
-            "dual arm, {} {which} objects: hold {:.1} % of {} pairs (oracle {:.1} %), {:.1} modes (≥ 5 % of samples) and {:.1} distinct holding modes per object ({:.0} s)",
+            "dual arm, {} {which} objects: hold {:.1} % of {} pairs on the {} with a known pair ({:.1} % on all), oracle {:.1} %; {:.1} modes (≥ 5 % of samples) and {:.1} distinct holding modes per object ({:.0} s)",
             q.objects,
             100.0 * q.hold_rate,
-            q.objects * q.samples_per_object,
+            q.graspable_objects * q.samples_per_object,
+            q.graspable_objects,
+            100.0 * q.hold_rate_all_objects,
             100.0 * q.oracle_hold_rate,
             q.mean_modes,
             q.mean_holding_modes,
