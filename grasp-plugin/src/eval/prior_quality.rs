@@ -109,9 +109,9 @@ pub fn single_arm_quality(
     seed: u64,
 ) -> Result<SingleArmQuality, PriorError> {
     let hold = HoldConfig::default();
-    let (mut held, mut tested, mut covered, mut positives) = (0usize, 0usize, 0usize, 0usize);
+    let (mut covered, mut positives) = (0usize, 0usize);
     let (mut oracle_held, mut last_step_held) = (0usize, 0usize);
-    let mut all = Rates::default();
+    let mut rates = Rates::default();
     let mut scored: Vec<(f64, bool)> = Vec::new();
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -138,11 +138,7 @@ pub fn single_arm_quality(
             last_step_held += count_held(&last_step.sample(hold_samples.min(samples), &mut rng));
         }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
-        all.add(passed, poses, !gt.is_empty());
-        if !gt.is_empty() {
-            held += passed;
-            tested += poses;
-        }
+        rates.add(passed, poses, !gt.is_empty());
         covered += hit;
         positives += gt.len();
         let conf = discriminator.confidence(disc_config, &o.grasps.cloud, &o.grasps.grasps)?;
@@ -153,11 +149,11 @@ pub fn single_arm_quality(
         objects: objects.len(),
         samples_per_object: samples,
         hold_tested_per_object: hold_samples.min(samples),
-        graspable_objects: all.graspable,
-        hold_rate: ratio(held, tested),
-        hold_rate_all_objects: ratio(all.held, all.tested),
-        oracle_hold_rate: ratio(oracle_held, tested),
-        oracle_last_step_hold_rate: ratio(last_step_held, tested),
+        graspable_objects: rates.graspable,
+        hold_rate: ratio(rates.held, rates.tested),
+        hold_rate_all_objects: ratio(rates.held_all, rates.tested_all),
+        oracle_hold_rate: ratio(oracle_held, rates.tested),
+        oracle_last_step_hold_rate: ratio(last_step_held, rates.tested),
         positives,
         coverage: ratio(covered, positives),
         labelled: scored.len(),
@@ -166,19 +162,25 @@ pub fn single_arm_quality(
     })
 }
 
-/// Hold counts over all objects, and how many of them are graspable.
+/// Hold counts over the graspable objects (those with a ground-truth positive) and over all.
 #[derive(Default)]
 struct Rates {
     held: usize,
     tested: usize,
+    held_all: usize,
+    tested_all: usize,
     graspable: usize,
 }
 
 impl Rates {
     fn add(&mut self, held: usize, tested: usize, graspable: bool) {
-        self.held += held;
-        self.tested += tested;
-        self.graspable += usize::from(graspable);
+        self.held_all += held;
+        self.tested_all += tested;
+        if graspable {
+            self.held += held;
+            self.tested += tested;
+            self.graspable += 1;
+        }
     }
 }
 
@@ -192,8 +194,8 @@ pub fn dual_arm_quality(
     seed: u64,
 ) -> Result<DualArmQuality, PriorError> {
     let hold = HoldConfig::default();
-    let (mut held, mut tested, mut oracle_held) = (0usize, 0usize, 0usize);
-    let mut all = Rates::default();
+    let mut oracle_held = 0usize;
+    let mut rates = Rates::default();
     let (mut modes_sum, mut ways_sum) = (0usize, 0usize);
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
@@ -218,12 +220,7 @@ pub fn dual_arm_quality(
         }
         let modes = count_pair_modes(&pairs, 0.05);
         let ways = count_pair_modes(&holding, 0.0);
-        let graspable = !o.grasps.pairs.is_empty();
-        all.add(holding.len(), pairs.len(), graspable);
-        if graspable {
-            held += holding.len();
-            tested += pairs.len();
-        }
+        rates.add(holding.len(), pairs.len(), !o.grasps.pairs.is_empty());
         modes_sum += modes;
         ways_sum += ways;
         per_object.push((o.id.clone(), ratio(holding.len(), pairs.len()), modes, ways));
@@ -231,10 +228,10 @@ pub fn dual_arm_quality(
     Ok(DualArmQuality {
         objects: objects.len(),
         samples_per_object: samples,
-        graspable_objects: all.graspable,
-        hold_rate: ratio(held, tested),
-        hold_rate_all_objects: ratio(all.held, all.tested),
-        oracle_hold_rate: ratio(oracle_held, tested),
+        graspable_objects: rates.graspable,
+        hold_rate: ratio(rates.held, rates.tested),
+        hold_rate_all_objects: ratio(rates.held_all, rates.tested_all),
+        oracle_hold_rate: ratio(oracle_held, rates.tested),
         mean_modes: if objects.is_empty() { 0.0 } else { modes_sum as f64 / objects.len() as f64 },
         mean_holding_modes: if objects.is_empty() { 0.0 } else { ways_sum as f64 / objects.len() as f64 },
         per_object,

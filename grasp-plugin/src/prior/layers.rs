@@ -40,11 +40,10 @@ impl Mlp {
 
     /// Applies the layers to the last dimension of `x`.
     pub fn forward<const D: usize>(&self, x: Tensor<D>) -> Tensor<D> {
-        let last = self.layers.len().saturating_sub(1);
-        self.layers.iter().enumerate().fold(x, |h, (i, layer)| {
-            let h = layer.forward(h);
-            if i < last { silu(h) } else { h }
-        })
+        match self.layers.first() {
+            Some(first) => self.forward_after_first(first.forward(x)),
+            None => x,
+        }
     }
 
     /// The rest of [`Mlp::forward`] given the first layer's output before its activation
