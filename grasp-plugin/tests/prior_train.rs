@@ -4,9 +4,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use grasp_plugin::prior::synthetic::box_dataset;
-use grasp_plugin::prior::train::train;
+use grasp_plugin::prior::train::{train, train_warm_started};
 use grasp_plugin::prior::{
-    DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
+    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
     SamplerStateConfig, ScoreNet, TrainConfig, TrainReport,
 };
 
@@ -178,4 +178,41 @@ fn a_resumed_run_matches_the_uninterrupted_one() {
     // Resuming a directory with another model configuration is refused.
     let other = GraspGenConfig { kappa: 4.0, ..config };
     assert!(train::<EpsNet>(&data, &other, &short(6), &resumed_dir).is_err());
+}
+
+/// A warm start begins from the given weights, not a fresh initialisation: the first loss of a
+/// run started from a trained network is far below that of a fresh run, a GraspGen network grows
+/// a fine head (copied, so the first loss is the trained network's own), and weights of another
+/// architecture are refused with an error naming their file.
+#[test]
+fn a_warm_started_run_begins_where_its_weights_left_off() {
+    let data = box_dataset(3, 256, 32, 4);
+    let config = GraspGenConfig {
+        pointnet: PointNetConfig { widths: vec![16, 32] },
+        head: vec![32, 32],
+        time_dim: 16,
+        sample_dim: 16,
+        time_features: 8,
+        ..Default::default()
+    };
+    let run = |epochs| TrainConfig { steps_per_epoch: 20, grasps_per_object: 32, points_per_cloud: 64, ..tiny_run(epochs) };
+    let trained_dir = scratch("warm-trained");
+    let (_, trained) = train::<EpsNet>(&data, &config, &run(8), &trained_dir).unwrap();
+    let init = Checkpoint::at(trained_dir.join("model"));
+    let mean_of_first_epoch = |r: &TrainReport| r.epoch_means()[0];
+
+    let fine = GraspGenConfig { fine_levels: Some(2), ..config.clone() };
+    let warm_dir = scratch("warm-fine");
+    let (_, warm) = train_warm_started::<EpsNet>(&data, None, &fine, &run(1), &warm_dir, &init).unwrap();
+    let fresh_dir = scratch("warm-fresh");
+    let (_, fresh) = train::<EpsNet>(&data, &fine, &run(1), &fresh_dir).unwrap();
+    let (start, last_trained, cold) = (mean_of_first_epoch(&warm), *trained.epoch_means().last().unwrap(), mean_of_first_epoch(&fresh));
+    assert!(start < 0.5 * cold, "warm start {start} should sit far below a fresh start {cold}");
+    assert!(start < 1.5 * last_trained, "warm start {start} should continue from the trained loss {last_trained}");
+    let stored = std::fs::read_to_string(warm_dir.join("model.json")).unwrap();
+    assert!(stored.contains("fine_levels"), "{stored}");
+
+    let other = GraspGenConfig { head: vec![16], ..config };
+    let err = train_warm_started::<EpsNet>(&data, None, &other, &run(1), &scratch("warm-other"), &init).unwrap_err();
+    assert!(err.to_string().contains("model.json"), "{err}");
 }

@@ -67,6 +67,18 @@ pub trait LearnedModel: Module + Sized {
     fn resumable(stored: &Self::Config, config: &Self::Config) -> bool {
         stored == config
     }
+    /// The start of a new run with `config` from a trained model `init` of configuration
+    /// `stored` (a warm start): by default `init` itself, when the run could resume from it;
+    /// a model whose configuration can grow (the ε-network's fine head) grows it here.
+    fn warm_start(init: Self, stored: &Self::Config, config: &Self::Config) -> Result<Self, PriorError> {
+        if Self::resumable(stored, config) {
+            Ok(init)
+        } else {
+            Err(PriorError::InvalidConfig(
+                "the warm-start weights describe another model configuration than the run's".into(),
+            ))
+        }
+    }
 }
 
 impl LearnedModel for EpsNet {
@@ -87,6 +99,22 @@ impl LearnedModel for EpsNet {
     }
     fn resumable(stored: &GraspGenConfig, config: &GraspGenConfig) -> bool {
         stored.architecture() == config.architecture()
+    }
+    /// Also accepts a network without a fine head for a configuration with one: the fine head
+    /// starts as a copy of the main head ([`EpsNet::with_fine_head`]).
+    fn warm_start(init: Self, stored: &GraspGenConfig, config: &GraspGenConfig) -> Result<Self, PriorError> {
+        if Self::resumable(stored, config) {
+            return Ok(init);
+        }
+        let grown = GraspGenConfig { fine_levels: config.fine_levels, ..stored.clone() };
+        if stored.fine_levels.is_none() && config.fine_levels.is_some() && Self::resumable(&grown, config) {
+            return Ok(init.with_fine_head());
+        }
+        Err(PriorError::InvalidConfig(
+            "the warm-start weights describe another ε-network than the run's configuration (only \
+             fine_levels may be added, and the training-only settings changed)"
+                .into(),
+        ))
     }
 }
 

@@ -97,6 +97,12 @@ pub struct GraspGenConfig {
     /// resumed with it changed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampler_states: Option<SamplerStateConfig>,
+    /// A second head of the same widths for the lowest levels `1..=fine_levels`, where the
+    /// sample is placed to millimetres and degrees (a level expert, as in eDiff-I's ensemble
+    /// of denoisers); the main head serves the levels above. `None` (the default, and what
+    /// older weight files describe): one head for every level.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fine_levels: Option<usize>,
 }
 
 /// Which training examples of [`GraspGenConfig::sampler_states`] are sampler states.
@@ -140,6 +146,7 @@ impl Default for GraspGenConfig {
             kappa: 5.0,
             local: None,
             sampler_states: None,
+            fine_levels: None,
         }
     }
 }
@@ -166,12 +173,25 @@ impl GraspGenConfig {
         if let Some(states) = &self.sampler_states {
             states.validate(s.num_steps)?;
         }
+        if let Some(levels) = self.fine_levels
+            && (levels == 0 || levels >= s.num_steps)
+        {
+            return Err(PriorError::InvalidConfig(format!(
+                "fine_levels is {levels} but must lie in 1..{} (the main head keeps the levels above)",
+                s.num_steps
+            )));
+        }
         positive_scale(self.kappa)
     }
 
     /// The configuration without its training-only settings: what fixes the network.
     pub fn architecture(&self) -> Self {
         Self { sampler_states: None, ..self.clone() }
+    }
+
+    /// Whether level `t` is served by the fine head ([`GraspGenConfig::fine_levels`]).
+    pub fn uses_fine_head(&self, t: usize) -> bool {
+        self.fine_levels.is_some_and(|levels| t <= levels)
     }
 }
 

@@ -5,10 +5,14 @@
 //!   level t ─ sinusoidal(64) ─ Linear 64→128 ─ SiLU ─ time embedding [n, 128] ─┼─ concat ─ MLP 512 → 512 → 6 ─ ε̂
 //!   x_t [n, 6] ─ Linear 6→128 ─ SiLU ──────── sample embedding [n, 128] ─┘
 //! ```
+//! With `fine_levels = k` in the configuration a second MLP of the same widths (the fine head)
+//! takes the concatenated embeddings at the levels `1..=k`, where the sample is placed to
+//! millimetres, and the main head keeps the levels above: each level runs exactly one head.
 //! The encoder runs once per object; its embedding is broadcast to all of that object's grasps.
 //! Sampling: `x_T ~ N(0, I)`, then for `t = T..1` the DDPM ancestral step with the clipped
 //! prediction `x̂0 = clip((x_t − √(1−ᾱ_t) ε̂) / √ᾱ_t, −1, 1)` (paper Eq. 1a), per dimension.
 
+use burn::module::Param;
 use burn::nn::Linear;
 use burn::prelude::*;
 use burn::tensor::activation::silu;
@@ -45,6 +49,25 @@ pub struct EpsNet {
     pub sample_embed: Linear,
     /// Concatenated embeddings → ε̂.
     pub head: Mlp,
+    /// The same for the lowest levels, when the configuration has `fine_levels`
+    /// ([`GraspGenConfig::fine_levels`]).
+    pub fine_head: Option<Mlp>,
+}
+
+/// Which of an [`EpsNet`]'s heads a computation uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Head {
+    /// The head of the levels above `fine_levels` (of every level without a fine head).
+    Main,
+    /// The fine head of the levels `1..=fine_levels`.
+    Fine,
+}
+
+impl Head {
+    /// The head that serves level `t` under `config`.
+    pub fn at(config: &GraspGenConfig, t: usize) -> Self {
+        if config.uses_fine_head(t) { Head::Fine } else { Head::Main }
+    }
 }
 
 impl EpsNet {
@@ -59,13 +82,51 @@ impl EpsNet {
         widths.extend_from_slice(&config.head);
         widths.push(6);
         let head = Mlp::new(&widths, &mut rng, device);
-        Ok(Self { encoder, time_embed, sample_embed, head })
+        // Drawn after the main head, so a configuration without one keeps its weights.
+        let fine_head = config.fine_levels.map(|_| Mlp::new(&widths, &mut rng, device));
+        Ok(Self { encoder, time_embed, sample_embed, head, fine_head })
+    }
+
+    /// This network with a fine head that starts as a copy of the main head (unchanged if it
+    /// has one): the warm start of a level expert, whose outputs equal the network's own until
+    /// training separates the two.
+    pub fn with_fine_head(self) -> Self {
+        if self.fine_head.is_some() {
+            return self;
+        }
+        // A copy with parameters of their own: a plain clone would keep the head's parameter
+        // ids, and the optimiser, which keys gradients and moments by id, would then mix the
+        // two heads' updates.
+        let copy = |p: &Param<Tensor<2>>| Param::from_tensor(p.val().detach());
+        let layers = self
+            .head
+            .layers
+            .iter()
+            .map(|l| Linear {
+                weight: copy(&l.weight),
+                bias: l.bias.as_ref().map(|b| Param::from_tensor(b.val().detach())),
+            })
+            .collect();
+        Self { fine_head: Some(Mlp { layers }), ..self }
+    }
+
+    /// The MLP of `head` (the main one when the network has no fine head).
+    pub fn mlp(&self, head: Head) -> &Mlp {
+        match (head, &self.fine_head) {
+            (Head::Fine, Some(fine)) => fine,
+            _ => &self.head,
+        }
     }
 
     /// ε̂ for `n` samples: `object` is `[n, E]` (or `[1, E]`, broadcast), `time` the sinusoidal
     /// features `[n, F]` (or `[1, F]`), `x` the noisy charts `[n, 6]`, each followed by its
     /// local surface features when the configuration has them ([`push_sample_input`]).
     pub fn forward(&self, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
+        self.forward_head(Head::Main, object, time, x)
+    }
+
+    /// [`EpsNet::forward`] through `head`.
+    pub fn forward_head(&self, head: Head, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
         let [n, _] = x.dims();
         let sample = silu(self.sample_embed.forward(x));
         let time = silu(self.time_embed.forward(time));
@@ -73,14 +134,14 @@ impl EpsNet {
         let [_, e] = object.dims();
         let time = time.expand([n, td]);
         let object = object.expand([n, e]);
-        self.head.forward(Tensor::cat(vec![object, time, sample], 1))
+        self.mlp(head).forward(Tensor::cat(vec![object, time, sample], 1))
     }
 
     /// The head's first layer split by the parts of its input in [`EpsNet::forward`]'s order
     /// (`[object, time, sample]`), with the object part multiplied out for one object
     /// embedding `[1, E]`: what stays the same for every particle and level is computed once.
-    pub fn split_first_layer(&self, object: Tensor<2>) -> SplitFirstLayer {
-        let first = &self.head.layers[0];
+    pub fn split_first_layer(&self, head: Head, object: Tensor<2>) -> SplitFirstLayer {
+        let first = &self.mlp(head).layers[0];
         let weight = first.weight.val();
         let [_, hidden] = weight.dims();
         let [_, e] = object.dims();
@@ -91,21 +152,23 @@ impl EpsNet {
             object_part = object_part + bias.val().reshape([1, hidden]);
         }
         SplitFirstLayer {
+            head,
             object_part,
             time_weight: weight.clone().slice([e..e + td, 0..hidden]),
             sample_weight: weight.slice([e + td..e + td + sd, 0..hidden]),
         }
     }
 
-    /// [`EpsNet::forward`] for the object `split` was made for, at one level (`time` is `[1, F]`):
-    /// the same outputs up to float rounding, without the object part of the first layer.
+    /// [`EpsNet::forward_head`] for the object and head `split` was made for, at one level
+    /// (`time` is `[1, F]`): the same outputs up to float rounding, without the object part of
+    /// the first layer.
     pub fn forward_split(&self, split: &SplitFirstLayer, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
         let [n, _] = x.dims();
         let time = silu(self.time_embed.forward(time));
         let shared = split.object_part.clone() + time.matmul(split.time_weight.clone());
         let [_, hidden] = shared.dims();
         let sample = silu(self.sample_embed.forward(x));
-        self.head.forward_after_first(sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]))
+        self.mlp(split.head).forward_after_first(sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]))
     }
 
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
@@ -152,12 +215,43 @@ impl EpsNet {
             push_sample_input(frame, locals[object].as_ref(), &noisy, &mut xt);
             levels.push(t as f64);
         }
-        let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
+        let object = self.encoder.forward(batch.cloud_tensor(device));
         let time = sinusoidal_rows(&levels, config.time_features, device);
-        let pred = self.forward(object, time, matrix(xt, n, width, device));
-        let diff = pred - matrix(eps, n, 6, device);
-        (diff.clone() * diff).mean()
+        let x = matrix(xt, n, width, device);
+        let eps = matrix(eps, n, 6, device);
+        if self.fine_head.is_none() || config.fine_levels.is_none() {
+            let object = repeat_rows(object, batch.grasps_per_object);
+            let diff = self.forward(object, time, x) - eps;
+            return (diff.clone() * diff).mean();
+        }
+        // Each example goes through the head of its level only: the rows of each head are
+        // gathered, and the squared errors of both summed over all n × 6 numbers.
+        let mut sum = Tensor::<1>::zeros([1], device);
+        for head in [Head::Main, Head::Fine] {
+            let rows: Vec<usize> = (0..n).filter(|&i| Head::at(config, levels[i] as usize) == head).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            let pick = |rows: &[usize]| index_tensor(rows, device);
+            let objects: Vec<usize> = rows.iter().map(|i| i / batch.grasps_per_object).collect();
+            let pred = self.forward_head(
+                head,
+                object.clone().select(0, pick(&objects)),
+                time.clone().select(0, pick(&rows)),
+                x.clone().select(0, pick(&rows)),
+            );
+            let diff = pred - eps.clone().select(0, pick(&rows));
+            sum = sum + (diff.clone() * diff).sum();
+        }
+        sum / (n * 6) as f32
     }
+}
+
+/// Row indices as the integer tensor `select` takes.
+fn index_tensor(rows: &[usize], device: &Device) -> Tensor<1, Int> {
+    let rows: Vec<i64> = rows.iter().map(|&r| r as i64).collect();
+    let len = rows.len();
+    Tensor::from_data(TensorData::new(rows, [len]), device)
 }
 
 /// The exact denoiser of each batch object's positives, in that object's chart, when the
@@ -203,6 +297,8 @@ pub trait NoisePredictor {
 /// The head's first layer of an [`EpsNet`] for one object ([`EpsNet::split_first_layer`]).
 #[derive(Clone, Debug)]
 pub struct SplitFirstLayer {
+    /// The head it belongs to.
+    head: Head,
     /// `embedding · W_object + b`, `[1, H]`.
     object_part: Tensor<2>,
     /// Rows of the first weight matrix that multiply the time embedding, `[time_dim, H]`.
@@ -218,6 +314,8 @@ pub struct SplitFirstLayer {
 pub struct ConditionedEpsNet {
     net: EpsNet,
     split: SplitFirstLayer,
+    /// The fine head's split and the levels it serves, when the network has one.
+    fine: Option<(SplitFirstLayer, usize)>,
     frame: ObjectFrame,
     local: Option<LocalGeometry>,
     width: usize,
@@ -238,8 +336,12 @@ impl ConditionedEpsNet {
         let embedding = net.encoder.forward(cloud_input(&frame, cloud, device));
         let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
         let width = sample_width(config);
-        let split = net.split_first_layer(embedding);
-        Ok(Self { net, split, frame, local, width, time_features: config.time_features, device: device.clone() })
+        let split = net.split_first_layer(Head::Main, embedding.clone());
+        let fine = match (&net.fine_head, config.fine_levels) {
+            (Some(_), Some(levels)) => Some((net.split_first_layer(Head::Fine, embedding), levels)),
+            _ => None,
+        };
+        Ok(Self { net, split, fine, frame, local, width, time_features: config.time_features, device: device.clone() })
     }
 }
 
@@ -255,7 +357,11 @@ impl NoisePredictor for ConditionedEpsNet {
         }
         let x = matrix(flat, xs.len(), self.width, &self.device);
         let time = sinusoidal_row(t as f64, self.time_features, &self.device);
-        let eps = self.net.forward_split(&self.split, time, x);
+        let split = match &self.fine {
+            Some((fine, levels)) if t <= *levels => fine,
+            _ => &self.split,
+        };
+        let eps = self.net.forward_split(split, time, x);
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
     }
 }
@@ -463,7 +569,8 @@ mod tests {
             for x in &xs {
                 push_sample_input(&frame, cond.local.as_ref(), x, &mut flat);
             }
-            let whole = net.forward(
+            let whole = net.forward_head(
+                Head::at(config, t),
                 net.encoder.forward(cloud_input(&frame, &cloud, &device)),
                 sinusoidal_row(t as f64, config.time_features, &device),
                 matrix(flat, xs.len(), sample_width(config), &device),
@@ -489,5 +596,66 @@ mod tests {
             ..GraspGenConfig::default()
         };
         split_first_layer_matches_forward(&config);
+    }
+
+    #[test]
+    fn conditioned_predictor_matches_with_a_fine_head() {
+        let config = GraspGenConfig { head: vec![32, 32], fine_levels: Some(2), ..GraspGenConfig::default() };
+        split_first_layer_matches_forward(&config);
+    }
+
+    /// The two heads of a network with a fine head are drawn independently, and each level
+    /// reaches the head it belongs to: at the levels of the fine head the conditioned predictor
+    /// differs from the main head's output, above them it equals it.
+    #[test]
+    fn levels_reach_their_own_head() {
+        let device = inference_device();
+        let config = GraspGenConfig { head: vec![32, 32], fine_levels: Some(2), ..GraspGenConfig::default() };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let cloud = box_dataset(1, 256, 4, 0).objects[0].cloud.clone();
+        let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
+        let with_fine = ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
+        let main_only = GraspGenConfig { fine_levels: None, ..config.clone() };
+        let without = ConditionedEpsNet::new(net, &main_only, frame, &cloud, &device).unwrap();
+        let xs = vec![Vector6::from_fn(|d, _| 0.1 * d as f64 - 0.2); 3];
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for t in 1..=config.schedule.num_steps {
+            with_fine.predict_noise(t, &xs, &mut a);
+            without.predict_noise(t, &xs, &mut b);
+            let gap = (a[0] - b[0]).norm();
+            if t <= 2 {
+                assert!(gap > 1e-3, "level {t} should use the fine head (gap {gap})");
+            } else {
+                assert!(gap < 1e-6, "level {t} should use the main head (gap {gap})");
+            }
+        }
+    }
+
+    /// A fine head copied from the main head ([`EpsNet::with_fine_head`]) leaves the training
+    /// loss where it was: the gathered per-head rows add up to the one-head loss.
+    #[test]
+    fn a_copied_fine_head_leaves_the_loss_unchanged() {
+        let device = inference_device();
+        let config = GraspGenConfig { head: vec![32, 32], ..GraspGenConfig::default() };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let fine_config = GraspGenConfig { fine_levels: Some(3), ..config.clone() };
+        let fine = net.clone().with_fine_head();
+        let data = box_dataset(3, 128, 20, 1);
+        let shape = crate::prior::batch::BatchShape { objects: 3, points: 64, grasps_per_object: 16, yaw_augmentation: false };
+        let batch = GraspBatch::sample(&data, crate::prior::batch::BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2)).unwrap();
+        let schedule = DdpmSchedule::new(&config.schedule);
+        let one = net.loss(&batch, &config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
+        let two = fine.loss(&batch, &fine_config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
+        assert!((one - two).abs() < 1e-5 * one.abs().max(1.0), "one head {one}, copied fine head {two}");
+        // The copy's parameters are its own (the optimiser keys its updates by parameter id).
+        let copied = fine.fine_head.as_ref().unwrap();
+        for (a, b) in fine.head.layers.iter().zip(&copied.layers) {
+            assert_ne!(a.weight.id, b.weight.id);
+            assert_ne!(a.bias.as_ref().unwrap().id, b.bias.as_ref().unwrap().id);
+        }
+        // A fine head of its own changes it: the split is not a no-op.
+        let own = EpsNet::new(&fine_config, 3, &device).unwrap();
+        let other = own.loss(&batch, &fine_config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
+        assert!((one - other).abs() > 1e-4, "an independent fine head gave the same loss {other}");
     }
 }

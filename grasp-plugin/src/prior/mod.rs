@@ -47,7 +47,7 @@ pub use local::{LocalFeatureConfig, LocalGeometry};
 pub use oracle::{EmpiricalNoise, EmpiricalScore, LevelSwitch};
 pub use schedule::{DdpmSchedule, VeSchedule};
 pub use shipped::{Shipped, Weights};
-pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated};
+pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated, train_warm_started};
 
 use burn::prelude::Device;
 

@@ -188,6 +188,32 @@ pub fn train_validated<M: LearnedModel>(
     train: &TrainConfig,
     dir: &Path,
 ) -> Result<(M, TrainReport), PriorError> {
+    run(dataset, validation, config, train, dir, None)
+}
+
+/// [`train_validated`] for a new run that starts from the trained weights at `init` instead of
+/// a fresh initialisation (fine-tuning; [`LearnedModel::warm_start`] says which stored
+/// configurations fit `config`). Adam starts afresh. Once `dir` holds a run, calling this again
+/// resumes that run and `init` is not read.
+pub fn train_warm_started<M: LearnedModel>(
+    dataset: &dyn GraspDataset,
+    validation: Option<&dyn GraspDataset>,
+    config: &M::Config,
+    train: &TrainConfig,
+    dir: &Path,
+    init: &Checkpoint,
+) -> Result<(M, TrainReport), PriorError> {
+    run(dataset, validation, config, train, dir, Some(init))
+}
+
+fn run<M: LearnedModel>(
+    dataset: &dyn GraspDataset,
+    validation: Option<&dyn GraspDataset>,
+    config: &M::Config,
+    train: &TrainConfig,
+    dir: &Path,
+    init: Option<&Checkpoint>,
+) -> Result<(M, TrainReport), PriorError> {
     if train.steps_per_epoch == 0 || !(train.learning_rate > 0.0 && train.learning_rate.is_finite()) {
         return Err(PriorError::InvalidConfig(
             "steps_per_epoch must be positive and the learning rate positive".into(),
@@ -211,7 +237,17 @@ pub fn train_validated<M: LearnedModel>(
         optim = optim.load(&files.optimizer).map_err(|e| io_error(&files.optimizer, e))?;
         (model, TrainState { train: train.clone(), ..state })
     } else {
-        let model = M::build(config, train.seed, &device)?;
+        let model = match init {
+            Some(init) => {
+                M::validate(config)?;
+                let (model, stored): (M, M::Config) = init.load(&device)?;
+                M::warm_start(model, &stored, config).map_err(|e| match e {
+                    PriorError::InvalidConfig(why) => PriorError::InvalidConfig(format!("{}: {why}", init.meta.display())),
+                    other => other,
+                })?
+            }
+            None => M::build(config, train.seed, &device)?,
+        };
         (model, TrainState { epochs_done: 0, train: train.clone(), history: Vec::new(), validation: Vec::new() })
     };
 

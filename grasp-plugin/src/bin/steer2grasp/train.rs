@@ -10,7 +10,7 @@ use grasp_plugin::data::training_set::{Split, load_folder, suggest_kappa, traini
 use grasp_plugin::prior::checkpoint::LearnedModel;
 use grasp_plugin::prior::{
     Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, ScoreNet, TrainConfig,
-    TrainReport, train_validated,
+    TrainReport, train_validated, train_warm_started,
 };
 
 /// Which model to train.
@@ -43,6 +43,12 @@ pub struct TrainArgs {
     /// A JSON model configuration (architecture, schedule, κ); default: the built-in one.
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Start a new run from these trained weights (FILE.bpk + FILE.json) instead of a fresh
+    /// initialisation, with a fresh optimiser (fine-tuning). Their configuration must match
+    /// --config, except that a GraspGen network may gain a fine head (`fine_levels`), which starts
+    /// as a copy of its head. Not read once the run folder holds a run: that run resumes.
+    #[arg(long, value_name = "FILE")]
+    init: Option<PathBuf>,
     /// Translation scale κ (1/m); default: derived from the training grasps.
     #[arg(long)]
     kappa: Option<f64>,
@@ -122,15 +128,15 @@ pub fn train(args: &TrainArgs) -> Result<(), String> {
     let report = match args.prior {
         PriorChoice::Graspgen => {
             let config = GraspGenConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<EpsNet>(&train_set, validation, &config, &run, &run_dir, &args.out)?
+            fit::<EpsNet>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
         }
         PriorChoice::Discriminator => {
             let config = DiscriminatorConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<Discriminator>(&train_set, validation, &config, &run, &run_dir, &args.out)?
+            fit::<Discriminator>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
         }
         PriorChoice::Dagdiff => {
             let config = DagDiffConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<ScoreNet>(&train_set, validation, &config, &run, &run_dir, &args.out)?
+            fit::<ScoreNet>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
         }
     };
     let means = report.epoch_means();
@@ -157,8 +163,13 @@ fn fit<M: LearnedModel>(
     run: &TrainConfig,
     run_dir: &Path,
     out: &Path,
+    init: Option<&Path>,
 ) -> Result<TrainReport, String> {
-    let (model, report) = train_validated::<M>(train_set, validation, config, run, run_dir).map_err(|e| e.to_string())?;
+    let (model, report) = match init {
+        Some(init) => train_warm_started::<M>(train_set, validation, config, run, run_dir, &Checkpoint::at(init)),
+        None => train_validated::<M>(train_set, validation, config, run, run_dir),
+    }
+    .map_err(|e| e.to_string())?;
     Checkpoint::at(out).save(&model, config).map_err(|e| e.to_string())?;
     Ok(report)
 }
