@@ -6,7 +6,7 @@ use std::time::Instant;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::train::{train, train_warm_started};
 use grasp_plugin::prior::{
-    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
+    Checkpoint, DagDiffConfig, FineHeadConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
     SamplerStateConfig, ScoreNet, TrainConfig, TrainReport,
 };
 
@@ -201,7 +201,10 @@ fn a_warm_started_run_begins_where_its_weights_left_off() {
     let init = Checkpoint::at(trained_dir.join("model"));
     let mean_of_first_epoch = |r: &TrainReport| r.epoch_means()[0];
 
-    let fine = GraspGenConfig { fine_levels: Some(2), ..config.clone() };
+    let fine = GraspGenConfig {
+        fine_head: Some(FineHeadConfig { levels: 2, local: Some(LocalFeatureConfig::franka_hand(0.03)) }),
+        ..config.clone()
+    };
     let warm_dir = scratch("warm-fine");
     let (_, warm) = train_warm_started::<EpsNet>(&data, None, &fine, &run(1), &warm_dir, &init).unwrap();
     let fresh_dir = scratch("warm-fresh");
@@ -210,7 +213,7 @@ fn a_warm_started_run_begins_where_its_weights_left_off() {
     assert!(start < 0.5 * cold, "warm start {start} should sit far below a fresh start {cold}");
     assert!(start < 1.5 * last_trained, "warm start {start} should continue from the trained loss {last_trained}");
     let stored = std::fs::read_to_string(warm_dir.join("model.json")).unwrap();
-    assert!(stored.contains("fine_levels"), "{stored}");
+    assert!(stored.contains("fine_head"), "{stored}");
 
     let other = GraspGenConfig { head: vec![16], ..config };
     let err = train_warm_started::<EpsNet>(&data, None, &other, &run(1), &scratch("warm-other"), &init).unwrap_err();

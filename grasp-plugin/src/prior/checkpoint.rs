@@ -106,13 +106,13 @@ impl LearnedModel for EpsNet {
         if Self::resumable(stored, config) {
             return Ok(init);
         }
-        let grown = GraspGenConfig { fine_levels: config.fine_levels, ..stored.clone() };
-        if stored.fine_levels.is_none() && config.fine_levels.is_some() && Self::resumable(&grown, config) {
-            return Ok(init.with_fine_head());
+        let grown = GraspGenConfig { fine_head: config.fine_head.clone(), ..stored.clone() };
+        if stored.fine_head.is_none() && config.fine_head.is_some() && Self::resumable(&grown, config) {
+            return Ok(init.with_fine_head(config));
         }
         Err(PriorError::InvalidConfig(
             "the warm-start weights describe another ε-network than the run's configuration (only \
-             fine_levels may be added, and the training-only settings changed)"
+             a fine_head may be added, and the training-only settings changed)"
                 .into(),
         ))
     }

@@ -97,12 +97,26 @@ pub struct GraspGenConfig {
     /// resumed with it changed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampler_states: Option<SamplerStateConfig>,
-    /// A second head of the same widths for the lowest levels `1..=fine_levels`, where the
-    /// sample is placed to millimetres and degrees (a level expert, as in eDiff-I's ensemble
-    /// of denoisers); the main head serves the levels above. `None` (the default, and what
-    /// older weight files describe): one head for every level.
+    /// A second head of the same widths for the lowest levels, where the sample is placed to
+    /// millimetres and degrees (a level expert, as in eDiff-I's ensemble of denoisers); the
+    /// main head serves the levels above. `None` (the default, and what older weight files
+    /// describe): one head for every level.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fine_levels: Option<usize>,
+    pub fine_head: Option<FineHeadConfig>,
+}
+
+/// The fine head of [`GraspGenConfig::fine_head`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FineHeadConfig {
+    /// It serves the levels `1..=levels` (`1 ≤ levels < T`).
+    pub levels: usize,
+    /// Local surface features for the fine head's own sample embedding ([`super::local`]). At
+    /// its levels a noisy sample decodes to a pose within a few centimetres of a grasp, close
+    /// enough for the surface around the gripper to say where the grasp is; `None`: the chart
+    /// alone, through the fine head's copy of the main sample input.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub local: Option<LocalFeatureConfig>,
 }
 
 /// Which training examples of [`GraspGenConfig::sampler_states`] are sampler states.
@@ -146,7 +160,7 @@ impl Default for GraspGenConfig {
             kappa: 5.0,
             local: None,
             sampler_states: None,
-            fine_levels: None,
+            fine_head: None,
         }
     }
 }
@@ -173,13 +187,16 @@ impl GraspGenConfig {
         if let Some(states) = &self.sampler_states {
             states.validate(s.num_steps)?;
         }
-        if let Some(levels) = self.fine_levels
-            && (levels == 0 || levels >= s.num_steps)
-        {
-            return Err(PriorError::InvalidConfig(format!(
-                "fine_levels is {levels} but must lie in 1..{} (the main head keeps the levels above)",
-                s.num_steps
-            )));
+        if let Some(fine) = &self.fine_head {
+            if fine.levels == 0 || fine.levels >= s.num_steps {
+                return Err(PriorError::InvalidConfig(format!(
+                    "fine_head.levels is {} but must lie in 1..{} (the main head keeps the levels above)",
+                    fine.levels, s.num_steps
+                )));
+            }
+            if let Some(local) = &fine.local {
+                local.validate()?;
+            }
         }
         positive_scale(self.kappa)
     }
@@ -189,9 +206,14 @@ impl GraspGenConfig {
         Self { sampler_states: None, ..self.clone() }
     }
 
-    /// Whether level `t` is served by the fine head ([`GraspGenConfig::fine_levels`]).
+    /// Whether level `t` is served by the fine head ([`GraspGenConfig::fine_head`]).
     pub fn uses_fine_head(&self, t: usize) -> bool {
-        self.fine_levels.is_some_and(|levels| t <= levels)
+        self.fine_head.as_ref().is_some_and(|fine| t <= fine.levels)
+    }
+
+    /// The local surface features the sample input of `head` carries.
+    pub fn local_of(&self, fine: bool) -> Option<&LocalFeatureConfig> {
+        if fine { self.fine_head.as_ref().and_then(|f| f.local.as_ref()) } else { self.local.as_ref() }
     }
 }
 

@@ -5,9 +5,10 @@
 //!   level t ─ sinusoidal(64) ─ Linear 64→128 ─ SiLU ─ time embedding [n, 128] ─┼─ concat ─ MLP 512 → 512 → 6 ─ ε̂
 //!   x_t [n, 6] ─ Linear 6→128 ─ SiLU ──────── sample embedding [n, 128] ─┘
 //! ```
-//! With `fine_levels = k` in the configuration a second MLP of the same widths (the fine head)
-//! takes the concatenated embeddings at the levels `1..=k`, where the sample is placed to
-//! millimetres, and the main head keeps the levels above: each level runs exactly one head.
+//! With a `fine_head` of `levels = k` in the configuration, a second sample embedding (which
+//! may add local surface features) and a second MLP of the same widths serve the levels
+//! `1..=k`, where the sample is placed to millimetres; the main head keeps the levels above.
+//! Each level runs exactly one head.
 //! The encoder runs once per object; its embedding is broadcast to all of that object's grasps.
 //! Sampling: `x_T ~ N(0, I)`, then for `t = T..1` the DDPM ancestral step with the clipped
 //! prediction `x̂0 = clip((x_t − √(1−ᾱ_t) ε̂) / √ᾱ_t, −1, 1)` (paper Eq. 1a), per dimension.
@@ -49,17 +50,28 @@ pub struct EpsNet {
     pub sample_embed: Linear,
     /// Concatenated embeddings → ε̂.
     pub head: Mlp,
-    /// The same for the lowest levels, when the configuration has `fine_levels`
-    /// ([`GraspGenConfig::fine_levels`]).
-    pub fine_head: Option<Mlp>,
+    /// The lowest levels' own sample embedding and head, when the configuration has a
+    /// [`GraspGenConfig::fine_head`].
+    pub fine: Option<FineHead>,
+}
+
+/// The level expert of an [`EpsNet`] ([`GraspGenConfig::fine_head`]): its own sample embedding
+/// (which may carry local surface features) and its own head; it shares the encoder and the
+/// time embedding.
+#[derive(Module, Debug)]
+pub struct FineHead {
+    /// Noisy sample (and its local features) → sample embedding.
+    pub sample_embed: Linear,
+    /// Concatenated embeddings → ε̂.
+    pub head: Mlp,
 }
 
 /// Which of an [`EpsNet`]'s heads a computation uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Head {
-    /// The head of the levels above `fine_levels` (of every level without a fine head).
+    /// The head of the levels above the fine head's (of every level without one).
     Main,
-    /// The fine head of the levels `1..=fine_levels`.
+    /// The fine head of the levels `1..=fine_head.levels`.
     Fine,
 }
 
@@ -70,6 +82,12 @@ impl Head {
     }
 }
 
+/// A copy of a parameter with an id of its own: the optimiser keys gradients and moments by
+/// id, so a plain clone would mix the updates of the original and the copy.
+fn fresh_param<const D: usize>(p: &Param<Tensor<D>>) -> Param<Tensor<D>> {
+    Param::from_tensor(p.val().detach())
+}
+
 impl EpsNet {
     /// A freshly initialised network; the same `seed` gives the same weights.
     pub fn new(config: &GraspGenConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
@@ -77,44 +95,58 @@ impl EpsNet {
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
         let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
-        let sample_embed = seeded_linear(sample_width(config), config.sample_dim, &mut rng, device);
-        let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
-        widths.extend_from_slice(&config.head);
-        widths.push(6);
+        let sample_embed = seeded_linear(sample_width(config, Head::Main), config.sample_dim, &mut rng, device);
+        let widths = head_widths(config);
         let head = Mlp::new(&widths, &mut rng, device);
         // Drawn after the main head, so a configuration without one keeps its weights.
-        let fine_head = config.fine_levels.map(|_| Mlp::new(&widths, &mut rng, device));
-        Ok(Self { encoder, time_embed, sample_embed, head, fine_head })
+        let fine = config.fine_head.as_ref().map(|_| FineHead {
+            sample_embed: seeded_linear(sample_width(config, Head::Fine), config.sample_dim, &mut rng, device),
+            head: Mlp::new(&widths, &mut rng, device),
+        });
+        Ok(Self { encoder, time_embed, sample_embed, head, fine })
     }
 
-    /// This network with a fine head that starts as a copy of the main head (unchanged if it
-    /// has one): the warm start of a level expert, whose outputs equal the network's own until
-    /// training separates the two.
-    pub fn with_fine_head(self) -> Self {
-        if self.fine_head.is_some() {
+    /// This network with the fine head `config` describes, started as a copy of the main one
+    /// (unchanged if it has a fine head): the warm start of a level expert. Its sample
+    /// embedding copies the main one's chart rows and gives its local features zero weight,
+    /// so while the main input is the chart alone (the shipped case) the copy's outputs equal
+    /// the network's own until training separates the two.
+    pub fn with_fine_head(self, config: &GraspGenConfig) -> Self {
+        if self.fine.is_some() || config.fine_head.is_none() {
             return self;
         }
-        // A copy with parameters of their own: a plain clone would keep the head's parameter
-        // ids, and the optimiser, which keys gradients and moments by id, would then mix the
-        // two heads' updates.
-        let copy = |p: &Param<Tensor<2>>| Param::from_tensor(p.val().detach());
+        let main = &self.sample_embed;
+        let weight = main.weight.val().detach();
+        let [_, sd] = weight.dims();
+        let extra = sample_width(config, Head::Fine) - 6;
+        let device = weight.device();
+        let mut rows = weight.slice([0..6, 0..sd]);
+        if extra > 0 {
+            rows = Tensor::cat(vec![rows, Tensor::zeros([extra, sd], &device)], 0);
+        }
+        let sample_embed = Linear { weight: Param::from_tensor(rows.detach()), bias: main.bias.as_ref().map(fresh_param) };
         let layers = self
             .head
             .layers
             .iter()
-            .map(|l| Linear {
-                weight: copy(&l.weight),
-                bias: l.bias.as_ref().map(|b| Param::from_tensor(b.val().detach())),
-            })
+            .map(|l| Linear { weight: fresh_param(&l.weight), bias: l.bias.as_ref().map(fresh_param) })
             .collect();
-        Self { fine_head: Some(Mlp { layers }), ..self }
+        Self { fine: Some(FineHead { sample_embed, head: Mlp { layers } }), ..self }
     }
 
-    /// The MLP of `head` (the main one when the network has no fine head).
+    /// The head MLP of `head` (the main one when the network has no fine head).
     pub fn mlp(&self, head: Head) -> &Mlp {
-        match (head, &self.fine_head) {
-            (Head::Fine, Some(fine)) => fine,
+        match (head, &self.fine) {
+            (Head::Fine, Some(fine)) => &fine.head,
             _ => &self.head,
+        }
+    }
+
+    /// The sample embedding of `head` (the main one when the network has no fine head).
+    pub fn sample_embedding(&self, head: Head) -> &Linear {
+        match (head, &self.fine) {
+            (Head::Fine, Some(fine)) => &fine.sample_embed,
+            _ => &self.sample_embed,
         }
     }
 
@@ -125,10 +157,10 @@ impl EpsNet {
         self.forward_head(Head::Main, object, time, x)
     }
 
-    /// [`EpsNet::forward`] through `head`.
+    /// [`EpsNet::forward`] through `head`, with `x` that head's sample input.
     pub fn forward_head(&self, head: Head, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
         let [n, _] = x.dims();
-        let sample = silu(self.sample_embed.forward(x));
+        let sample = silu(self.sample_embedding(head).forward(x));
         let time = silu(self.time_embed.forward(time));
         let [_, td] = time.dims();
         let [_, e] = object.dims();
@@ -137,8 +169,8 @@ impl EpsNet {
         self.mlp(head).forward(Tensor::cat(vec![object, time, sample], 1))
     }
 
-    /// The head's first layer split by the parts of its input in [`EpsNet::forward`]'s order
-    /// (`[object, time, sample]`), with the object part multiplied out for one object
+    /// The first layer of `head` split by the parts of its input in [`EpsNet::forward`]'s
+    /// order (`[object, time, sample]`), with the object part multiplied out for one object
     /// embedding `[1, E]`: what stays the same for every particle and level is computed once.
     pub fn split_first_layer(&self, head: Head, object: Tensor<2>) -> SplitFirstLayer {
         let first = &self.mlp(head).layers[0];
@@ -146,7 +178,7 @@ impl EpsNet {
         let [_, hidden] = weight.dims();
         let [_, e] = object.dims();
         let [_, td] = self.time_embed.weight.val().dims();
-        let [_, sd] = self.sample_embed.weight.val().dims();
+        let [_, sd] = self.sample_embedding(head).weight.val().dims();
         let mut object_part = object.matmul(weight.clone().slice([0..e, 0..hidden]));
         if let Some(bias) = &first.bias {
             object_part = object_part + bias.val().reshape([1, hidden]);
@@ -167,7 +199,7 @@ impl EpsNet {
         let time = silu(self.time_embed.forward(time));
         let shared = split.object_part.clone() + time.matmul(split.time_weight.clone());
         let [_, hidden] = shared.dims();
-        let sample = silu(self.sample_embed.forward(x));
+        let sample = silu(self.sample_embedding(split.head).forward(x));
         self.mlp(split.head).forward_after_first(sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]))
     }
 
@@ -175,7 +207,8 @@ impl EpsNet {
     /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
     /// With [`GraspGenConfig::sampler_states`], that fraction of the examples drawn at its
     /// levels is a sampler state with its exact-denoiser target instead
-    /// ([`super::sampler_states`]).
+    /// ([`super::sampler_states`]). With a fine head each example goes through the head of its
+    /// level only.
     pub fn loss(
         &self,
         batch: &GraspBatch,
@@ -185,73 +218,73 @@ impl EpsNet {
         device: &Device,
     ) -> Tensor<1> {
         let n = batch.grasps.len();
-        let width = sample_width(config);
-        let locals = LocalGeometry::for_batch(batch, config.local.as_ref());
-        let mut xt = Vec::with_capacity(n * width);
-        let mut eps = Vec::with_capacity(n * 6);
-        let mut levels = Vec::with_capacity(n);
+        let locals = [
+            LocalGeometry::for_batch(batch, config.local_of(false)),
+            LocalGeometry::for_batch(batch, config.local_of(true)),
+        ];
+        let mut rows = [HeadRows::default(), HeadRows::default()];
         let denoisers = sampler_state_denoisers(batch, config, schedule);
         for (i, pose) in batch.grasps.iter().enumerate() {
             let object = i / batch.grasps_per_object;
             let frame = &batch.frames[object];
             let x0 = frame.encode(pose);
             let t = rng.random_range(1..=schedule.num_steps());
+            let head = Head::at(config, t) as usize;
+            let out = &mut rows[head];
             let exact = denoisers.get(object).and_then(Option::as_ref);
             let noisy = match (&config.sampler_states, exact) {
                 (Some(states), Some(exact)) if t <= states.levels && rng.random_bool(states.fraction) => {
                     let (state, target) = sampler_state(&x0, t, exact, schedule, rng);
-                    eps.extend(target.iter().map(|&e| e as f32));
+                    out.eps.extend(target.iter().map(|&e| e as f32));
                     state
                 }
                 _ => {
                     let ab = schedule.alpha_bar(t);
                     Vector6::from_fn(|d, _| {
                         let e: f64 = StandardNormal.sample(&mut *rng);
-                        eps.push(e as f32);
+                        out.eps.push(e as f32);
                         ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
                     })
                 }
             };
-            push_sample_input(frame, locals[object].as_ref(), &noisy, &mut xt);
-            levels.push(t as f64);
+            push_sample_input(frame, locals[head][object].as_ref(), &noisy, &mut out.xt);
+            out.levels.push(t as f64);
+            out.objects.push(object);
         }
         let object = self.encoder.forward(batch.cloud_tensor(device));
-        let time = sinusoidal_rows(&levels, config.time_features, device);
-        let x = matrix(xt, n, width, device);
-        let eps = matrix(eps, n, 6, device);
-        if self.fine_head.is_none() || config.fine_levels.is_none() {
+        let [main, fine] = rows;
+        if config.fine_head.is_none() {
+            // One head: the rows are in batch order, each object's grasps in a run.
             let object = repeat_rows(object, batch.grasps_per_object);
-            let diff = self.forward(object, time, x) - eps;
+            let time = sinusoidal_rows(&main.levels, config.time_features, device);
+            let pred = self.forward(object, time, matrix(main.xt, n, sample_width(config, Head::Main), device));
+            let diff = pred - matrix(main.eps, n, 6, device);
             return (diff.clone() * diff).mean();
         }
-        // Each example goes through the head of its level only: the rows of each head are
-        // gathered, and the squared errors of both summed over all n × 6 numbers.
         let mut sum = Tensor::<1>::zeros([1], device);
-        for head in [Head::Main, Head::Fine] {
-            let rows: Vec<usize> = (0..n).filter(|&i| Head::at(config, levels[i] as usize) == head).collect();
-            if rows.is_empty() {
+        for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
+            let m = rows.levels.len();
+            if m == 0 {
                 continue;
             }
-            let pick = |rows: &[usize]| index_tensor(rows, device);
-            let objects: Vec<usize> = rows.iter().map(|i| i / batch.grasps_per_object).collect();
-            let pred = self.forward_head(
-                head,
-                object.clone().select(0, pick(&objects)),
-                time.clone().select(0, pick(&rows)),
-                x.clone().select(0, pick(&rows)),
-            );
-            let diff = pred - eps.clone().select(0, pick(&rows));
+            let objects: Vec<i64> = rows.objects.iter().map(|&o| o as i64).collect();
+            let object = object.clone().select(0, Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device));
+            let time = sinusoidal_rows(&rows.levels, config.time_features, device);
+            let x = matrix(rows.xt, m, sample_width(config, head), device);
+            let diff = self.forward_head(head, object, time, x) - matrix(rows.eps, m, 6, device);
             sum = sum + (diff.clone() * diff).sum();
         }
         sum / (n * 6) as f32
     }
 }
 
-/// Row indices as the integer tensor `select` takes.
-fn index_tensor(rows: &[usize], device: &Device) -> Tensor<1, Int> {
-    let rows: Vec<i64> = rows.iter().map(|&r| r as i64).collect();
-    let len = rows.len();
-    Tensor::from_data(TensorData::new(rows, [len]), device)
+/// The training examples of one head in [`EpsNet::loss`].
+#[derive(Default)]
+struct HeadRows {
+    xt: Vec<f32>,
+    eps: Vec<f32>,
+    levels: Vec<f64>,
+    objects: Vec<usize>,
 }
 
 /// The exact denoiser of each batch object's positives, in that object's chart, when the
@@ -272,10 +305,18 @@ fn sampler_state_denoisers(
         .collect()
 }
 
-/// Width of the network's sample input: the chart (6), then the local surface features of the
-/// pose it decodes to when the configuration asks for them.
-pub fn sample_width(config: &GraspGenConfig) -> usize {
-    6 + config.local.as_ref().map_or(0, LocalFeatureConfig::width)
+/// Widths of a head MLP: the concatenated embeddings in, the hidden widths, ε̂ (6) out.
+fn head_widths(config: &GraspGenConfig) -> Vec<usize> {
+    let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
+    widths.extend_from_slice(&config.head);
+    widths.push(6);
+    widths
+}
+
+/// Width of the sample input of `head`: the chart (6), then the local surface features of the
+/// pose it decodes to when the configuration gives that head some.
+pub fn sample_width(config: &GraspGenConfig, head: Head) -> usize {
+    6 + config.local_of(head == Head::Fine).map_or(0, LocalFeatureConfig::width)
 }
 
 /// Appends the network input of one noisy chart vector `x`: `x` itself, then (with `local`) the
@@ -307,20 +348,26 @@ pub struct SplitFirstLayer {
     sample_weight: Tensor<2>,
 }
 
-/// An [`EpsNet`] conditioned on one object: the encoder has run once, and the part of the
+/// An [`EpsNet`] conditioned on one object: the encoder has run once, and the part of each
 /// head's first layer that sees its embedding is multiplied out ([`EpsNet::split_first_layer`]),
-/// so each step pays only for the sample part (tested against [`EpsNet::forward`]).
+/// so each step pays only for the sample part (tested against [`EpsNet::forward_head`]).
 #[derive(Debug)]
 pub struct ConditionedEpsNet {
     net: EpsNet,
-    split: SplitFirstLayer,
-    /// The fine head's split and the levels it serves, when the network has one.
-    fine: Option<(SplitFirstLayer, usize)>,
+    main: ConditionedHead,
+    /// The fine head and the levels it serves, when the network has one.
+    fine: Option<(ConditionedHead, usize)>,
     frame: ObjectFrame,
-    local: Option<LocalGeometry>,
-    width: usize,
     time_features: usize,
     device: Device,
+}
+
+/// One head of a [`ConditionedEpsNet`]: its split first layer and what its sample input needs.
+#[derive(Debug)]
+struct ConditionedHead {
+    split: SplitFirstLayer,
+    local: Option<LocalGeometry>,
+    width: usize,
 }
 
 impl ConditionedEpsNet {
@@ -334,14 +381,36 @@ impl ConditionedEpsNet {
         device: &Device,
     ) -> Result<Self, PriorError> {
         let embedding = net.encoder.forward(cloud_input(&frame, cloud, device));
-        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
-        let width = sample_width(config);
-        let split = net.split_first_layer(Head::Main, embedding.clone());
-        let fine = match (&net.fine_head, config.fine_levels) {
-            (Some(_), Some(levels)) => Some((net.split_first_layer(Head::Fine, embedding), levels)),
+        let condition = |head: Head| -> Result<ConditionedHead, PriorError> {
+            Ok(ConditionedHead {
+                split: net.split_first_layer(head, embedding.clone()),
+                local: config.local_of(head == Head::Fine).map(|l| LocalGeometry::new(cloud, l)).transpose()?,
+                width: sample_width(config, head),
+            })
+        };
+        let main = condition(Head::Main)?;
+        let fine = match (&net.fine, &config.fine_head) {
+            (Some(_), Some(fine)) => Some((condition(Head::Fine)?, fine.levels)),
             _ => None,
         };
-        Ok(Self { net, split, fine, frame, local, width, time_features: config.time_features, device: device.clone() })
+        Ok(Self { net, main, fine, frame, time_features: config.time_features, device: device.clone() })
+    }
+
+    /// The head that serves level `t`.
+    fn head_at(&self, t: usize) -> &ConditionedHead {
+        match &self.fine {
+            Some((fine, levels)) if t <= *levels => fine,
+            _ => &self.main,
+        }
+    }
+
+    /// The sample input `[n, width]` of `head` for the charts `xs`.
+    fn input(&self, head: &ConditionedHead, xs: &[Vector6<f64>]) -> Tensor<2> {
+        let mut flat = Vec::with_capacity(xs.len() * head.width);
+        for x in xs {
+            push_sample_input(&self.frame, head.local.as_ref(), x, &mut flat);
+        }
+        matrix(flat, xs.len(), head.width, &self.device)
     }
 }
 
@@ -351,17 +420,9 @@ impl NoisePredictor for ConditionedEpsNet {
         if xs.is_empty() {
             return;
         }
-        let mut flat = Vec::with_capacity(xs.len() * self.width);
-        for x in xs {
-            push_sample_input(&self.frame, self.local.as_ref(), x, &mut flat);
-        }
-        let x = matrix(flat, xs.len(), self.width, &self.device);
+        let head = self.head_at(t);
         let time = sinusoidal_row(t as f64, self.time_features, &self.device);
-        let split = match &self.fine {
-            Some((fine, levels)) if t <= *levels => fine,
-            _ => &self.split,
-        };
-        let eps = self.net.forward_split(split, time, x);
+        let eps = self.net.forward_split(&head.split, time, self.input(head, xs));
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
     }
 }
@@ -550,6 +611,8 @@ mod tests {
     use crate::prior::inference_device;
     use crate::prior::local::LocalFeatureConfig;
     use crate::prior::synthetic::box_dataset;
+    use crate::prior::batch::{BatchContent, BatchShape};
+    use crate::prior::config::FineHeadConfig;
 
     /// The conditioned predictor splits the head's first layer; it must agree with the plain
     /// forward pass over the concatenated embeddings.
@@ -565,15 +628,11 @@ mod tests {
         for t in [1, 4, config.schedule.num_steps] {
             let mut split = Vec::new();
             cond.predict_noise(t, &xs, &mut split);
-            let mut flat = Vec::new();
-            for x in &xs {
-                push_sample_input(&frame, cond.local.as_ref(), x, &mut flat);
-            }
             let whole = net.forward_head(
                 Head::at(config, t),
                 net.encoder.forward(cloud_input(&frame, &cloud, &device)),
                 sinusoidal_row(t as f64, config.time_features, &device),
-                matrix(flat, xs.len(), sample_width(config), &device),
+                cond.input(cond.head_at(t), &xs),
             );
             for (a, b) in split.iter().zip(read_rows::<6>(whole)) {
                 for d in 0..6 {
@@ -600,7 +659,8 @@ mod tests {
 
     #[test]
     fn conditioned_predictor_matches_with_a_fine_head() {
-        let config = GraspGenConfig { head: vec![32, 32], fine_levels: Some(2), ..GraspGenConfig::default() };
+        let fine_head = Some(FineHeadConfig { levels: 2, local: Some(LocalFeatureConfig::franka_hand(0.03)) });
+        let config = GraspGenConfig { head: vec![32, 32], fine_head, ..GraspGenConfig::default() };
         split_first_layer_matches_forward(&config);
     }
 
@@ -610,12 +670,13 @@ mod tests {
     #[test]
     fn levels_reach_their_own_head() {
         let device = inference_device();
-        let config = GraspGenConfig { head: vec![32, 32], fine_levels: Some(2), ..GraspGenConfig::default() };
+        let fine_head = Some(FineHeadConfig { levels: 2, local: None });
+        let config = GraspGenConfig { head: vec![32, 32], fine_head, ..GraspGenConfig::default() };
         let net = EpsNet::new(&config, 3, &device).unwrap();
         let cloud = box_dataset(1, 256, 4, 0).objects[0].cloud.clone();
         let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
         let with_fine = ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
-        let main_only = GraspGenConfig { fine_levels: None, ..config.clone() };
+        let main_only = GraspGenConfig { fine_head: None, ..config.clone() };
         let without = ConditionedEpsNet::new(net, &main_only, frame, &cloud, &device).unwrap();
         let xs = vec![Vector6::from_fn(|d, _| 0.1 * d as f64 - 0.2); 3];
         let (mut a, mut b) = (Vec::new(), Vec::new());
@@ -632,30 +693,36 @@ mod tests {
     }
 
     /// A fine head copied from the main head ([`EpsNet::with_fine_head`]) leaves the training
-    /// loss where it was: the gathered per-head rows add up to the one-head loss.
+    /// loss where it was, local features included (they start with zero weight): the gathered
+    /// per-head rows add up to the one-head loss.
     #[test]
     fn a_copied_fine_head_leaves_the_loss_unchanged() {
         let device = inference_device();
         let config = GraspGenConfig { head: vec![32, 32], ..GraspGenConfig::default() };
         let net = EpsNet::new(&config, 3, &device).unwrap();
-        let fine_config = GraspGenConfig { fine_levels: Some(3), ..config.clone() };
-        let fine = net.clone().with_fine_head();
+        let fine_head = Some(FineHeadConfig { levels: 3, local: Some(LocalFeatureConfig::franka_hand(0.03)) });
+        let fine_config = GraspGenConfig { fine_head, ..config.clone() };
+        let fine = net.clone().with_fine_head(&fine_config);
         let data = box_dataset(3, 128, 20, 1);
-        let shape = crate::prior::batch::BatchShape { objects: 3, points: 64, grasps_per_object: 16, yaw_augmentation: false };
-        let batch = GraspBatch::sample(&data, crate::prior::batch::BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2)).unwrap();
+        let shape = BatchShape { objects: 3, points: 64, grasps_per_object: 16, yaw_augmentation: false };
+        let draw = || GraspBatch::sample(&data, BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2));
+        let batch = draw().unwrap();
         let schedule = DdpmSchedule::new(&config.schedule);
-        let one = net.loss(&batch, &config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
-        let two = fine.loss(&batch, &fine_config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
+        let loss = |net: &EpsNet, config: &GraspGenConfig| {
+            net.loss(&batch, config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>()
+        };
+        let (one, two) = (loss(&net, &config), loss(&fine, &fine_config));
         assert!((one - two).abs() < 1e-5 * one.abs().max(1.0), "one head {one}, copied fine head {two}");
         // The copy's parameters are its own (the optimiser keys its updates by parameter id).
-        let copied = fine.fine_head.as_ref().unwrap();
-        for (a, b) in fine.head.layers.iter().zip(&copied.layers) {
+        let copied = fine.fine.as_ref().unwrap();
+        for (a, b) in fine.head.layers.iter().zip(&copied.head.layers) {
             assert_ne!(a.weight.id, b.weight.id);
             assert_ne!(a.bias.as_ref().unwrap().id, b.bias.as_ref().unwrap().id);
         }
-        // A fine head of its own changes it: the split is not a no-op.
+        assert_ne!(fine.sample_embed.weight.id, copied.sample_embed.weight.id);
+        // A fine head of its own changes the loss: the split is not a no-op.
         let own = EpsNet::new(&fine_config, 3, &device).unwrap();
-        let other = own.loss(&batch, &fine_config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>();
+        let other = loss(&own, &fine_config);
         assert!((one - other).abs() > 1e-4, "an independent fine head gave the same loss {other}");
     }
 }

@@ -10,7 +10,7 @@
 //! * [`dagdiff`]: a DAGDiff-style dual-arm prior over grasp pairs, a variance-exploding score
 //!   model sampled by annealed Langevin dynamics (`T = 225`).
 //!
-//! A [`discriminator`] scores grasps (object embedding + pose → logit). [`train`] holds the
+//! A [`discriminator`] scores grasps (object embedding + pose → logit). [`train`](mod@train) holds the
 //! seeded, resumable training loop over a [`batch::GraspDataset`], and [`checkpoint`] saves and
 //! loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors checkpoints of
 //! the same architectures trained elsewhere. Networks compute in `f32`; geometry at the boundary is `f64`.
@@ -36,7 +36,7 @@ pub mod train;
 
 pub use batch::{GraspDataset, InMemoryDataset, ObjectGrasps};
 pub use checkpoint::{Checkpoint, ModelKind};
-pub use config::{DagDiffConfig, DiscriminatorConfig, GraspGenConfig, PointNetConfig, SamplerStateConfig};
+pub use config::{DagDiffConfig, DiscriminatorConfig, FineHeadConfig, GraspGenConfig, PointNetConfig, SamplerStateConfig};
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
 pub use discriminator::Discriminator;
 pub use error::PriorError;

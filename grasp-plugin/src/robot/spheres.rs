@@ -369,7 +369,7 @@ const MAX_MESH_SPHERES: usize = 32;
 /// The surface is represented by its vertices, edge midpoints and face centroids. Centres are
 /// chosen among those points by farthest-point sampling until every point lies within the target
 /// radius of a centre (half the mesh's smallest bounding-box extent, but no smaller than its
-/// longest extent over [`MAX_MESH_SPHERES`]) or the sphere budget is spent; each sphere's radius
+/// longest extent over `MAX_MESH_SPHERES`) or the sphere budget is spent; each sphere's radius
 /// is then the distance to the farthest point assigned to it. The union contains every sample
 /// point, hence the surface up to the sampling spacing; for a solid whose thickness is at most
 /// twice the radius it contains the interior too, which holds for arm links.

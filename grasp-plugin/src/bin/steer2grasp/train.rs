@@ -45,7 +45,7 @@ pub struct TrainArgs {
     config: Option<PathBuf>,
     /// Start a new run from these trained weights (FILE.bpk + FILE.json) instead of a fresh
     /// initialisation, with a fresh optimiser (fine-tuning). Their configuration must match
-    /// --config, except that a GraspGen network may gain a fine head (`fine_levels`), which starts
+    /// --config, except that a GraspGen network may gain a fine head (`fine_head`), which starts
     /// as a copy of its head. Not read once the run folder holds a run: that run resumes.
     #[arg(long, value_name = "FILE")]
     init: Option<PathBuf>,
