@@ -119,6 +119,22 @@ pub struct FineHeadConfig {
     pub local: Option<LocalFeatureConfig>,
 }
 
+impl FineHeadConfig {
+    /// Whether it serves level `t`.
+    pub fn serves(&self, t: usize) -> bool {
+        t <= self.levels
+    }
+}
+
+/// Which of a GraspGen ε-network's heads serves a level ([`GraspGenConfig::head_at`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Head {
+    /// The head of the levels above the fine head's (of every level without one).
+    Main,
+    /// The fine head of the levels `1..=fine_head.levels`.
+    Fine,
+}
+
 /// Which training examples of [`GraspGenConfig::sampler_states`] are sampler states.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -206,14 +222,20 @@ impl GraspGenConfig {
         Self { sampler_states: None, ..self.clone() }
     }
 
-    /// Whether level `t` is served by the fine head ([`GraspGenConfig::fine_head`]).
-    pub fn uses_fine_head(&self, t: usize) -> bool {
-        self.fine_head.as_ref().is_some_and(|fine| t <= fine.levels)
+    /// The head that serves level `t` ([`GraspGenConfig::fine_head`]).
+    pub fn head_at(&self, t: usize) -> Head {
+        match &self.fine_head {
+            Some(fine) if fine.serves(t) => Head::Fine,
+            _ => Head::Main,
+        }
     }
 
     /// The local surface features the sample input of `head` carries.
-    pub fn local_of(&self, fine: bool) -> Option<&LocalFeatureConfig> {
-        if fine { self.fine_head.as_ref().and_then(|f| f.local.as_ref()) } else { self.local.as_ref() }
+    pub fn local_of(&self, head: Head) -> Option<&LocalFeatureConfig> {
+        match head {
+            Head::Main => self.local.as_ref(),
+            Head::Fine => self.fine_head.as_ref().and_then(|f| f.local.as_ref()),
+        }
     }
 }
 

@@ -26,7 +26,7 @@ use rand_distr::{Distribution, StandardNormal};
 use smc_core::{Manifold, Prior};
 
 use super::batch::GraspBatch;
-use super::config::GraspGenConfig;
+use super::config::{FineHeadConfig, GraspGenConfig, Head};
 use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
@@ -66,22 +66,6 @@ pub struct FineHead {
     pub head: Mlp,
 }
 
-/// Which of an [`EpsNet`]'s heads a computation uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Head {
-    /// The head of the levels above the fine head's (of every level without one).
-    Main,
-    /// The fine head of the levels `1..=fine_head.levels`.
-    Fine,
-}
-
-impl Head {
-    /// The head that serves level `t` under `config`.
-    pub fn at(config: &GraspGenConfig, t: usize) -> Self {
-        if config.uses_fine_head(t) { Head::Fine } else { Head::Main }
-    }
-}
-
 /// A copy of a parameter with an id of its own: the optimiser keys gradients and moments by
 /// id, so a plain clone would mix the updates of the original and the copy.
 fn fresh_param<const D: usize>(p: &Param<Tensor<D>>) -> Param<Tensor<D>> {
@@ -116,7 +100,7 @@ impl EpsNet {
             return self;
         }
         let main = &self.sample_embed;
-        let weight = main.weight.val().detach();
+        let weight = main.weight.val();
         let [_, sd] = weight.dims();
         let extra = sample_width(config, Head::Fine) - 6;
         let device = weight.device();
@@ -219,8 +203,8 @@ impl EpsNet {
     ) -> Tensor<1> {
         let n = batch.grasps.len();
         let locals = [
-            LocalGeometry::for_batch(batch, config.local_of(false)),
-            LocalGeometry::for_batch(batch, config.local_of(true)),
+            LocalGeometry::for_batch(batch, config.local_of(Head::Main)),
+            LocalGeometry::for_batch(batch, config.local_of(Head::Fine)),
         ];
         let mut rows = [HeadRows::default(), HeadRows::default()];
         let denoisers = sampler_state_denoisers(batch, config, schedule);
@@ -229,7 +213,7 @@ impl EpsNet {
             let frame = &batch.frames[object];
             let x0 = frame.encode(pose);
             let t = rng.random_range(1..=schedule.num_steps());
-            let head = Head::at(config, t) as usize;
+            let head = config.head_at(t) as usize;
             let out = &mut rows[head];
             let exact = denoisers.get(object).and_then(Option::as_ref);
             let noisy = match (&config.sampler_states, exact) {
@@ -316,7 +300,7 @@ fn head_widths(config: &GraspGenConfig) -> Vec<usize> {
 /// Width of the sample input of `head`: the chart (6), then the local surface features of the
 /// pose it decodes to when the configuration gives that head some.
 pub fn sample_width(config: &GraspGenConfig, head: Head) -> usize {
-    6 + config.local_of(head == Head::Fine).map_or(0, LocalFeatureConfig::width)
+    6 + config.local_of(head).map_or(0, LocalFeatureConfig::width)
 }
 
 /// Appends the network input of one noisy chart vector `x`: `x` itself, then (with `local`) the
@@ -355,8 +339,8 @@ pub struct SplitFirstLayer {
 pub struct ConditionedEpsNet {
     net: EpsNet,
     main: ConditionedHead,
-    /// The fine head and the levels it serves, when the network has one.
-    fine: Option<(ConditionedHead, usize)>,
+    /// The fine head and its configuration (which levels it serves), when the network has one.
+    fine: Option<(ConditionedHead, FineHeadConfig)>,
     frame: ObjectFrame,
     time_features: usize,
     device: Device,
@@ -384,13 +368,13 @@ impl ConditionedEpsNet {
         let condition = |head: Head| -> Result<ConditionedHead, PriorError> {
             Ok(ConditionedHead {
                 split: net.split_first_layer(head, embedding.clone()),
-                local: config.local_of(head == Head::Fine).map(|l| LocalGeometry::new(cloud, l)).transpose()?,
+                local: config.local_of(head).map(|l| LocalGeometry::new(cloud, l)).transpose()?,
                 width: sample_width(config, head),
             })
         };
         let main = condition(Head::Main)?;
         let fine = match (&net.fine, &config.fine_head) {
-            (Some(_), Some(fine)) => Some((condition(Head::Fine)?, fine.levels)),
+            (Some(_), Some(fine)) => Some((condition(Head::Fine)?, fine.clone())),
             _ => None,
         };
         Ok(Self { net, main, fine, frame, time_features: config.time_features, device: device.clone() })
@@ -399,7 +383,7 @@ impl ConditionedEpsNet {
     /// The head that serves level `t`.
     fn head_at(&self, t: usize) -> &ConditionedHead {
         match &self.fine {
-            Some((fine, levels)) if t <= *levels => fine,
+            Some((head, fine)) if fine.serves(t) => head,
             _ => &self.main,
         }
     }
@@ -612,7 +596,6 @@ mod tests {
     use crate::prior::local::LocalFeatureConfig;
     use crate::prior::synthetic::box_dataset;
     use crate::prior::batch::{BatchContent, BatchShape};
-    use crate::prior::config::FineHeadConfig;
 
     /// The conditioned predictor splits the head's first layer; it must agree with the plain
     /// forward pass over the concatenated embeddings.
@@ -629,7 +612,7 @@ mod tests {
             let mut split = Vec::new();
             cond.predict_noise(t, &xs, &mut split);
             let whole = net.forward_head(
-                Head::at(config, t),
+                config.head_at(t),
                 net.encoder.forward(cloud_input(&frame, &cloud, &device)),
                 sinusoidal_row(t as f64, config.time_features, &device),
                 cond.input(cond.head_at(t), &xs),
@@ -705,8 +688,8 @@ mod tests {
         let fine = net.clone().with_fine_head(&fine_config);
         let data = box_dataset(3, 128, 20, 1);
         let shape = BatchShape { objects: 3, points: 64, grasps_per_object: 16, yaw_augmentation: false };
-        let draw = || GraspBatch::sample(&data, BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2));
-        let batch = draw().unwrap();
+        let batch =
+            GraspBatch::sample(&data, BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2)).unwrap();
         let schedule = DdpmSchedule::new(&config.schedule);
         let loss = |net: &EpsNet, config: &GraspGenConfig| {
             net.loss(&batch, config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>()

@@ -36,7 +36,7 @@ pub mod train;
 
 pub use batch::{GraspDataset, InMemoryDataset, ObjectGrasps};
 pub use checkpoint::{Checkpoint, ModelKind};
-pub use config::{DagDiffConfig, DiscriminatorConfig, FineHeadConfig, GraspGenConfig, PointNetConfig, SamplerStateConfig};
+pub use config::{DagDiffConfig, DiscriminatorConfig, FineHeadConfig, GraspGenConfig, Head, PointNetConfig, SamplerStateConfig};
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
 pub use discriminator::Discriminator;
 pub use error::PriorError;
