@@ -198,3 +198,45 @@ fn annealed_langevin_with_the_exact_score_concentrates_on_the_target() {
     let init = prior.init(50, &mut StdRng::seed_from_u64(7));
     assert!(init.iter().any(|p| pair_error(p, &target).1 > 1.0));
 }
+
+/// Fit steps are mean shift at level 1's bandwidth. For data `N(0, s² I)` the Tweedie estimate of
+/// a noise-free level-1 state `√ᾱ x` is `ρ x` with `ρ = ᾱ s² / (ᾱ s² + 1 − ᾱ)` (per dimension,
+/// ᾱ = ᾱ_1), so `k` steps shrink the plain DDPM sample towards the mode by exactly `ρᵏ`; for a
+/// point mass one step lands on the point from anywhere.
+#[test]
+fn fit_steps_shift_samples_to_the_mode_as_in_closed_form() {
+    let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
+    let std = 0.3;
+    let plain = GraspGenPrior::with_predictor(Gaussian { std, schedule: schedule.clone() }, schedule.clone(), frame());
+    assert_eq!(plain.fit_steps(), 0);
+    let fitted = GraspGenPrior::with_predictor(Gaussian { std, schedule: schedule.clone() }, schedule.clone(), frame())
+        .with_fit_steps(3);
+    let run = |prior: &GraspGenPrior<Gaussian>| {
+        let mut rng = StdRng::seed_from_u64(9);
+        let mut states = prior.init(16, &mut rng);
+        for t in (1..=10).rev() {
+            prior.step(t, &mut states, &mut rng);
+        }
+        states
+    };
+    let (a, b) = (run(&plain), run(&fitted));
+    let ab = schedule.alpha_bar(1);
+    for (x, y) in a.iter().zip(&b) {
+        for d in 0..6 {
+            let rho = ab[d] * std * std / (ab[d] * std * std + 1.0 - ab[d]);
+            let want = (rho.powi(3) * x.chart[d]).clamp(-1.0, 1.0);
+            assert!((y.chart[d] - want).abs() < 1e-12, "d={d}: {} vs {want}", y.chart[d]);
+        }
+    }
+    // The rotation dimensions, whose last level is noisy, do shrink; translations barely move.
+    assert!(a.iter().zip(&b).all(|(x, y)| y.chart.fixed_rows::<3>(3).norm() < 0.99 * x.chart.fixed_rows::<3>(3).norm()));
+
+    let target = Vector6::new(0.2, -0.4, 0.1, 0.3, -0.2, 0.5);
+    let point = GraspGenPrior::with_predictor(PointMass { target, schedule: schedule.clone() }, schedule, frame())
+        .with_fit_steps(1);
+    let mut rng = StdRng::seed_from_u64(10);
+    let mut states = point.init(8, &mut rng);
+    // Only the last step: from pure noise, the fit lands on the point regardless.
+    point.step(1, &mut states, &mut rng);
+    assert!(states.iter().all(|s| (s.chart - target).norm() < 1e-9));
+}

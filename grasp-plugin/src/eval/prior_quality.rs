@@ -132,9 +132,12 @@ pub fn single_arm_quality(
         if let Some(oracle) = EmpiricalNoise::new(&gt, prior.frame(), prior.schedule().clone()) {
             let network = ConditionedEpsNet::new(net.valid().no_grad(), config, *prior.frame(), &o.grasps.cloud, &inference_device())?;
             let last_step = LevelSwitch { high: network, low: oracle.clone(), level: 1 };
-            let oracle = GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame());
+            // The same sampler as the network's, fit steps included, with the exact ε.
+            let oracle =
+                GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame()).with_fit_steps(prior.fit_steps());
             oracle_held += count_held(&oracle.sample(hold_samples.min(samples), &mut rng));
-            let last_step = GraspGenPrior::with_predictor(last_step, prior.schedule().clone(), *prior.frame());
+            let last_step = GraspGenPrior::with_predictor(last_step, prior.schedule().clone(), *prior.frame())
+                .with_fit_steps(prior.fit_steps());
             last_step_held += count_held(&last_step.sample(hold_samples.min(samples), &mut rng));
         }
         let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();

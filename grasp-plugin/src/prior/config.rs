@@ -67,6 +67,10 @@ impl Default for DdpmScheduleConfig {
     }
 }
 
+/// The most fit steps a [`GraspGenConfig`] may ask for (more suggests a typo: the steps converge
+/// to a mode within a few).
+pub const MAX_FIT_STEPS: usize = 100;
+
 /// GraspGen-style ε-network and sampler.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,6 +107,19 @@ pub struct GraspGenConfig {
     /// describe): one head for every level.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fine_head: Option<FineHeadConfig>,
+    /// Sampling only: noise-free fit steps after the last DDPM step, each a mean-shift step at
+    /// the bandwidth of level 1, `x ← x̂0(√ᾱ_1 ⊙ x, t = 1)` (clipped). The DDPM sample is a
+    /// posterior mean over the last level's noise (about 30° on rotations), which lands between
+    /// nearby grasps; the fit steps move it uphill on the data density blurred at that level,
+    /// towards the nearest mode (for data on one point, one step lands on it). It plays the part
+    /// of the noise-free fit steps of the dual-arm sampler. `0` (the default, and what older
+    /// weight files describe) is GraspGen's plain DDPM sampler; each step costs one network call.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub fit_steps: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// The fine head of [`GraspGenConfig::fine_head`].
@@ -177,6 +194,7 @@ impl Default for GraspGenConfig {
             local: None,
             sampler_states: None,
             fine_head: None,
+            fit_steps: 0,
         }
     }
 }
@@ -214,12 +232,19 @@ impl GraspGenConfig {
                 local.validate()?;
             }
         }
+        if self.fit_steps > MAX_FIT_STEPS {
+            return Err(PriorError::InvalidConfig(format!(
+                "fit_steps is {} but at most {MAX_FIT_STEPS} are allowed (each is one network call per sample)",
+                self.fit_steps
+            )));
+        }
         positive_scale(self.kappa)
     }
 
-    /// The configuration without its training-only settings: what fixes the network.
+    /// The configuration without its training-only and sampling-only settings: what fixes the
+    /// network.
     pub fn architecture(&self) -> Self {
-        Self { sampler_states: None, ..self.clone() }
+        Self { sampler_states: None, fit_steps: 0, ..self.clone() }
     }
 
     /// The head that serves level `t` ([`GraspGenConfig::fine_head`]).
@@ -404,5 +429,22 @@ mod tests {
         // Weight files without the setting do not mention it, so they stay as they were.
         let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
         assert!(json.get("sampler_states").is_none());
+    }
+
+    #[test]
+    fn fit_steps_are_checked_optional_in_files_and_left_out_of_the_architecture() {
+        let with = |fit_steps| GraspGenConfig { fit_steps, ..GraspGenConfig::default() };
+        assert!(with(MAX_FIT_STEPS).validate().is_ok());
+        let err = with(MAX_FIT_STEPS + 1).validate().unwrap_err().to_string();
+        assert!(err.contains("fit_steps"), "{err}");
+        assert_eq!(with(2).architecture(), GraspGenConfig::default());
+        // Files without the field (older weights) read as plain DDPM, and plain DDPM writes none.
+        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        assert!(json.get("fit_steps").is_none());
+        let mut value = json.clone();
+        value["fit_steps"] = serde_json::json!(3);
+        let read: GraspGenConfig = serde_json::from_value(value).unwrap();
+        assert_eq!(read.fit_steps, 3);
+        assert_eq!(serde_json::from_value::<GraspGenConfig>(json).unwrap().fit_steps, 0);
     }
 }

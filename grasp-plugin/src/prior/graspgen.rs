@@ -448,6 +448,7 @@ pub struct GraspGenPrior<P: NoisePredictor = ConditionedEpsNet> {
     predictor: P,
     schedule: DdpmSchedule,
     frame: ObjectFrame,
+    fit_steps: usize,
 }
 
 impl GraspGenPrior<ConditionedEpsNet> {
@@ -459,14 +460,26 @@ impl GraspGenPrior<ConditionedEpsNet> {
         let device = super::inference_device();
         let net = net.valid().no_grad();
         let predictor = ConditionedEpsNet::new(net, config, frame, cloud, &device)?;
-        Ok(Self { predictor, schedule: DdpmSchedule::new(&config.schedule), frame })
+        Ok(Self { predictor, schedule: DdpmSchedule::new(&config.schedule), frame, fit_steps: config.fit_steps })
     }
 }
 
 impl<P: NoisePredictor> GraspGenPrior<P> {
-    /// A prior from any noise predictor (e.g. an analytic stand-in).
+    /// A prior from any noise predictor (e.g. an analytic stand-in), sampled by plain DDPM (no
+    /// fit steps; see [`with_fit_steps`](Self::with_fit_steps)).
     pub fn with_predictor(predictor: P, schedule: DdpmSchedule, frame: ObjectFrame) -> Self {
-        Self { predictor, schedule, frame }
+        Self { predictor, schedule, frame, fit_steps: 0 }
+    }
+
+    /// The same prior with `fit_steps` noise-free fit steps after the last DDPM step
+    /// ([`GraspGenConfig::fit_steps`]).
+    pub fn with_fit_steps(self, fit_steps: usize) -> Self {
+        Self { fit_steps, ..self }
+    }
+
+    /// The number of fit steps after the last DDPM step.
+    pub fn fit_steps(&self) -> usize {
+        self.fit_steps
     }
 
     /// The noise schedule.
@@ -513,6 +526,27 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
             })
             .collect()
     }
+
+    /// The fit steps of [`GraspGenConfig::fit_steps`] on clean states: each sees `x` as the
+    /// noise-free level-1 state `√ᾱ_1 ⊙ x` and replaces it by that state's Tweedie estimate,
+    /// the mean of the data weighted by a Gaussian of level 1's width around `x` (mean shift).
+    fn fit(&self, states: &mut [GraspGenState]) {
+        if self.fit_steps == 0 || states.is_empty() {
+            return;
+        }
+        let root_ab = self.schedule.alpha_bar(1).map(f64::sqrt);
+        let mut xs: Vec<Vector6<f64>> = states.iter().map(|s| s.chart).collect();
+        let mut eps = Vec::with_capacity(xs.len());
+        for _ in 0..self.fit_steps {
+            let at_level_1: Vec<Vector6<f64>> =
+                xs.iter().map(|x| Vector6::from_fn(|d, _| root_ab[d] * x[d])).collect();
+            self.predictor.predict_noise(1, &at_level_1, &mut eps);
+            xs = self.predict_x0(1, &at_level_1, &eps);
+        }
+        for (state, x) in states.iter_mut().zip(xs) {
+            *state = self.state(x);
+        }
+    }
 }
 
 impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
@@ -542,6 +576,9 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
                 c0[d] * x0[d] + ct[d] * x[d] + std[d] * z
             });
             *state = self.state(next);
+        }
+        if t == 1 {
+            self.fit(states);
         }
     }
 

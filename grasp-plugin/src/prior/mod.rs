@@ -15,6 +15,7 @@
 //! loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors checkpoints of
 //! the same architectures trained elsewhere. Networks compute in `f32`; geometry at the boundary is `f64`.
 
+pub mod average;
 pub mod batch;
 pub mod checkpoint;
 pub mod config;

@@ -1,6 +1,7 @@
 //! `steer2grasp`: the command-line front end of the grasping plugin. One file per subcommand.
 
 mod ablate;
+mod average;
 mod data;
 mod quality;
 mod generate;
@@ -31,6 +32,9 @@ enum Command {
     /// Train a learned prior (or the discriminator) on a dataset folder, with a progress bar,
     /// held-out loss, loss curve (CSV + PNG) and resumable checkpoints.
     Train(train::TrainArgs),
+    /// Average checkpoints of one training run parameter by parameter (weight averaging) into
+    /// one weight file.
+    Average(average::AverageArgs),
     /// Measure the learned priors on held-out dataset objects: hold-test success of plain
     /// samples, coverage of the ground truth, discriminator AUC, dual-arm modes; with pictures.
     PriorQuality(quality::QualityArgs),
@@ -50,6 +54,7 @@ fn main() -> ExitCode {
         Command::Data(args) => data::data(args),
         Command::ShowData(args) => data::show_data(args),
         Command::Train(args) => train::train(args),
+        Command::Average(args) => average::average(args),
         Command::PriorQuality(args) => quality::quality(args),
         Command::Generate(args) => generate::generate(args),
         Command::Eval(args) => eval::eval(args),
