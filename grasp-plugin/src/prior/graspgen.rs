@@ -593,6 +593,9 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
         let mut eps = Vec::with_capacity(xs.len());
         self.predictor.predict_noise(t, &xs, &mut eps);
         out.extend(self.predict_x0(t, &xs, &eps).into_iter().map(|x| self.state(x)));
+        // With fit steps the sampler does not return a Tweedie estimate but its fitted
+        // version, so rewards see that: from level 1 this is exactly the sample.
+        self.fit(out);
     }
 
     fn noise_scale(&self, t: usize) -> f64 {
