@@ -112,8 +112,10 @@ pub struct GraspGenConfig {
     /// posterior mean over the last level's noise (about 30° on rotations), which lands between
     /// nearby grasps; the fit steps move it uphill on the data density blurred at that level,
     /// towards the nearest mode (for data on one point, one step lands on it). It plays the part
-    /// of the noise-free fit steps of the dual-arm sampler. `0` (the default, and what older
-    /// weight files describe) is GraspGen's plain DDPM sampler; each step costs one network call.
+    /// of the noise-free fit steps of the dual-arm sampler. `GraspGenPrior::denoise` applies the
+    /// same steps to its Tweedie estimates, so steering rewards score the grasp the sampler will
+    /// return. `0` (the default, and what older weight files describe) is GraspGen's plain DDPM
+    /// sampler; each step costs one network call.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub fit_steps: usize,
 }
