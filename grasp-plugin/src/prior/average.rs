@@ -24,11 +24,10 @@ pub fn average_checkpoints<M: LearnedModel>(
         .split_first()
         .ok_or_else(|| PriorError::InvalidConfig("no checkpoint to average".into()))?;
     let (model, config) = first.load::<M>(device)?;
-    let reference = config_json::<M>(&config, first)?;
     let mut others = Vec::with_capacity(rest.len());
     for input in rest {
         let (other, other_config) = input.load::<M>(device)?;
-        if config_json::<M>(&other_config, input)? != reference {
+        if other_config != config {
             return Err(PriorError::Mismatch {
                 path: input.meta.clone(),
                 expected: M::KIND.name().into(),
@@ -50,10 +49,6 @@ pub fn mean_of<M: Module>(first: M, others: &[M]) -> M {
     }
     let mut mapper = AddAndScale { sums: sums.flat, cursor: 0, scale: 1.0 / (others.len() + 1) as f32 };
     first.map(&mut mapper)
-}
-
-fn config_json<M: LearnedModel>(config: &M::Config, at: &Checkpoint) -> Result<String, PriorError> {
-    serde_json::to_string(config).map_err(|e| super::checkpoint::io_error(&at.meta, e))
 }
 
 /// Running sums of the float parameters of the visited networks, flattened, in visiting order

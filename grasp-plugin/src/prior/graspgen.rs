@@ -527,15 +527,14 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
             .collect()
     }
 
-    /// The fit steps of [`GraspGenConfig::fit_steps`] on clean states: each sees `x` as the
+    /// The fit steps of [`GraspGenConfig::fit_steps`] on clean charts: each sees `x` as the
     /// noise-free level-1 state `√ᾱ_1 ⊙ x` and replaces it by that state's Tweedie estimate,
     /// the mean of the data weighted by a Gaussian of level 1's width around `x` (mean shift).
-    fn fit(&self, states: &mut [GraspGenState]) {
-        if self.fit_steps == 0 || states.is_empty() {
-            return;
+    fn fit(&self, mut xs: Vec<Vector6<f64>>) -> Vec<Vector6<f64>> {
+        if self.fit_steps == 0 || xs.is_empty() {
+            return xs;
         }
         let root_ab = self.schedule.alpha_bar(1).map(f64::sqrt);
-        let mut xs: Vec<Vector6<f64>> = states.iter().map(|s| s.chart).collect();
         let mut eps = Vec::with_capacity(xs.len());
         for _ in 0..self.fit_steps {
             let at_level_1: Vec<Vector6<f64>> =
@@ -543,9 +542,7 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
             self.predictor.predict_noise(1, &at_level_1, &mut eps);
             xs = self.predict_x0(1, &at_level_1, &eps);
         }
-        for (state, x) in states.iter_mut().zip(xs) {
-            *state = self.state(x);
-        }
+        xs
     }
 }
 
@@ -570,15 +567,21 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
         let x0 = self.predict_x0(t, &xs, &eps);
         let (c0, ct) = self.schedule.posterior_mean_coefficients(t);
         let std = self.schedule.posterior_std(t);
-        for ((state, x), x0) in states.iter_mut().zip(&xs).zip(&x0) {
-            let next = Vector6::from_fn(|d, _| {
-                let z: f64 = if t > 1 { StandardNormal.sample(&mut *rng) } else { 0.0 };
-                c0[d] * x0[d] + ct[d] * x[d] + std[d] * z
-            });
-            *state = self.state(next);
-        }
+        let mut next: Vec<Vector6<f64>> = xs
+            .iter()
+            .zip(&x0)
+            .map(|(x, x0)| {
+                Vector6::from_fn(|d, _| {
+                    let z: f64 = if t > 1 { StandardNormal.sample(&mut *rng) } else { 0.0 };
+                    c0[d] * x0[d] + ct[d] * x[d] + std[d] * z
+                })
+            })
+            .collect();
         if t == 1 {
-            self.fit(states);
+            next = self.fit(next);
+        }
+        for (state, x) in states.iter_mut().zip(next) {
+            *state = self.state(x);
         }
     }
 
@@ -592,10 +595,10 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
         let xs: Vec<Vector6<f64>> = states.iter().map(|s| s.chart).collect();
         let mut eps = Vec::with_capacity(xs.len());
         self.predictor.predict_noise(t, &xs, &mut eps);
-        out.extend(self.predict_x0(t, &xs, &eps).into_iter().map(|x| self.state(x)));
         // With fit steps the sampler does not return a Tweedie estimate but its fitted
         // version, so rewards see that: from level 1 this is exactly the sample.
-        self.fit(out);
+        let x0 = self.fit(self.predict_x0(t, &xs, &eps));
+        out.extend(x0.into_iter().map(|x| self.state(x)));
     }
 
     fn noise_scale(&self, t: usize) -> f64 {

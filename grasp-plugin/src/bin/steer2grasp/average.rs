@@ -18,8 +18,8 @@ pub struct AverageArgs {
     /// Where the mean goes: FILE.bpk and FILE.json (any extension is replaced).
     #[arg(long)]
     out: PathBuf,
-    /// The checkpoints (FILE.bpk + FILE.json each, e.g. a run folder's `epoch_NNN`), all of one
-    /// configuration and best from one run.
+    /// The checkpoints (FILE.bpk + FILE.json each, e.g. copies of a run folder's `model` taken
+    /// after different epochs), all of one configuration and best from one run.
     #[arg(required = true, num_args = 1.., value_name = "FILE")]
     inputs: Vec<PathBuf>,
 }
