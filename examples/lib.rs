@@ -21,9 +21,16 @@ pub fn fail(e: impl std::fmt::Display) -> ! {
 
 /// Runs each method and prints: method, grasps, reachable %, collision-free %,
 /// constraint-satisfying %, time.
-pub fn table(scene: &str, methods: &[Method], run: impl Fn(Method) -> Result<RunOutput, SteerError>) {
+pub fn table(
+    scene: &str,
+    methods: &[Method],
+    run: impl Fn(Method) -> Result<RunOutput, SteerError>,
+) {
     println!("{scene}");
-    println!("{:>11} {:>7} {:>8} {:>8} {:>8} {:>9}", "method", "grasps", "reach%", "free%", "CS%", "time s");
+    println!(
+        "{:>11} {:>7} {:>8} {:>8} {:>8} {:>9}",
+        "method", "grasps", "reach%", "free%", "CS%", "time s"
+    );
     for &m in methods {
         let t = Instant::now();
         let out = run(m).unwrap_or_else(|e| fail(e));

@@ -21,12 +21,17 @@ fn main() {
     let custom = plain.clone().reward_term("top_down", 3.0, top_down);
 
     for (name, run) in [("feasibility only", plain), ("+ top-down term", custom)] {
-        let out = run.run(seed).unwrap_or_else(|e| steer2grasp_examples::fail(e));
+        let out = run
+            .run(seed)
+            .unwrap_or_else(|e| steer2grasp_examples::fail(e));
         let mean_down = out.grasps.iter().map(|g| {
             let m = g.poses[0];
             -m[2][2] // row-major: the world z component of the gripper's z axis, negated
         });
         let mean_down = mean_down.sum::<f64>() / out.grasps.len().max(1) as f64;
-        println!("{name:>18}: mean cos(approach, down) = {mean_down:+.2}, feasible {:.0}%", 100.0 * out.summary.feasible);
+        println!(
+            "{name:>18}: mean cos(approach, down) = {mean_down:+.2}, feasible {:.0}%",
+            100.0 * out.summary.feasible
+        );
     }
 }

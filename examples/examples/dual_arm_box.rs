@@ -9,6 +9,15 @@ fn main() {
     let seed = steer2grasp_examples::seed_from_args();
     let scene = load_scene("dual_arm_box").unwrap_or_else(|e| steer2grasp_examples::fail(e));
     let config = SteerConfig::dual_arm();
-    let run = |m: Method| Steer2Grasp::dual(scene.clone()).method(m).config(config.clone()).run(seed);
-    steer2grasp_examples::table("dual_arm_box", &[Method::Plain, Method::Oversample, Method::Fk, Method::FkLr], run);
+    let run = |m: Method| {
+        Steer2Grasp::dual(scene.clone())
+            .method(m)
+            .config(config.clone())
+            .run(seed)
+    };
+    steer2grasp_examples::table(
+        "dual_arm_box",
+        &[Method::Plain, Method::Oversample, Method::Fk, Method::FkLr],
+        run,
+    );
 }

@@ -29,7 +29,10 @@ fn main() {
             .expect("valid mixture"),
         schedule: VpSchedule::linear(50, 0.005, 0.25),
     };
-    let reward = QuadraticReward { center: 6.0, curvature: 0.1 };
+    let reward = QuadraticReward {
+        center: 6.0,
+        curvature: 0.1,
+    };
     let tau = 1.0;
 
     // The exact answer: p_0(x) exp(r(x)/τ) / Z.
@@ -40,15 +43,27 @@ fn main() {
     let schedule = Schedule::intermittent([45, 35, 25, 15, 8, 3]);
     let config = SmcConfig::new(2000, tau, schedule);
     let mut rng = StdRng::seed_from_u64(seed);
-    let steered = Smc::new(&prior, &reward, config.clone()).run(&mut rng).expect("valid configuration");
-    let plain = Smc::new(&prior, &reward, SmcConfig { schedule: Schedule::never(), ..config })
+    let steered = Smc::new(&prior, &reward, config.clone())
         .run(&mut rng)
         .expect("valid configuration");
+    let plain = Smc::new(
+        &prior,
+        &reward,
+        SmcConfig {
+            schedule: Schedule::never(),
+            ..config
+        },
+    )
+    .run(&mut rng)
+    .expect("valid configuration");
 
     let steered_modes = mode_weights(&steered, &target);
     let plain_modes = mode_weights(&plain, &prior.data);
     println!("mode weights (seed {seed})");
-    println!("{:>6} {:>10} {:>10} {:>10} {:>10}", "mode", "prior", "plain", "tilted", "steered");
+    println!(
+        "{:>6} {:>10} {:>10} {:>10} {:>10}",
+        "mode", "prior", "plain", "tilted", "steered"
+    );
     for k in 0..target.len() {
         println!(
             "{:>6} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
@@ -59,11 +74,26 @@ fn main() {
             steered_modes[k]
         );
     }
-    println!("total variation, steered vs tilted: {:.4}", total_variation(&steered_modes, target.weights()));
-    println!("total variation, plain vs prior:    {:.4}", total_variation(&plain_modes, prior.data.weights()));
-    println!("log Z: estimated {:.4}, exact {:.4}", steered.log_normalizer, log_z);
-    println!("\nESS trace at the steering events (N = {})", steered.particles.len());
-    println!("{:>6} {:>10} {:>10} {:>12}", "level", "ESS", "unique", "mean reward");
+    println!(
+        "total variation, steered vs tilted: {:.4}",
+        total_variation(&steered_modes, target.weights())
+    );
+    println!(
+        "total variation, plain vs prior:    {:.4}",
+        total_variation(&plain_modes, prior.data.weights())
+    );
+    println!(
+        "log Z: estimated {:.4}, exact {:.4}",
+        steered.log_normalizer, log_z
+    );
+    println!(
+        "\nESS trace at the steering events (N = {})",
+        steered.particles.len()
+    );
+    println!(
+        "{:>6} {:>10} {:>10} {:>12}",
+        "level", "ESS", "unique", "mean reward"
+    );
     for d in steered.diagnostics.iter().filter(|d| d.event) {
         println!(
             "{:>6} {:>10.1} {:>10} {:>12.4}",

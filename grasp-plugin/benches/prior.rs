@@ -36,7 +36,9 @@ fn dual_arm(c: &mut Criterion) {
     let cloud = box_dataset(1, 1024, 4, 0).objects[0].cloud.clone();
     let mut rng = StdRng::seed_from_u64(0);
     let mut group = c.benchmark_group("dagdiff");
-    group.sample_size(10).measurement_time(Duration::from_secs(20));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
     group.bench_function("dagdiff_100_pairs_225_steps", |b| {
         b.iter(|| {
             let prior = DagDiffPrior::new(&net, &config, &cloud).unwrap();
@@ -53,12 +55,26 @@ fn training_step(c: &mut Criterion) {
     let mut model = EpsNet::new(&config, 0, &device).unwrap();
     let mut optim = AdamConfig::new().init();
     let mut rng = StdRng::seed_from_u64(0);
-    let shape = BatchShape { objects: 16, points: 1024, grasps_per_object: 64, yaw_augmentation: false };
+    let shape = BatchShape {
+        objects: 16,
+        points: 1024,
+        grasps_per_object: 64,
+        yaw_augmentation: false,
+    };
     let mut group = c.benchmark_group("training");
-    group.sample_size(10).measurement_time(Duration::from_secs(20));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
     group.bench_function("graspgen_train_step_16x1024pts_1024grasps", |b| {
         b.iter(|| {
-            let batch = GraspBatch::sample(&data, BatchContent::Positives, shape, config.kappa, &mut rng).unwrap();
+            let batch = GraspBatch::sample(
+                &data,
+                BatchContent::Positives,
+                shape,
+                config.kappa,
+                &mut rng,
+            )
+            .unwrap();
             let loss = model.batch_loss(&batch, &config, &mut rng, &device);
             let grads = GradientsParams::from_grads(loss.backward(), &model);
             model = optim.step(1e-4, model.clone(), grads);

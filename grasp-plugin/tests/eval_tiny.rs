@@ -2,27 +2,48 @@
 //! runner with hold tests, the harness writing results.jsonl and table.md, and a resume.
 
 use grasp_plugin::data::pipeline::ArmKind;
+use grasp_plugin::eval::MethodRunner;
 use grasp_plugin::eval::large_scale::{LargeScaleConfig, generate};
 use grasp_plugin::eval::records::{RESULTS_FILE, read_records};
 use grasp_plugin::eval::runner::SamplerRunner;
 use grasp_plugin::eval::sampler::SamplerConfig;
 use grasp_plugin::eval::suite::{RunInfo, run_suite};
-use grasp_plugin::eval::MethodRunner;
 use grasp_plugin::physics::HoldConfig;
 
 #[test]
 fn tiny_suite_runs_end_to_end_and_resumes() {
     let dir = std::env::temp_dir().join(format!("s2g_eval_tiny_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let sampler = SamplerConfig { surface_points: 120, ..SamplerConfig::default() };
-    let config = LargeScaleConfig { objects: 1, scenes_per_object: 2, max_attempts: 8, sampler: sampler.clone(), ..LargeScaleConfig::paper(ArmKind::Single, 21) };
+    let sampler = SamplerConfig {
+        surface_points: 120,
+        ..SamplerConfig::default()
+    };
+    let config = LargeScaleConfig {
+        objects: 1,
+        scenes_per_object: 2,
+        max_attempts: 8,
+        sampler: sampler.clone(),
+        ..LargeScaleConfig::paper(ArmKind::Single, 21)
+    };
     let (kept, dropped) = generate(&config, &config.slots(), &dir.join("scenes")).unwrap();
     assert_eq!(kept.len() + dropped.len(), 2);
-    assert!(!kept.is_empty(), "no feasible scene among 2 slots x 8 attempts");
+    assert!(
+        !kept.is_empty(),
+        "no feasible scene among 2 slots x 8 attempts"
+    );
     let scenes: Vec<_> = kept.into_iter().map(|(_, c)| c).collect();
 
-    let runner = SamplerRunner { sampler, hold: Some(HoldConfig::default()) };
-    let info = RunInfo { title: "tiny".into(), methods: runner.methods(), n: 5, seed: 1, scenes: "tiny".into() };
+    let runner = SamplerRunner {
+        sampler,
+        hold: Some(HoldConfig::default()),
+    };
+    let info = RunInfo {
+        title: "tiny".into(),
+        methods: runner.methods(),
+        n: 5,
+        seed: 1,
+        scenes: "tiny".into(),
+    };
     let out = dir.join("run");
     let s = run_suite(&info, &scenes, &runner, &out, false).unwrap();
     assert_eq!((s.ran, s.failed), (3 * scenes.len(), 0));
@@ -38,7 +59,10 @@ fn tiny_suite_runs_end_to_end_and_resumes() {
         }
     }
     let png = std::fs::read(out.join("metrics.png")).unwrap();
-    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 1000, "metrics.png is a PNG");
+    assert!(
+        png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 1000,
+        "metrics.png is a PNG"
+    );
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     for m in SamplerRunner::METHODS {
         assert!(table.contains(&format!("| {m} |")), "{table}");

@@ -2,8 +2,8 @@
 
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::{
-    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, GraspGenPrior,
-    PointNetConfig, PriorError, ScoreNet, inference_device,
+    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig,
+    GraspGenPrior, PointNetConfig, PriorError, ScoreNet, inference_device,
 };
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -11,7 +11,9 @@ use smc_core::Prior;
 
 fn small_graspgen() -> GraspGenConfig {
     GraspGenConfig {
-        pointnet: PointNetConfig { widths: vec![16, 32, 64] },
+        pointnet: PointNetConfig {
+            widths: vec![16, 32, 64],
+        },
         time_features: 16,
         time_dim: 32,
         sample_dim: 32,
@@ -38,7 +40,11 @@ fn graspgen_prior_shapes_and_seed_determinism() {
         assert_eq!(x.translation, y.translation);
         assert_eq!(x.rotation.to_matrix(), y.rotation.to_matrix());
     }
-    assert!(a.iter().zip(&c).any(|(x, y)| (x.translation - y.translation).norm() > 1e-6));
+    assert!(
+        a.iter()
+            .zip(&c)
+            .any(|(x, y)| (x.translation - y.translation).norm() > 1e-6)
+    );
     // Clipped chart ⇒ translations within √3/κ of the centroid.
     let centroid = prior.frame().centroid;
     for x in &a {
@@ -48,7 +54,11 @@ fn graspgen_prior_shapes_and_seed_determinism() {
     let net2 = EpsNet::new(&config, 11, &inference_device()).unwrap();
     let prior2 = GraspGenPrior::new(&net2, &config, &cloud()).unwrap();
     let d = prior2.sample(20, &mut StdRng::seed_from_u64(1));
-    assert!(a.iter().zip(&d).all(|(x, y)| (x.translation - y.translation).norm() < 1e-12));
+    assert!(
+        a.iter()
+            .zip(&d)
+            .all(|(x, y)| (x.translation - y.translation).norm() < 1e-12)
+    );
     // Denoise keeps the population size and the chart box.
     let states = prior.init(7, &mut StdRng::seed_from_u64(9));
     let mut out = Vec::new();
@@ -61,18 +71,38 @@ fn graspgen_prior_shapes_and_seed_determinism() {
 fn priors_refuse_bad_clouds_and_configs() {
     let config = small_graspgen();
     let net = EpsNet::new(&config, 0, &inference_device()).unwrap();
-    assert!(matches!(GraspGenPrior::new(&net, &config, &[]), Err(PriorError::InvalidCloud(_))));
-    assert!(matches!(GraspGenPrior::new(&net, &config, &[[0.0, f32::NAN, 0.0]]), Err(PriorError::InvalidCloud(_))));
-    let bad = GraspGenConfig { kappa: 0.0, ..small_graspgen() };
-    assert!(matches!(EpsNet::new(&bad, 0, &inference_device()), Err(PriorError::InvalidConfig(_))));
-    let bad = DagDiffConfig { sigma_min: 2.0, ..Default::default() };
-    assert!(matches!(ScoreNet::new(&bad, 0, &inference_device()), Err(PriorError::InvalidConfig(_))));
+    assert!(matches!(
+        GraspGenPrior::new(&net, &config, &[]),
+        Err(PriorError::InvalidCloud(_))
+    ));
+    assert!(matches!(
+        GraspGenPrior::new(&net, &config, &[[0.0, f32::NAN, 0.0]]),
+        Err(PriorError::InvalidCloud(_))
+    ));
+    let bad = GraspGenConfig {
+        kappa: 0.0,
+        ..small_graspgen()
+    };
+    assert!(matches!(
+        EpsNet::new(&bad, 0, &inference_device()),
+        Err(PriorError::InvalidConfig(_))
+    ));
+    let bad = DagDiffConfig {
+        sigma_min: 2.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        ScoreNet::new(&bad, 0, &inference_device()),
+        Err(PriorError::InvalidConfig(_))
+    ));
 }
 
 #[test]
 fn discriminator_confidences_are_probabilities_and_deterministic() {
     let config = DiscriminatorConfig {
-        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pointnet: PointNetConfig {
+            widths: vec![16, 32],
+        },
         pose_dim: 16,
         head: vec![32],
         kappa: 5.0,
@@ -95,7 +125,9 @@ fn discriminator_confidences_are_probabilities_and_deterministic() {
 #[test]
 fn dagdiff_prior_shapes_and_seed_determinism() {
     let config = DagDiffConfig {
-        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pointnet: PointNetConfig {
+            widths: vec![16, 32],
+        },
         head: vec![32],
         sample_dim: 32,
         time_dim: 16,

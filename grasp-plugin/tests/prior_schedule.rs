@@ -17,12 +17,15 @@ fn translation_betas_are_scaled_linear_and_alpha_bar_is_their_product() {
     assert!(close(s.beta(1)[0], cfg.beta_start, 1e-12));
     assert!(close(s.beta(10)[2], cfg.beta_end, 1e-12));
     let mid = ((cfg.beta_start.sqrt() + cfg.beta_end.sqrt()) / 2.0).powi(2);
-    let b55 = (cfg.beta_start.sqrt() + 4.5 / 9.0 * (cfg.beta_end.sqrt() - cfg.beta_start.sqrt())).powi(2);
+    let b55 =
+        (cfg.beta_start.sqrt() + 4.5 / 9.0 * (cfg.beta_end.sqrt() - cfg.beta_start.sqrt())).powi(2);
     assert!(close(b55, mid, 1e-12));
     // ᾱ_t = Π (1 − β_k), computed here independently from the closed-form β_k.
     let mut ab = 1.0;
     for t in 1..=10 {
-        let b = (cfg.beta_start.sqrt() + (t - 1) as f64 / 9.0 * (cfg.beta_end.sqrt() - cfg.beta_start.sqrt())).powi(2);
+        let b = (cfg.beta_start.sqrt()
+            + (t - 1) as f64 / 9.0 * (cfg.beta_end.sqrt() - cfg.beta_start.sqrt()))
+        .powi(2);
         ab *= 1.0 - b;
         for d in 0..3 {
             assert!(close(s.alpha_bar(t)[d], ab, 1e-12), "t={t} d={d}");
@@ -42,7 +45,10 @@ fn rotation_alpha_bar_is_the_squared_cosine_ratio() {
     let f = |t: f64| (((t / 10.0) + 0.008) / 1.008 * FRAC_PI_2).cos().powi(2);
     for t in 1..10 {
         for d in 3..6 {
-            assert!(close(s.alpha_bar(t)[d], f(t as f64) / f(0.0), 1e-12), "t={t} d={d}");
+            assert!(
+                close(s.alpha_bar(t)[d], f(t as f64) / f(0.0), 1e-12),
+                "t={t} d={d}"
+            );
         }
     }
     // At T the cosine reaches 0 and the cap 0.999 keeps ᾱ_T = 0.001·ᾱ_{T−1}.

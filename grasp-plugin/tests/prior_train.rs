@@ -6,19 +6,25 @@ use std::time::Instant;
 use grasp_plugin::prior::synthetic::box_dataset;
 use grasp_plugin::prior::train::{train, train_warm_started};
 use grasp_plugin::prior::{
-    Checkpoint, DagDiffConfig, FineHeadConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, LocalFeatureConfig, PointNetConfig,
-    SamplerStateConfig, ScoreNet, TrainConfig, TrainReport,
+    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, FineHeadConfig,
+    GraspGenConfig, LocalFeatureConfig, PointNetConfig, SamplerStateConfig, ScoreNet, TrainConfig,
+    TrainReport,
 };
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("steer2grasp-prior-train-{}-{name}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "steer2grasp-prior-train-{}-{name}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
 fn small_graspgen() -> GraspGenConfig {
     GraspGenConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64, 128] },
+        pointnet: PointNetConfig {
+            widths: vec![32, 64, 128],
+        },
         time_features: 32,
         time_dim: 64,
         sample_dim: 64,
@@ -29,7 +35,9 @@ fn small_graspgen() -> GraspGenConfig {
 
 fn small_dagdiff() -> DagDiffConfig {
     DagDiffConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
+        pointnet: PointNetConfig {
+            widths: vec![32, 64],
+        },
         time_features: 16,
         time_dim: 32,
         sample_dim: 64,
@@ -40,7 +48,9 @@ fn small_dagdiff() -> DagDiffConfig {
 
 fn small_discriminator() -> DiscriminatorConfig {
     DiscriminatorConfig {
-        pointnet: PointNetConfig { widths: vec![32, 64] },
+        pointnet: PointNetConfig {
+            widths: vec![32, 64],
+        },
         pose_dim: 64,
         head: vec![64, 64],
         kappa: 5.0,
@@ -67,7 +77,13 @@ fn tiny_run(epochs: usize) -> TrainConfig {
 
 /// Mean of the first five steps against the mean of the last epoch.
 fn drop_ratio(report: &TrainReport) -> (f64, f64) {
-    let first: f64 = report.history.iter().take(5).map(|s| s.loss as f64).sum::<f64>() / 5.0;
+    let first: f64 = report
+        .history
+        .iter()
+        .take(5)
+        .map(|s| s.loss as f64)
+        .sum::<f64>()
+        / 5.0;
     let last = *report.epoch_means().last().unwrap();
     (first, last)
 }
@@ -80,10 +96,19 @@ fn graspgen_loss_falls_and_the_run_files_appear() {
     let (_net, report) = train::<EpsNet>(&data, &small_graspgen(), &tiny_run(8), &dir).unwrap();
     let elapsed = started.elapsed().as_secs_f64();
     let (first, last) = drop_ratio(&report);
-    eprintln!("graspgen: loss {first:.3} → {last:.3}, {:.1} ms/step, {elapsed:.1} s", report.median_step_ms);
+    eprintln!(
+        "graspgen: loss {first:.3} → {last:.3}, {:.1} ms/step, {elapsed:.1} s",
+        report.median_step_ms
+    );
     assert!(last < 0.7 * first, "loss {first} → {last}");
     assert_eq!(report.history.len(), 160);
-    for f in ["model.bpk", "model.json", "optimizer.bpk", "state.json", "loss.csv"] {
+    for f in [
+        "model.bpk",
+        "model.json",
+        "optimizer.bpk",
+        "state.json",
+        "loss.csv",
+    ] {
         assert!(dir.join(f).is_file(), "{f}");
     }
     let csv = std::fs::read_to_string(dir.join("loss.csv")).unwrap();
@@ -95,27 +120,45 @@ fn graspgen_loss_falls_and_the_run_files_appear() {
 fn discriminator_loss_falls() {
     let data = box_dataset(4, 512, 64, 2);
     let config = small_discriminator();
-    let (net, report) = train::<Discriminator>(&data, &config, &tiny_run(8), &scratch("disc")).unwrap();
+    let (net, report) =
+        train::<Discriminator>(&data, &config, &tiny_run(8), &scratch("disc")).unwrap();
     let (first, last) = drop_ratio(&report);
-    eprintln!("discriminator: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
+    eprintln!(
+        "discriminator: loss {first:.3} → {last:.3}, {:.1} ms/step",
+        report.median_step_ms
+    );
     assert!(last < 0.7 * first, "loss {first} → {last}");
     // Trained confidences separate successes from failures on the training object.
     let obj = &data.objects[0];
     let p = net.confidence(&config, &obj.cloud, &obj.grasps).unwrap();
     let mean = |want: bool| {
-        let v: Vec<f64> = p.iter().zip(&obj.labels).filter(|(_, l)| **l == want).map(|(p, _)| *p).collect();
+        let v: Vec<f64> = p
+            .iter()
+            .zip(&obj.labels)
+            .filter(|(_, l)| **l == want)
+            .map(|(p, _)| *p)
+            .collect();
         v.iter().sum::<f64>() / v.len() as f64
     };
-    assert!(mean(true) > mean(false) + 0.3, "{} vs {}", mean(true), mean(false));
+    assert!(
+        mean(true) > mean(false) + 0.3,
+        "{} vs {}",
+        mean(true),
+        mean(false)
+    );
 }
 
 #[test]
 fn dagdiff_score_matching_loss_falls() {
     let data = box_dataset(4, 512, 64, 3);
     let config = small_dagdiff();
-    let (_net, report) = train::<ScoreNet>(&data, &config, &tiny_run(8), &scratch("dagdiff")).unwrap();
+    let (_net, report) =
+        train::<ScoreNet>(&data, &config, &tiny_run(8), &scratch("dagdiff")).unwrap();
     let (first, last) = drop_ratio(&report);
-    eprintln!("dagdiff: loss {first:.3} → {last:.3}, {:.1} ms/step", report.median_step_ms);
+    eprintln!(
+        "dagdiff: loss {first:.3} → {last:.3}, {:.1} ms/step",
+        report.median_step_ms
+    );
     assert!(last < 0.7 * first, "loss {first} → {last}");
 }
 
@@ -125,16 +168,28 @@ fn dagdiff_score_matching_loss_falls() {
 fn networks_with_local_features_train() {
     let data = box_dataset(4, 512, 64, 5);
     let local = Some(LocalFeatureConfig::franka_hand(0.03));
-    let run = TrainConfig { yaw_augmentation: true, ..tiny_run(6) };
-    let config = GraspGenConfig { local: local.clone(), ..small_graspgen() };
+    let run = TrainConfig {
+        yaw_augmentation: true,
+        ..tiny_run(6)
+    };
+    let config = GraspGenConfig {
+        local: local.clone(),
+        ..small_graspgen()
+    };
     let (_, report) = train::<EpsNet>(&data, &config, &run, &scratch("local-graspgen")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "graspgen loss {first} → {last}");
-    let config = DagDiffConfig { local: local.clone(), ..small_dagdiff() };
+    let config = DagDiffConfig {
+        local: local.clone(),
+        ..small_dagdiff()
+    };
     let (_, report) = train::<ScoreNet>(&data, &config, &run, &scratch("local-dagdiff")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "dagdiff loss {first} → {last}");
-    let config = DiscriminatorConfig { local, ..small_discriminator() };
+    let config = DiscriminatorConfig {
+        local,
+        ..small_discriminator()
+    };
     let (_, report) = train::<Discriminator>(&data, &config, &run, &scratch("local-disc")).unwrap();
     let (first, last) = drop_ratio(&report);
     assert!(last < 0.7 * first, "discriminator loss {first} → {last}");
@@ -144,15 +199,21 @@ fn networks_with_local_features_train() {
 fn a_resumed_run_matches_the_uninterrupted_one() {
     let data = box_dataset(3, 256, 32, 4);
     let config = GraspGenConfig {
-        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pointnet: PointNetConfig {
+            widths: vec![16, 32],
+        },
         head: vec![32],
         time_dim: 16,
         sample_dim: 16,
         time_features: 8,
         ..Default::default()
     };
-    let short =
-        |epochs| TrainConfig { steps_per_epoch: 5, grasps_per_object: 16, points_per_cloud: 64, ..tiny_run(epochs) };
+    let short = |epochs| TrainConfig {
+        steps_per_epoch: 5,
+        grasps_per_object: 16,
+        points_per_cloud: 64,
+        ..tiny_run(epochs)
+    };
     let straight_dir = scratch("straight");
     let (_, straight) = train::<EpsNet>(&data, &config, &short(4), &straight_dir).unwrap();
     let resumed_dir = scratch("resumed");
@@ -164,19 +225,30 @@ fn a_resumed_run_matches_the_uninterrupted_one() {
     assert_eq!(second.history.len(), straight.history.len());
     for (a, b) in straight.history.iter().zip(&second.history) {
         assert_eq!((a.epoch, a.step), (b.epoch, b.step));
-        assert!((a.loss - b.loss).abs() <= 1e-5 * (1.0 + a.loss.abs()), "{a:?} vs {b:?}");
+        assert!(
+            (a.loss - b.loss).abs() <= 1e-5 * (1.0 + a.loss.abs()),
+            "{a:?} vs {b:?}"
+        );
     }
     // A training-only setting may change on resume (fine-tuning on sampler states); the run
     // goes on from its epoch and the stored configuration records the new setting.
-    let fine_tune =
-        GraspGenConfig { sampler_states: Some(SamplerStateConfig { levels: 2, fraction: 0.5 }), ..config.clone() };
+    let fine_tune = GraspGenConfig {
+        sampler_states: Some(SamplerStateConfig {
+            levels: 2,
+            fraction: 0.5,
+        }),
+        ..config.clone()
+    };
     let (_, third) = train::<EpsNet>(&data, &fine_tune, &short(5), &resumed_dir).unwrap();
     assert_eq!((third.start_epoch, third.epochs_done), (4, 5));
     assert!(third.history.iter().all(|s| s.loss.is_finite()));
     let stored = std::fs::read_to_string(resumed_dir.join("model.json")).unwrap();
     assert!(stored.contains("sampler_states"), "{stored}");
     // Resuming a directory with another model configuration is refused.
-    let other = GraspGenConfig { kappa: 4.0, ..config };
+    let other = GraspGenConfig {
+        kappa: 4.0,
+        ..config
+    };
     assert!(train::<EpsNet>(&data, &other, &short(6), &resumed_dir).is_err());
 }
 
@@ -188,34 +260,60 @@ fn a_resumed_run_matches_the_uninterrupted_one() {
 fn a_warm_started_run_begins_where_its_weights_left_off() {
     let data = box_dataset(3, 256, 32, 4);
     let config = GraspGenConfig {
-        pointnet: PointNetConfig { widths: vec![16, 32] },
+        pointnet: PointNetConfig {
+            widths: vec![16, 32],
+        },
         head: vec![32, 32],
         time_dim: 16,
         sample_dim: 16,
         time_features: 8,
         ..Default::default()
     };
-    let run = |epochs| TrainConfig { steps_per_epoch: 20, grasps_per_object: 32, points_per_cloud: 64, ..tiny_run(epochs) };
+    let run = |epochs| TrainConfig {
+        steps_per_epoch: 20,
+        grasps_per_object: 32,
+        points_per_cloud: 64,
+        ..tiny_run(epochs)
+    };
     let trained_dir = scratch("warm-trained");
     let (_, trained) = train::<EpsNet>(&data, &config, &run(8), &trained_dir).unwrap();
     let init = Checkpoint::at(trained_dir.join("model"));
     let mean_of_first_epoch = |r: &TrainReport| r.epoch_means()[0];
 
     let fine = GraspGenConfig {
-        fine_head: Some(FineHeadConfig { levels: 2, local: Some(LocalFeatureConfig::franka_hand(0.03)) }),
+        fine_head: Some(FineHeadConfig {
+            levels: 2,
+            local: Some(LocalFeatureConfig::franka_hand(0.03)),
+        }),
         ..config.clone()
     };
     let warm_dir = scratch("warm-fine");
-    let (_, warm) = train_warm_started::<EpsNet>(&data, None, &fine, &run(1), &warm_dir, &init).unwrap();
+    let (_, warm) =
+        train_warm_started::<EpsNet>(&data, None, &fine, &run(1), &warm_dir, &init).unwrap();
     let fresh_dir = scratch("warm-fresh");
     let (_, fresh) = train::<EpsNet>(&data, &fine, &run(1), &fresh_dir).unwrap();
-    let (start, last_trained, cold) = (mean_of_first_epoch(&warm), *trained.epoch_means().last().unwrap(), mean_of_first_epoch(&fresh));
-    assert!(start < 0.5 * cold, "warm start {start} should sit far below a fresh start {cold}");
-    assert!(start < 1.5 * last_trained, "warm start {start} should continue from the trained loss {last_trained}");
+    let (start, last_trained, cold) = (
+        mean_of_first_epoch(&warm),
+        *trained.epoch_means().last().unwrap(),
+        mean_of_first_epoch(&fresh),
+    );
+    assert!(
+        start < 0.5 * cold,
+        "warm start {start} should sit far below a fresh start {cold}"
+    );
+    assert!(
+        start < 1.5 * last_trained,
+        "warm start {start} should continue from the trained loss {last_trained}"
+    );
     let stored = std::fs::read_to_string(warm_dir.join("model.json")).unwrap();
     assert!(stored.contains("fine_head"), "{stored}");
 
-    let other = GraspGenConfig { head: vec![16], ..config };
-    let err = train_warm_started::<EpsNet>(&data, None, &other, &run(1), &scratch("warm-other"), &init).unwrap_err();
+    let other = GraspGenConfig {
+        head: vec![16],
+        ..config
+    };
+    let err =
+        train_warm_started::<EpsNet>(&data, None, &other, &run(1), &scratch("warm-other"), &init)
+            .unwrap_err();
     assert!(err.to_string().contains("model.json"), "{err}");
 }

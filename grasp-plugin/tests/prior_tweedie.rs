@@ -2,7 +2,9 @@
 
 use grasp_plugin::prior::config::{DagDiffConfig, DdpmScheduleConfig};
 use grasp_plugin::prior::dagdiff::Pair;
-use grasp_plugin::prior::{DagDiffPrior, DdpmSchedule, GraspGenPrior, NoisePredictor, ObjectFrame, ScorePredictor};
+use grasp_plugin::prior::{
+    DagDiffPrior, DdpmSchedule, GraspGenPrior, NoisePredictor, ObjectFrame, ScorePredictor,
+};
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::{Vector3, Vector6};
 use rand::SeedableRng;
@@ -20,9 +22,9 @@ impl NoisePredictor for PointMass {
     fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
         out.clear();
         let ab = self.schedule.alpha_bar(t);
-        out.extend(
-            xs.iter().map(|x| Vector6::from_fn(|d, _| (x[d] - ab[d].sqrt() * self.target[d]) / (1.0 - ab[d]).sqrt())),
-        );
+        out.extend(xs.iter().map(|x| {
+            Vector6::from_fn(|d, _| (x[d] - ab[d].sqrt() * self.target[d]) / (1.0 - ab[d]).sqrt())
+        }));
     }
 }
 
@@ -37,21 +39,31 @@ impl NoisePredictor for Gaussian {
         out.clear();
         let ab = self.schedule.alpha_bar(t);
         let s2 = self.std * self.std;
-        out.extend(
-            xs.iter().map(|x| Vector6::from_fn(|d, _| (1.0 - ab[d]).sqrt() * x[d] / (ab[d] * s2 + 1.0 - ab[d]))),
-        );
+        out.extend(xs.iter().map(|x| {
+            Vector6::from_fn(|d, _| (1.0 - ab[d]).sqrt() * x[d] / (ab[d] * s2 + 1.0 - ab[d]))
+        }));
     }
 }
 
 fn frame() -> ObjectFrame {
-    ObjectFrame { centroid: Vector3::new(0.3, -0.1, 0.05), kappa: 5.0 }
+    ObjectFrame {
+        centroid: Vector3::new(0.3, -0.1, 0.05),
+        kappa: 5.0,
+    }
 }
 
 #[test]
 fn ddpm_tweedie_recovers_a_point_mass_at_every_level() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let target = Vector6::new(0.2, -0.4, 0.1, 0.3, -0.2, 0.5);
-    let prior = GraspGenPrior::with_predictor(PointMass { target, schedule: schedule.clone() }, schedule, frame());
+    let prior = GraspGenPrior::with_predictor(
+        PointMass {
+            target,
+            schedule: schedule.clone(),
+        },
+        schedule,
+        frame(),
+    );
     let mut rng = StdRng::seed_from_u64(3);
     let states = prior.init(64, &mut rng);
     let mut out = Vec::new();
@@ -76,7 +88,14 @@ fn ddpm_tweedie_recovers_a_point_mass_at_every_level() {
 fn ddpm_sampler_lands_on_the_point_mass() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let target = Vector6::new(-0.5, 0.25, 0.0, 0.1, 0.1, -0.3);
-    let prior = GraspGenPrior::with_predictor(PointMass { target, schedule: schedule.clone() }, schedule, frame());
+    let prior = GraspGenPrior::with_predictor(
+        PointMass {
+            target,
+            schedule: schedule.clone(),
+        },
+        schedule,
+        frame(),
+    );
     let mut rng = StdRng::seed_from_u64(4);
     let mut states = prior.init(32, &mut rng);
     for t in (1..=10).rev() {
@@ -96,7 +115,14 @@ fn ddpm_sampler_lands_on_the_point_mass() {
 fn ddpm_sampler_matches_the_exact_variance_recursion_on_gaussian_data() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let std = 0.3;
-    let prior = GraspGenPrior::with_predictor(Gaussian { std, schedule: schedule.clone() }, schedule.clone(), frame());
+    let prior = GraspGenPrior::with_predictor(
+        Gaussian {
+            std,
+            schedule: schedule.clone(),
+        },
+        schedule.clone(),
+        frame(),
+    );
     let mut rng = StdRng::seed_from_u64(5);
     let n = 8000;
     let mut states = prior.init(n, &mut rng);
@@ -110,14 +136,27 @@ fn ddpm_sampler_matches_the_exact_variance_recursion_on_gaussian_data() {
             let beta = 1.0 - ab / abp;
             let c0 = abp.sqrt() * beta / (1.0 - ab);
             let ct = (1.0 - beta).sqrt() * (1.0 - abp) / (1.0 - ab);
-            let post = if t > 1 { beta * (1.0 - abp) / (1.0 - ab) } else { 0.0 };
+            let post = if t > 1 {
+                beta * (1.0 - abp) / (1.0 - ab)
+            } else {
+                0.0
+            };
             let a = c0 * ab.sqrt() * std * std / (ab * std * std + 1.0 - ab) + ct;
             var = a * a * var + post;
         }
         let mean = states.iter().map(|s| s.chart[d]).sum::<f64>() / n as f64;
-        let got = (states.iter().map(|s| (s.chart[d] - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+        let got = (states
+            .iter()
+            .map(|s| (s.chart[d] - mean).powi(2))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
         assert!(mean.abs() < 0.02, "d={d} mean {mean}");
-        assert!((got - var.sqrt()).abs() < 0.01, "d={d} std {got} vs {}", var.sqrt());
+        assert!(
+            (got - var.sqrt()).abs() < 0.01,
+            "d={d} std {got} vs {}",
+            var.sqrt()
+        );
     }
 }
 
@@ -149,8 +188,14 @@ impl ScorePredictor for PairPointMass {
 
 fn target_pair() -> Pair {
     [
-        SE3::new(SO3::exp(&Vector3::new(0.3, -1.0, 0.2)), Vector3::new(0.45, -0.1, 0.05)),
-        SE3::new(SO3::exp(&Vector3::new(-0.2, 1.2, 0.4)), Vector3::new(0.15, -0.1, 0.02)),
+        SE3::new(
+            SO3::exp(&Vector3::new(0.3, -1.0, 0.2)),
+            Vector3::new(0.45, -0.1, 0.05),
+        ),
+        SE3::new(
+            SO3::exp(&Vector3::new(-0.2, 1.2, 0.4)),
+            Vector3::new(0.15, -0.1, 0.02),
+        ),
     ]
 }
 
@@ -168,7 +213,15 @@ fn pair_error(a: &Pair, b: &Pair) -> (f64, f64) {
 fn score_tweedie_recovers_a_point_mass_at_every_level() {
     let config = DagDiffConfig::default();
     let target = target_pair();
-    let prior = DagDiffPrior::with_predictor(PairPointMass { target, frame: frame() }, &config, frame()).unwrap();
+    let prior = DagDiffPrior::with_predictor(
+        PairPointMass {
+            target,
+            frame: frame(),
+        },
+        &config,
+        frame(),
+    )
+    .unwrap();
     let mut rng = StdRng::seed_from_u64(6);
     let states = prior.init(16, &mut rng);
     let mut out = Vec::new();
@@ -185,7 +238,15 @@ fn score_tweedie_recovers_a_point_mass_at_every_level() {
 fn annealed_langevin_with_the_exact_score_concentrates_on_the_target() {
     let config = DagDiffConfig::default();
     let target = target_pair();
-    let prior = DagDiffPrior::with_predictor(PairPointMass { target, frame: frame() }, &config, frame()).unwrap();
+    let prior = DagDiffPrior::with_predictor(
+        PairPointMass {
+            target,
+            frame: frame(),
+        },
+        &config,
+        frame(),
+    )
+    .unwrap();
     assert_eq!(prior.num_steps(), 225);
     let mut rng = StdRng::seed_from_u64(7);
     let samples = prior.sample(50, &mut rng);
@@ -207,10 +268,24 @@ fn annealed_langevin_with_the_exact_score_concentrates_on_the_target() {
 fn fit_steps_shift_samples_to_the_mode_as_in_closed_form() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let std = 0.3;
-    let plain = GraspGenPrior::with_predictor(Gaussian { std, schedule: schedule.clone() }, schedule.clone(), frame());
+    let plain = GraspGenPrior::with_predictor(
+        Gaussian {
+            std,
+            schedule: schedule.clone(),
+        },
+        schedule.clone(),
+        frame(),
+    );
     assert_eq!(plain.fit_steps(), 0);
-    let fitted = GraspGenPrior::with_predictor(Gaussian { std, schedule: schedule.clone() }, schedule.clone(), frame())
-        .with_fit_steps(3);
+    let fitted = GraspGenPrior::with_predictor(
+        Gaussian {
+            std,
+            schedule: schedule.clone(),
+        },
+        schedule.clone(),
+        frame(),
+    )
+    .with_fit_steps(3);
     let run = |prior: &GraspGenPrior<Gaussian>| {
         let mut rng = StdRng::seed_from_u64(9);
         let mut states = prior.init(16, &mut rng);
@@ -225,15 +300,31 @@ fn fit_steps_shift_samples_to_the_mode_as_in_closed_form() {
         for d in 0..6 {
             let rho = ab[d] * std * std / (ab[d] * std * std + 1.0 - ab[d]);
             let want = (rho.powi(3) * x.chart[d]).clamp(-1.0, 1.0);
-            assert!((y.chart[d] - want).abs() < 1e-12, "d={d}: {} vs {want}", y.chart[d]);
+            assert!(
+                (y.chart[d] - want).abs() < 1e-12,
+                "d={d}: {} vs {want}",
+                y.chart[d]
+            );
         }
     }
     // The rotation dimensions, whose last level is noisy, do shrink; translations barely move.
-    assert!(a.iter().zip(&b).all(|(x, y)| y.chart.fixed_rows::<3>(3).norm() < 0.99 * x.chart.fixed_rows::<3>(3).norm()));
+    assert!(
+        a.iter()
+            .zip(&b)
+            .all(|(x, y)| y.chart.fixed_rows::<3>(3).norm()
+                < 0.99 * x.chart.fixed_rows::<3>(3).norm())
+    );
 
     let target = Vector6::new(0.2, -0.4, 0.1, 0.3, -0.2, 0.5);
-    let point = GraspGenPrior::with_predictor(PointMass { target, schedule: schedule.clone() }, schedule, frame())
-        .with_fit_steps(1);
+    let point = GraspGenPrior::with_predictor(
+        PointMass {
+            target,
+            schedule: schedule.clone(),
+        },
+        schedule,
+        frame(),
+    )
+    .with_fit_steps(1);
     let mut rng = StdRng::seed_from_u64(10);
     let mut states = point.init(8, &mut rng);
     // Only the last step: from pure noise, the fit lands on the point regardless.

@@ -20,7 +20,14 @@ fn temp_dir(tag: &str) -> PathBuf {
 fn a_plain_run_on_the_shelf_renders_to_a_decodable_png() {
     let dir = temp_dir("e2e");
     let scene = load_scene("single_arm_shelf").unwrap();
-    let run = Steer2Grasp::single(scene.clone()).config(SteerConfig { n: 4, ..SteerConfig::single_arm() }).method(Method::Plain).run(0).unwrap();
+    let run = Steer2Grasp::single(scene.clone())
+        .config(SteerConfig {
+            n: 4,
+            ..SteerConfig::single_arm()
+        })
+        .method(Method::Plain)
+        .run(0)
+        .unwrap();
     assert_eq!(run.grasps.len(), 4);
     let record = dir.join("run.json");
     run.write(&record, false).unwrap();
@@ -29,14 +36,24 @@ fn a_plain_run_on_the_shelf_renders_to_a_decodable_png() {
     let picture = RunPicture::load(&record, None).unwrap();
     assert_eq!(picture.run(), &load_run(&record).unwrap());
     let out = dir.join("scene.png");
-    let options = RunRenderOptions { size: (800, 640), ..RunRenderOptions::default() };
+    let options = RunRenderOptions {
+        size: (800, 640),
+        ..RunRenderOptions::default()
+    };
     let summary = picture.save(&out, &options).unwrap();
     assert_eq!(summary.grasps.iter().sum::<usize>(), 4, "{summary:?}");
     assert_eq!(summary.arms, 1, "{:?}", summary.warnings);
     assert!(summary.cloud_points >= 100, "{summary:?}");
-    assert!(summary.report.warnings.is_empty(), "{:?}", summary.report.warnings);
+    assert!(
+        summary.report.warnings.is_empty(),
+        "{:?}",
+        summary.report.warnings
+    );
     // Written atomically: nothing but the record and the picture in the folder.
-    let mut names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     assert_eq!(names, ["run.json", "scene.png"]);
 
@@ -44,7 +61,10 @@ fn a_plain_run_on_the_shelf_renders_to_a_decodable_png() {
     assert_eq!((w, h), options.size);
     // The file holds exactly the renderer's buffer.
     let (direct, _) = picture.render_rgb(&options).unwrap();
-    assert!(rgb == direct, "decoded pixels differ from the rendered buffer");
+    assert!(
+        rgb == direct,
+        "decoded pixels differ from the rendered buffer"
+    );
 
     let (render, _) = picture.scene_render(&options);
     let layout = render.layout(options.size).unwrap();
@@ -62,8 +82,14 @@ fn a_plain_run_on_the_shelf_renders_to_a_decodable_png() {
         let pose = Matrix4::from_fn(|r, c| g.poses[0][r][c]);
         let palm = pose.transform_point(&Point3::new(0.0, 0.0, 0.0267));
         let (x, y) = iso.to_pixel(&palm);
-        let hits = (-8..=8).flat_map(|dy| (-8..=8).map(move |dx| (x + dx, y + dy))).filter(|&(px, py)| verdict_hue(pixel(px, py))).count();
-        assert!(hits > 0, "grasp {i}: no verdict colour around its palm at ({x}, {y}) in the iso view");
+        let hits = (-8..=8)
+            .flat_map(|dy| (-8..=8).map(move |dx| (x + dx, y + dy)))
+            .filter(|&(px, py)| verdict_hue(pixel(px, py)))
+            .count();
+        assert!(
+            hits > 0,
+            "grasp {i}: no verdict colour around its palm at ({x}, {y}) in the iso view"
+        );
     }
     // The arm is drawn: arm-coloured pixels in every panel, and the shelf and floor make every
     // panel far from blank.
@@ -78,16 +104,28 @@ fn a_plain_run_on_the_shelf_renders_to_a_decodable_png() {
             }
         }
         assert!(arm > 50, "{:?}: {arm} arm pixels", proj.view);
-        assert!(ink > (pw * ph) as usize / 10, "{:?}: {ink} non-white pixels", proj.view);
+        assert!(
+            ink > (pw * ph) as usize / 10,
+            "{:?}: {ink} non-white pixels",
+            proj.view
+        );
     }
     // The legend strip under the panels carries the verdict swatches.
     let legend_top = layout.iter().map(|p| p.panel.1 + p.panel.3).max().unwrap();
     let feasible = Verdict::Feasible.colour();
-    let swatch = (legend_top..h as i32).flat_map(|y| (0..w as i32).map(move |x| (x, y))).filter(|&(x, y)| pixel(x, y) == [feasible.0, feasible.1, feasible.2]).count();
+    let swatch = (legend_top..h as i32)
+        .flat_map(|y| (0..w as i32).map(move |x| (x, y)))
+        .filter(|&(x, y)| pixel(x, y) == [feasible.0, feasible.1, feasible.2])
+        .count();
     assert!(swatch > 20, "{swatch}");
 
     // Fewer views: one panel fills the picture.
-    let top_only = RunRenderOptions { views: vec![View::Top], arms: 0, cloud: false, ..options.clone() };
+    let top_only = RunRenderOptions {
+        views: vec![View::Top],
+        arms: 0,
+        cloud: false,
+        ..options.clone()
+    };
     let (render, _) = picture.scene_render(&top_only);
     let layout = render.layout(top_only.size).unwrap();
     assert_eq!(layout.len(), 1);
@@ -103,7 +141,13 @@ fn hue_sat(p: [u8; 3]) -> (f64, f64) {
     if d <= 0.0 {
         return (0.0, 0.0);
     }
-    let h = if max == r { 60.0 * ((g - b) / d).rem_euclid(6.0) } else if max == g { 60.0 * ((b - r) / d + 2.0) } else { 60.0 * ((r - g) / d + 4.0) };
+    let h = if max == r {
+        60.0 * ((g - b) / d).rem_euclid(6.0)
+    } else if max == g {
+        60.0 * ((b - r) / d + 2.0)
+    } else {
+        60.0 * ((r - g) / d + 4.0)
+    };
     (h, d / max)
 }
 
@@ -120,7 +164,10 @@ fn bad_records_are_clear_errors() {
     let dir = temp_dir("bad");
     let missing = dir.join("nope.json");
     let e = RunPicture::load(&missing, None).unwrap_err();
-    assert!(matches!(e, RunRenderError::Read { .. }) && e.to_string().contains("nope.json"), "{e}");
+    assert!(
+        matches!(e, RunRenderError::Read { .. }) && e.to_string().contains("nope.json"),
+        "{e}"
+    );
 
     let write = |name: &str, text: &str| {
         let p = dir.join(name);
@@ -128,19 +175,41 @@ fn bad_records_are_clear_errors() {
         p
     };
     let e = RunPicture::load(&write("broken.json", "{\"schema\": "), None).unwrap_err();
-    assert!(matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("broken.json"), "{e}");
-    let e = RunPicture::load(&write("other.json", r#"{"schema": "steer2grasp/eval-v1"}"#), None).unwrap_err();
-    assert!(matches!(e, RunRenderError::Schema { .. }) && e.to_string().contains("`schema`"), "{e}");
+    assert!(
+        matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("broken.json"),
+        "{e}"
+    );
+    let e = RunPicture::load(
+        &write("other.json", r#"{"schema": "steer2grasp/eval-v1"}"#),
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, RunRenderError::Schema { .. }) && e.to_string().contains("`schema`"),
+        "{e}"
+    );
 
     // A valid record whose scene is unknown, or whose pose is not rigid.
     let scene = load_scene("single_arm_shelf").unwrap();
-    let run = Steer2Grasp::single(scene).config(SteerConfig { n: 2, ..SteerConfig::single_arm() }).method(Method::Plain).run(1).unwrap();
+    let run = Steer2Grasp::single(scene)
+        .config(SteerConfig {
+            n: 2,
+            ..SteerConfig::single_arm()
+        })
+        .method(Method::Plain)
+        .run(1)
+        .unwrap();
     let mut unknown = run.clone();
     unknown.scene.name = "no_such_scene".into();
     let p = dir.join("unknown.json");
     unknown.write(&p, false).unwrap();
     let e = RunPicture::load(&p, None).unwrap_err();
-    assert!(matches!(e, RunRenderError::Scene { .. }) && e.to_string().contains("no_such_scene") && e.to_string().contains("scene.name"), "{e}");
+    assert!(
+        matches!(e, RunRenderError::Scene { .. })
+            && e.to_string().contains("no_such_scene")
+            && e.to_string().contains("scene.name"),
+        "{e}"
+    );
     // ...which --scene overrides.
     assert!(RunPicture::load(&p, Some("single_arm_shelf")).is_ok());
     let mut moved = run.clone();
@@ -158,11 +227,27 @@ fn bad_records_are_clear_errors() {
     // Too small a picture is an error, and no file is left behind.
     let picture = RunPicture::load(&dir.join("unknown.json"), Some("single_arm_shelf")).unwrap();
     let out = dir.join("small.png");
-    let e = picture.save(&out, &RunRenderOptions { size: (100, 100), ..RunRenderOptions::default() }).unwrap_err();
+    let e = picture
+        .save(
+            &out,
+            &RunRenderOptions {
+                size: (100, 100),
+                ..RunRenderOptions::default()
+            },
+        )
+        .unwrap_err();
     assert!(e.to_string().contains("too small"), "{e}");
     assert!(!out.exists());
     // An output folder that does not exist.
-    let e = picture.save(Path::new(&dir.join("no/such/dir/x.png")), &RunRenderOptions { size: (300, 300), ..RunRenderOptions::default() }).unwrap_err();
+    let e = picture
+        .save(
+            Path::new(&dir.join("no/such/dir/x.png")),
+            &RunRenderOptions {
+                size: (300, 300),
+                ..RunRenderOptions::default()
+            },
+        )
+        .unwrap_err();
     assert!(matches!(e, RunRenderError::Write { .. }), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -186,7 +271,11 @@ fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
         let len = be32(head) as usize;
         let kind = &head[4..8];
         let data = bytes.get(at + 8..at + 8 + len).ok_or("truncated data")?;
-        let crc = be32(bytes.get(at + 8 + len..at + 12 + len).ok_or("truncated crc")?);
+        let crc = be32(
+            bytes
+                .get(at + 8 + len..at + 12 + len)
+                .ok_or("truncated crc")?,
+        );
         if crc32(&bytes[at + 4..at + 8 + len]) != crc {
             return Err(format!("bad CRC in {}", String::from_utf8_lossy(kind)));
         }
@@ -195,7 +284,10 @@ fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
                 w = be32(&data[0..4]);
                 h = be32(&data[4..8]);
                 if data[8] != 8 || data[9] != 2 || data[12] != 0 {
-                    return Err(format!("unsupported depth {} colour type {} interlace {}", data[8], data[9], data[12]));
+                    return Err(format!(
+                        "unsupported depth {} colour type {} interlace {}",
+                        data[8], data[9], data[12]
+                    ));
                 }
             }
             b"IDAT" => idat.extend_from_slice(data),
@@ -214,9 +306,21 @@ fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
         let filter = raw[y * (stride + 1)];
         let line = &raw[y * (stride + 1) + 1..(y + 1) * (stride + 1)];
         for x in 0..stride {
-            let a = if x >= 3 { out[y * stride + x - 3] as i32 } else { 0 };
-            let b = if y > 0 { out[(y - 1) * stride + x] as i32 } else { 0 };
-            let c = if x >= 3 && y > 0 { out[(y - 1) * stride + x - 3] as i32 } else { 0 };
+            let a = if x >= 3 {
+                out[y * stride + x - 3] as i32
+            } else {
+                0
+            };
+            let b = if y > 0 {
+                out[(y - 1) * stride + x] as i32
+            } else {
+                0
+            };
+            let c = if x >= 3 && y > 0 {
+                out[(y - 1) * stride + x - 3] as i32
+            } else {
+                0
+            };
             let predictor = match filter {
                 0 => 0,
                 1 => a,
@@ -225,7 +329,13 @@ fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
                 4 => {
                     let p = a + b - c;
                     let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    if pa <= pb && pa <= pc { a } else if pb <= pc { b } else { c }
+                    if pa <= pb && pa <= pc {
+                        a
+                    } else if pb <= pc {
+                        b
+                    } else {
+                        c
+                    }
                 }
                 f => return Err(format!("bad filter {f}")),
             };
@@ -240,7 +350,11 @@ fn crc32(data: &[u8]) -> u32 {
     for &b in data {
         crc ^= b as u32;
         for _ in 0..8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xedb8_8320 } else { crc >> 1 };
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
         }
     }
     !crc
@@ -316,12 +430,27 @@ fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
     if data.len() < 6 || data[0] & 0x0f != 8 || ((data[0] as u16) << 8 | data[1] as u16) % 31 != 0 {
         return Err("bad zlib header".into());
     }
-    let mut bits = Bits { data: &data[2..], pos: 0, bit: 0 };
+    let mut bits = Bits {
+        data: &data[2..],
+        pos: 0,
+        bit: 0,
+    };
     let mut out = Vec::new();
-    const LEN_BASE: [u16; 29] = [3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258];
-    const LEN_EXTRA: [u8; 29] = [0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0];
-    const DIST_BASE: [u16; 30] = [1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577];
-    const DIST_EXTRA: [u8; 30] = [0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13];
+    const LEN_BASE: [u16; 29] = [
+        3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115,
+        131, 163, 195, 227, 258,
+    ];
+    const LEN_EXTRA: [u8; 29] = [
+        0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
+    ];
+    const DIST_BASE: [u16; 30] = [
+        1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769, 1025, 1537,
+        2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577,
+    ];
+    const DIST_EXTRA: [u8; 30] = [
+        0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12,
+        13, 13,
+    ];
     loop {
         let last = bits.get(1)?;
         match bits.get(2)? {
@@ -332,7 +461,8 @@ fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
                 }
                 let d = bits.data;
                 let p = bits.pos;
-                let len = *d.get(p).ok_or("short")? as usize | (*d.get(p + 1).ok_or("short")? as usize) << 8;
+                let len = *d.get(p).ok_or("short")? as usize
+                    | (*d.get(p + 1).ok_or("short")? as usize) << 8;
                 out.extend_from_slice(d.get(p + 4..p + 4 + len).ok_or("stored block ends early")?);
                 bits.pos = p + 4 + len;
             }
@@ -346,7 +476,9 @@ fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
                     let hlit = bits.get(5)? as usize + 257;
                     let hdist = bits.get(5)? as usize + 1;
                     let hclen = bits.get(4)? as usize + 4;
-                    const ORDER: [usize; 19] = [16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15];
+                    const ORDER: [usize; 19] = [
+                        16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15,
+                    ];
                     let mut cl = [0u8; 19];
                     for &o in ORDER.iter().take(hclen) {
                         cl[o] = bits.get(3)? as u8;
@@ -366,7 +498,10 @@ fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
                             _ => lengths.extend(std::iter::repeat_n(0, 11 + bits.get(7)? as usize)),
                         }
                     }
-                    (Huffman::new(&lengths[..hlit]), Huffman::new(&lengths[hlit..]))
+                    (
+                        Huffman::new(&lengths[..hlit]),
+                        Huffman::new(&lengths[hlit..]),
+                    )
                 };
                 loop {
                     let s = lit.decode(&mut bits)? as usize;
@@ -376,9 +511,11 @@ fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
                         break;
                     } else {
                         let k = s - 257;
-                        let len = *LEN_BASE.get(k).ok_or("bad length code")? as usize + bits.get(LEN_EXTRA[k] as u32)? as usize;
+                        let len = *LEN_BASE.get(k).ok_or("bad length code")? as usize
+                            + bits.get(LEN_EXTRA[k] as u32)? as usize;
                         let dk = dist.decode(&mut bits)? as usize;
-                        let d = *DIST_BASE.get(dk).ok_or("bad distance code")? as usize + bits.get(DIST_EXTRA[dk] as u32)? as usize;
+                        let d = *DIST_BASE.get(dk).ok_or("bad distance code")? as usize
+                            + bits.get(DIST_EXTRA[dk] as u32)? as usize;
                         if d > out.len() {
                             return Err("distance beyond the output".into());
                         }

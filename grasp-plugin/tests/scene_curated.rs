@@ -80,11 +80,19 @@ fn feasibility(c: &CuratedScene) -> (usize, usize, bool) {
             let feasible = e.iter().filter(|g| g.verdicts.feasible).count();
             // `CURATED_DEBUG=1 cargo test --test scene_curated -- --nocapture`: which verdict fails.
             if std::env::var("CURATED_DEBUG").is_ok() {
-                let count = |f: &dyn Fn(&grasp_plugin::reward::Verdicts) -> bool| e.iter().filter(|g| f(&g.verdicts)).count();
-                println!("{}: reach {} env {} self {} obj {} reach&env {} reach&env&self {}", c.name,
-                    count(&|v| v.reachable), count(&|v| v.collision_free_env), count(&|v| v.collision_free_self),
-                    count(&|v| v.collision_free_object), count(&|v| v.reachable && v.collision_free_env),
-                    count(&|v| v.reachable && v.collision_free_env && v.collision_free_self));
+                let count = |f: &dyn Fn(&grasp_plugin::reward::Verdicts) -> bool| {
+                    e.iter().filter(|g| f(&g.verdicts)).count()
+                };
+                println!(
+                    "{}: reach {} env {} self {} obj {} reach&env {} reach&env&self {}",
+                    c.name,
+                    count(&|v| v.reachable),
+                    count(&|v| v.collision_free_env),
+                    count(&|v| v.collision_free_self),
+                    count(&|v| v.collision_free_object),
+                    count(&|v| v.reachable && v.collision_free_env),
+                    count(&|v| v.reachable && v.collision_free_env && v.collision_free_self)
+                );
             }
             (feasible, e.len(), feasible > 0)
         }

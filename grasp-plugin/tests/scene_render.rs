@@ -38,22 +38,36 @@ fn candidates(centre: Point3<f64>, gripper: &Gripper) -> Vec<Isometry3<f64>> {
     dirs.push(-Vector3::z());
     dirs.iter()
         .filter_map(|d| {
-            let closing = if d.z.abs() > 0.5 { Vector3::y() } else { Vector3::z().cross(d) };
+            let closing = if d.z.abs() > 0.5 {
+                Vector3::y()
+            } else {
+                Vector3::z().cross(d)
+            };
             grasp_pose(centre - d * gripper.tcp_depth, *d, closing)
         })
         .collect()
 }
 
 /// The verdict of `pose` for `robot` on `base`, and the IK configuration when reachable.
-fn judge(scene: &Scene, robot: &Robot, base: &Isometry3<f64>, pose: &Isometry3<f64>) -> (Verdict, Option<Vec<f64>>) {
+fn judge(
+    scene: &Scene,
+    robot: &Robot,
+    base: &Isometry3<f64>,
+    pose: &Isometry3<f64>,
+) -> (Verdict, Option<Vec<f64>>) {
     let sol = robot.ik(base, pose, &IkConfig::default()).unwrap();
     if !sol.reachable {
         return (Verdict::Unreachable, None);
     }
     let opening = robot.gripper().map(|g| g.max_opening).unwrap_or(0.0);
     let centres = robot.sphere_centres(base, &sol.q, opening).unwrap();
-    let clear = scene.min_clearance(&centres, &robot.sphere_radii()).unwrap();
-    (Verdict::from_checks(true, clear.distance >= 0.0), Some(sol.q))
+    let clear = scene
+        .min_clearance(&centres, &robot.sphere_radii())
+        .unwrap();
+    (
+        Verdict::from_checks(true, clear.distance >= 0.0),
+        Some(sol.q),
+    )
 }
 
 #[test]
@@ -66,7 +80,9 @@ fn render_builtin_scene_pictures() {
             .iter()
             .map(|p| match &p.source {
                 RobotSource::Model(m) => (builtin::by_name(m).unwrap(), p.base),
-                RobotSource::Urdf(u) => panic!("built-in scenes use built-in robots, not {}", u.display()),
+                RobotSource::Urdf(u) => {
+                    panic!("built-in scenes use built-in robots, not {}", u.display())
+                }
             })
             .collect();
         let centre = scene.object().pose * Point3::origin();
@@ -74,14 +90,19 @@ fn render_builtin_scene_pictures() {
         let mut counts = [0usize; 3];
         let mut arm_q: Vec<Option<(Vec<f64>, Verdict)>> = vec![None; robots.len()];
         for (i, (robot, base)) in robots.iter().enumerate() {
-            let gripper = robot.gripper().cloned().unwrap_or_else(Gripper::franka_hand);
+            let gripper = robot
+                .gripper()
+                .cloned()
+                .unwrap_or_else(Gripper::franka_hand);
             for pose in candidates(centre, &gripper) {
                 // Each robot judges the grasps on its own side of the object.
                 let nearest = robots
                     .iter()
                     .enumerate()
                     .min_by(|a, b| {
-                        let d = |r: &Isometry3<f64>| (r.translation.vector - pose.translation.vector).norm();
+                        let d = |r: &Isometry3<f64>| {
+                            (r.translation.vector - pose.translation.vector).norm()
+                        };
                         d(&a.1.1).total_cmp(&d(&b.1.1))
                     })
                     .map(|(k, _)| k);
@@ -115,7 +136,14 @@ fn render_builtin_scene_pictures() {
         assert_eq!(report.warnings, Vec::<String>::new());
         let bytes = std::fs::read(&path).unwrap();
         assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"));
-        eprintln!("{name}: feasible/colliding/unreachable = {counts:?} -> {}", path.display());
-        assert_eq!(counts.iter().sum::<usize>(), 9, "{name}: every candidate judged once");
+        eprintln!(
+            "{name}: feasible/colliding/unreachable = {counts:?} -> {}",
+            path.display()
+        );
+        assert_eq!(
+            counts.iter().sum::<usize>(),
+            9,
+            "{name}: every candidate judged once"
+        );
     }
 }

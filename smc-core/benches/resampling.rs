@@ -26,7 +26,10 @@ fn normalise_and_resample(c: &mut Criterion) {
                 let mut ancestors = Vec::with_capacity(n);
                 let mut spare = LogWeights::uniform(n);
                 b.iter(|| {
-                    let w = LogWeights::from_log_unnormalized_in(black_box(&raw), std::mem::replace(&mut spare, LogWeights::uniform(0)));
+                    let w = LogWeights::from_log_unnormalized_in(
+                        black_box(&raw),
+                        std::mem::replace(&mut spare, LogWeights::uniform(0)),
+                    );
                     scheme.resample(&w, n, &mut rng, &mut ancestors);
                     spare = w;
                     black_box(ancestors.len())
@@ -45,7 +48,10 @@ fn normalise_only(c: &mut Criterion) {
     group.bench_function(BenchmarkId::from_parameter(n), |b| {
         let mut spare = LogWeights::uniform(n);
         b.iter(|| {
-            let w = LogWeights::from_log_unnormalized_in(black_box(&raw), std::mem::replace(&mut spare, LogWeights::uniform(0)));
+            let w = LogWeights::from_log_unnormalized_in(
+                black_box(&raw),
+                std::mem::replace(&mut spare, LogWeights::uniform(0)),
+            );
             let ess = w.ess();
             spare = w;
             black_box(ess)

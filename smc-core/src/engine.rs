@@ -42,7 +42,13 @@ impl SmcConfig {
     /// `n` particles, `τ = temperature`, the difference potential, systematic resampling and the
     /// given schedule.
     pub fn new(n_particles: usize, temperature: f64, schedule: Schedule) -> Self {
-        SmcConfig { n_particles, temperature, potential: PotentialForm::Difference, schedule, scheme: Scheme::Systematic }
+        SmcConfig {
+            n_particles,
+            temperature,
+            potential: PotentialForm::Difference,
+            schedule,
+            scheme: Scheme::Systematic,
+        }
     }
 }
 
@@ -162,7 +168,13 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
     /// scheme and no rejuvenation.
     pub fn new(prior: &'a P, potential: &'a V, config: SmcConfig) -> Self {
         let resampler = Box::new(config.scheme);
-        Smc { prior, potential, config, resampler, rejuvenator: Box::new(NoRejuvenation) }
+        Smc {
+            prior,
+            potential,
+            config,
+            resampler,
+            rejuvenator: Box::new(NoRejuvenation),
+        }
     }
 
     /// Uses `resampler` instead of the configured scheme.
@@ -314,14 +326,22 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
                 }
                 diag.resampled = true;
                 diag.unique_ancestors = unique;
-                genealogy.push(ResampleEvent { level: t, ancestors: ancestors.clone() });
+                genealogy.push(ResampleEvent {
+                    level: t,
+                    ancestors: ancestors.clone(),
+                });
                 let uniform = LogWeights::uniform_in(n, spare_weights);
                 spare_weights = std::mem::replace(&mut weights, uniform);
                 // The final samples are the exact-reward ones: moving them after the final event
                 // would break what was just weighed.
                 if !(is_last && t == 0) {
-                    let ctx = MoveContext { level: t, noise_scale: self.prior.noise_scale(t), is_last };
-                    self.rejuvenator.rejuvenate(&ctx, &mut states, &duplicate, rng);
+                    let ctx = MoveContext {
+                        level: t,
+                        noise_scale: self.prior.noise_scale(t),
+                        is_last,
+                    };
+                    self.rejuvenator
+                        .rejuvenate(&ctx, &mut states, &duplicate, rng);
                 }
             }
             diagnostics.push(diag);
@@ -339,7 +359,15 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
 }
 
 fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), SmcError> {
-    if got == expected { Ok(()) } else { Err(SmcError::WrongLength { what, got, expected }) }
+    if got == expected {
+        Ok(())
+    } else {
+        Err(SmcError::WrongLength {
+            what,
+            got,
+            expected,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -358,14 +386,20 @@ mod tests {
     }
 
     fn run(config: SmcConfig, seed: u64) -> Result<SmcOutput<f64>, SmcError> {
-        let q = QuadraticReward { center: 2.0, curvature: 0.5 };
+        let q = QuadraticReward {
+            center: 2.0,
+            curvature: 0.5,
+        };
         Smc::new(&prior(), &q, config).run(&mut StdRng::seed_from_u64(seed))
     }
 
     #[test]
     fn same_seed_same_output() {
         let config = SmcConfig::new(64, 1.0, Schedule::intermittent([15, 10, 5]));
-        let (a, b) = (run(config.clone(), 3).unwrap(), run(config.clone(), 3).unwrap());
+        let (a, b) = (
+            run(config.clone(), 3).unwrap(),
+            run(config.clone(), 3).unwrap(),
+        );
         assert_eq!(a.particles, b.particles);
         assert_eq!(a.genealogy, b.genealogy);
         assert_eq!(a.diagnostics, b.diagnostics);
@@ -377,14 +411,29 @@ mod tests {
         let out = run(SmcConfig::new(50, 1.0, Schedule::intermittent([15, 5])), 1).unwrap();
         let levels: Vec<usize> = out.diagnostics.iter().map(|d| d.level).collect();
         assert_eq!(levels, (0..20).rev().collect::<Vec<_>>());
-        let events: Vec<usize> = out.diagnostics.iter().filter(|d| d.event).map(|d| d.level).collect();
+        let events: Vec<usize> = out
+            .diagnostics
+            .iter()
+            .filter(|d| d.event)
+            .map(|d| d.level)
+            .collect();
         assert_eq!(events, vec![15, 5, 0]);
-        assert_eq!(out.genealogy.iter().map(|e| e.level).collect::<Vec<_>>(), vec![15, 5, 0]);
+        assert_eq!(
+            out.genealogy.iter().map(|e| e.level).collect::<Vec<_>>(),
+            vec![15, 5, 0]
+        );
         for d in &out.diagnostics {
-            assert!(d.ess >= 1.0 && d.ess <= 50.0 + 1e-9, "ESS {} out of [1, N]", d.ess);
+            assert!(
+                d.ess >= 1.0 && d.ess <= 50.0 + 1e-9,
+                "ESS {} out of [1, N]",
+                d.ess
+            );
             assert!(d.unique_ancestors >= 1 && d.unique_ancestors <= 50);
         }
-        assert_eq!(out.log_weights.normalized(), LogWeights::uniform(50).normalized());
+        assert_eq!(
+            out.log_weights.normalized(),
+            LogWeights::uniform(50).normalized()
+        );
         assert_eq!(out.rewards.as_ref().map(Vec::len), Some(50));
         assert!(out.founders().iter().all(|&f| f < 50));
     }
@@ -392,7 +441,10 @@ mod tests {
     #[test]
     fn rewards_follow_their_particles_through_resampling() {
         let out = run(SmcConfig::new(40, 0.5, Schedule::intermittent([10])), 2).unwrap();
-        let q = QuadraticReward { center: 2.0, curvature: 0.5 };
+        let q = QuadraticReward {
+            center: 2.0,
+            curvature: 0.5,
+        };
         for (x, r) in out.particles.iter().zip(out.rewards.unwrap()) {
             assert!((q.value(*x) - r).abs() < 1e-12);
         }
@@ -410,7 +462,9 @@ mod tests {
     fn all_nan_rewards_fall_back_to_uniform_and_are_reported() {
         let nan = |_: &f64| f64::NAN;
         let config = SmcConfig::new(8, 1.0, Schedule::intermittent([5]));
-        let out = Smc::new(&prior(), &nan, config).run(&mut StdRng::seed_from_u64(0)).unwrap();
+        let out = Smc::new(&prior(), &nan, config)
+            .run(&mut StdRng::seed_from_u64(0))
+            .unwrap();
         let event = out.diagnostics.iter().find(|d| d.level == 5).unwrap();
         assert!(event.fell_back_to_uniform);
         assert_eq!(event.nan_rewards, 8);
@@ -424,21 +478,45 @@ mod tests {
         // −∞ reward for x < 0: after the exact final event no negative particle survives.
         let feasible = |x: &f64| if *x >= 0.0 { 0.0 } else { f64::NEG_INFINITY };
         let config = SmcConfig::new(200, 1.0, Schedule::intermittent([10]));
-        let out = Smc::new(&prior(), &feasible, config).run(&mut StdRng::seed_from_u64(0)).unwrap();
+        let out = Smc::new(&prior(), &feasible, config)
+            .run(&mut StdRng::seed_from_u64(0))
+            .unwrap();
         assert!(out.particles.iter().all(|x| *x >= 0.0));
         // log Ẑ estimates log P(x₀ ≥ 0) ≈ log 0.4.
-        assert!((out.log_normalizer - 0.4f64.ln()).abs() < 0.25, "{}", out.log_normalizer);
+        assert!(
+            (out.log_normalizer - 0.4f64.ln()).abs() < 0.25,
+            "{}",
+            out.log_normalizer
+        );
     }
 
     #[test]
     fn bad_configurations_are_rejected_with_a_reason() {
         let s = || Schedule::intermittent([5]);
-        assert_eq!(run(SmcConfig::new(0, 1.0, s()), 0).unwrap_err(), SmcError::NoParticles);
-        assert!(matches!(run(SmcConfig::new(4, 0.0, s()), 0), Err(SmcError::BadTemperature(_))));
-        assert!(matches!(run(SmcConfig::new(4, f64::NAN, s()), 0), Err(SmcError::BadTemperature(_))));
-        assert!(matches!(run(SmcConfig::new(4, 1.0, Schedule::ess_triggered(1.5)), 0), Err(SmcError::BadEssThreshold(_))));
+        assert_eq!(
+            run(SmcConfig::new(0, 1.0, s()), 0).unwrap_err(),
+            SmcError::NoParticles
+        );
+        assert!(matches!(
+            run(SmcConfig::new(4, 0.0, s()), 0),
+            Err(SmcError::BadTemperature(_))
+        ));
+        assert!(matches!(
+            run(SmcConfig::new(4, f64::NAN, s()), 0),
+            Err(SmcError::BadTemperature(_))
+        ));
+        assert!(matches!(
+            run(SmcConfig::new(4, 1.0, Schedule::ess_triggered(1.5)), 0),
+            Err(SmcError::BadEssThreshold(_))
+        ));
         let err = run(SmcConfig::new(4, 1.0, Schedule::intermittent([20])), 0).unwrap_err();
-        assert_eq!(err, SmcError::LevelOutOfRange { level: 20, num_steps: 20 });
+        assert_eq!(
+            err,
+            SmcError::LevelOutOfRange {
+                level: 20,
+                num_steps: 20
+            }
+        );
         assert!(err.to_string().contains("level 20"));
     }
 
@@ -458,12 +536,30 @@ mod tests {
         // A flat reward keeps uniform weights; systematic resampling then copies each particle
         // exactly once, so there is no duplicate to move. A peaked one makes duplicates.
         let flat = |_: &f64| 0.0;
-        let config = SmcConfig { schedule: Schedule { final_event: false, ..Schedule::intermittent([10]) }, ..SmcConfig::new(30, 1.0, Schedule::never()) };
-        let out = Smc::new(&prior(), &flat, config.clone()).with_rejuvenator(Mark).run(&mut StdRng::seed_from_u64(0)).unwrap();
+        let config = SmcConfig {
+            schedule: Schedule {
+                final_event: false,
+                ..Schedule::intermittent([10])
+            },
+            ..SmcConfig::new(30, 1.0, Schedule::never())
+        };
+        let out = Smc::new(&prior(), &flat, config.clone())
+            .with_rejuvenator(Mark)
+            .run(&mut StdRng::seed_from_u64(0))
+            .unwrap();
         assert!(out.particles.iter().all(|x| x.abs() < 100.0));
         let peaked = |x: &f64| -10.0 * (x - 2.0).powi(2);
-        let config = SmcConfig { schedule: Schedule { events: Levels::only([10]), ..config.schedule }, ..config };
-        let out = Smc::new(&prior(), &peaked, config).with_rejuvenator(Mark).run(&mut StdRng::seed_from_u64(0)).unwrap();
+        let config = SmcConfig {
+            schedule: Schedule {
+                events: Levels::only([10]),
+                ..config.schedule
+            },
+            ..config
+        };
+        let out = Smc::new(&prior(), &peaked, config)
+            .with_rejuvenator(Mark)
+            .run(&mut StdRng::seed_from_u64(0))
+            .unwrap();
         let moved = out.diagnostics.iter().find(|d| d.level == 10).unwrap();
         assert!(moved.unique_ancestors < 30);
         // The marked duplicates are pulled back by the remaining reverse steps but stay huge.

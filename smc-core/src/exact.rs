@@ -37,7 +37,9 @@ impl GaussianMixture {
             ));
         }
         if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
-            return Err(format!("mixture weight {w} must be finite and non-negative"));
+            return Err(format!(
+                "mixture weight {w} must be finite and non-negative"
+            ));
         }
         if let Some(s) = stds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
             return Err(format!("mixture std {s} must be finite and positive"));
@@ -83,12 +85,18 @@ impl GaussianMixture {
 
     /// Mean of the mixture.
     pub fn mean(&self) -> f64 {
-        self.weights.iter().zip(&self.means).map(|(w, m)| w * m).sum()
+        self.weights
+            .iter()
+            .zip(&self.means)
+            .map(|(w, m)| w * m)
+            .sum()
     }
 
     /// Second moment `E[x²]` of the mixture.
     pub fn second_moment(&self) -> f64 {
-        (0..self.len()).map(|k| self.weights[k] * (self.means[k].powi(2) + self.stds[k].powi(2))).sum()
+        (0..self.len())
+            .map(|k| self.weights[k] * (self.means[k].powi(2) + self.stds[k].powi(2)))
+            .sum()
     }
 
     /// Posterior probability of each component given `x`, written into `out` (length `len()`).
@@ -118,7 +126,11 @@ impl GaussianMixture {
     /// With `r(x) = −β (x − c)²` the factor `exp(r/τ)` is an unnormalised Gaussian in `x` with
     /// variance `σ_r² = τ / (2β)`; the product with each component is again Gaussian, and
     /// `E_k[exp(r/τ)] = √(σ_r² / (s_k² + σ_r²)) · exp(−(μ_k − c)² / (2 (s_k² + σ_r²)))`.
-    pub fn tilted_by_quadratic(&self, reward: &QuadraticReward, temperature: f64) -> (GaussianMixture, f64) {
+    pub fn tilted_by_quadratic(
+        &self,
+        reward: &QuadraticReward,
+        temperature: f64,
+    ) -> (GaussianMixture, f64) {
         let vr = temperature / (2.0 * reward.curvature);
         let c = reward.center;
         let mut z = 0.0;
@@ -177,7 +189,11 @@ impl VpSchedule {
         let mut alpha_bar = Vec::with_capacity(num_steps + 1);
         alpha_bar.push(1.0);
         for t in 1..=num_steps {
-            let frac = if num_steps > 1 { (t - 1) as f64 / (num_steps - 1) as f64 } else { 0.0 };
+            let frac = if num_steps > 1 {
+                (t - 1) as f64 / (num_steps - 1) as f64
+            } else {
+                0.0
+            };
             let beta = beta_start + frac * (beta_end - beta_start);
             alpha_bar.push(alpha_bar[t - 1] * (1.0 - beta));
         }
@@ -221,15 +237,20 @@ impl GaussianMixtureDdpm {
     pub fn marginal(&self, t: usize) -> GaussianMixture {
         let r = self.schedule.alpha_bar(t).sqrt();
         let means: Vec<f64> = self.data.means.iter().map(|m| r * m).collect();
-        let stds: Vec<f64> = (0..self.data.len()).map(|k| self.var(k, t).sqrt()).collect();
-        GaussianMixture::new(&self.data.weights, &means, &stds).expect("marginal of a valid mixture")
+        let stds: Vec<f64> = (0..self.data.len())
+            .map(|k| self.var(k, t).sqrt())
+            .collect();
+        GaussianMixture::new(&self.data.weights, &means, &stds)
+            .expect("marginal of a valid mixture")
     }
 
     /// `E[x_0 | x_t]`, the exact denoiser.
     pub fn posterior_mean(&self, t: usize, x: f64) -> f64 {
         let ab = self.schedule.alpha_bar(t);
         let k_count = self.data.len();
-        let max = (0..k_count).map(|k| self.log_joint(k, t, x)).fold(f64::NEG_INFINITY, f64::max);
+        let max = (0..k_count)
+            .map(|k| self.log_joint(k, t, x))
+            .fold(f64::NEG_INFINITY, f64::max);
         let (mut num, mut den) = (0.0, 0.0);
         for k in 0..k_count {
             let p = (self.log_joint(k, t, x) - max).exp();
@@ -258,9 +279,14 @@ impl Prior for GaussianMixtureDdpm {
         let alpha = ab_t / ab_prev;
         let k_count = self.data.len();
         for x in states.iter_mut() {
-            let max = (0..k_count).map(|k| self.log_joint(k, t, *x)).fold(f64::NEG_INFINITY, f64::max);
+            let max = (0..k_count)
+                .map(|k| self.log_joint(k, t, *x))
+                .fold(f64::NEG_INFINITY, f64::max);
             let u: f64 = rng.random();
-            let k = pick((0..k_count).map(|k| (self.log_joint(k, t, *x) - max).exp()), u);
+            let k = pick(
+                (0..k_count).map(|k| (self.log_joint(k, t, *x) - max).exp()),
+                u,
+            );
             // (x_{t−1}, x_t) | k is jointly Gaussian: condition x_{t−1} on x_t.
             let (v_prev, v_t) = (self.var(k, t - 1), self.var(k, t));
             let m = self.data.means[k];
@@ -274,7 +300,11 @@ impl Prior for GaussianMixtureDdpm {
 
     fn denoise(&self, t: usize, states: &[f64], out: &mut Vec<f64>) {
         out.clear();
-        out.extend(states.iter().map(|&x| if t == 0 { x } else { self.posterior_mean(t, x) }));
+        out.extend(
+            states
+                .iter()
+                .map(|&x| if t == 0 { x } else { self.posterior_mean(t, x) }),
+        );
     }
 
     fn noise_scale(&self, t: usize) -> f64 {
@@ -312,7 +342,8 @@ mod tests {
 
     fn problem() -> GaussianMixtureDdpm {
         GaussianMixtureDdpm {
-            data: GaussianMixture::new(&[0.5, 0.3, 0.2], &[-3.0, 0.0, 3.5], &[0.5, 0.7, 0.4]).unwrap(),
+            data: GaussianMixture::new(&[0.5, 0.3, 0.2], &[-3.0, 0.0, 3.5], &[0.5, 0.7, 0.4])
+                .unwrap(),
             schedule: VpSchedule::linear(50, 0.005, 0.25),
         }
     }
@@ -320,13 +351,20 @@ mod tests {
     #[test]
     fn tilt_normaliser_matches_quadrature() {
         let p = problem();
-        let q = QuadraticReward { center: 6.0, curvature: 0.1 };
+        let q = QuadraticReward {
+            center: 6.0,
+            curvature: 0.1,
+        };
         let (tilted, log_z) = p.data.tilted_by_quadratic(&q, 1.0);
         // Trapezoid rule on a fine grid.
         let (a, b, m) = (-15.0, 15.0, 200_000);
         let h = (b - a) / m as f64;
         let dens = |x: f64| -> f64 {
-            (0..3).map(|k| p.data.weights[k] * log_normal(x, p.data.means[k], p.data.stds[k].powi(2)).exp()).sum()
+            (0..3)
+                .map(|k| {
+                    p.data.weights[k] * log_normal(x, p.data.means[k], p.data.stds[k].powi(2)).exp()
+                })
+                .sum()
         };
         let mut z = 0.0;
         let mut mean = 0.0;
@@ -364,6 +402,9 @@ mod tests {
         let mean = xs.iter().sum::<f64>() / n as f64;
         let var_true = p.data.second_moment() - p.data.mean().powi(2);
         // Five standard errors of an i.i.d. sample mean.
-        assert!((mean - p.data.mean()).abs() < 5.0 * (var_true / n as f64).sqrt(), "mean {mean}");
+        assert!(
+            (mean - p.data.mean()).abs() < 5.0 * (var_true / n as f64).sqrt(),
+            "mean {mean}"
+        );
     }
 }

@@ -49,8 +49,12 @@ pub enum PotentialForm {
 
 impl PotentialForm {
     /// Every form, for tests that run over all of them.
-    pub const ALL: [PotentialForm; 4] =
-        [PotentialForm::Difference, PotentialForm::Max, PotentialForm::Sum, PotentialForm::Immediate];
+    pub const ALL: [PotentialForm; 4] = [
+        PotentialForm::Difference,
+        PotentialForm::Max,
+        PotentialForm::Sum,
+        PotentialForm::Immediate,
+    ];
 
     /// The form's lower-case name, as accepted by [`FromStr`].
     pub fn name(self) -> &'static str {
@@ -151,7 +155,10 @@ mod tests {
     #[test]
     fn difference_is_the_papers_eq_6() {
         let mut h = RewardHistory::default();
-        assert_eq!(PotentialForm::Difference.log_increment(0.4, &mut h, 2.0), 0.2);
+        assert_eq!(
+            PotentialForm::Difference.log_increment(0.4, &mut h, 2.0),
+            0.2
+        );
         assert!((PotentialForm::Difference.log_increment(1.0, &mut h, 2.0) - 0.3).abs() < 1e-15);
         // The final correction for the difference form is the same increment.
         let mut g = h;
@@ -170,7 +177,10 @@ mod tests {
         assert_eq!(PotentialForm::Sum.log_increment(1.0, &mut h, 1.0), 3.0);
         let mut h = RewardHistory::default();
         PotentialForm::Immediate.log_increment(2.0, &mut h, 1.0);
-        assert_eq!(PotentialForm::Immediate.log_increment(1.0, &mut h, 1.0), 1.0);
+        assert_eq!(
+            PotentialForm::Immediate.log_increment(1.0, &mut h, 1.0),
+            1.0
+        );
     }
 
     #[test]

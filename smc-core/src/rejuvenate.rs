@@ -24,7 +24,13 @@ pub struct MoveContext {
 pub trait Rejuvenator<S> {
     /// Moves `states` in place. `duplicate[i]` is true when particle `i` is a second or later
     /// offspring of its ancestor (the first offspring keeps the ancestor's state).
-    fn rejuvenate(&self, ctx: &MoveContext, states: &mut [S], duplicate: &[bool], rng: &mut dyn Rng);
+    fn rejuvenate(
+        &self,
+        ctx: &MoveContext,
+        states: &mut [S],
+        duplicate: &[bool],
+        rng: &mut dyn Rng,
+    );
 }
 
 /// Leaves every particle where it is.
@@ -45,7 +51,13 @@ pub struct TangentPerturbation<M> {
 }
 
 impl<M: Manifold> Rejuvenator<M::Point> for TangentPerturbation<M> {
-    fn rejuvenate(&self, ctx: &MoveContext, states: &mut [M::Point], duplicate: &[bool], rng: &mut dyn Rng) {
+    fn rejuvenate(
+        &self,
+        ctx: &MoveContext,
+        states: &mut [M::Point],
+        duplicate: &[bool],
+        rng: &mut dyn Rng,
+    ) {
         let std = self.gamma * ctx.noise_scale;
         if std <= 0.0 || !std.is_finite() {
             return;

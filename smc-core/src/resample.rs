@@ -22,14 +22,26 @@ use crate::weights::LogWeights;
 /// scheme plugs in without a new type.
 pub trait Resampler: Send + Sync {
     /// Clears `ancestors` and fills it with `n` indices into the population of `weights`.
-    fn resample(&self, weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>);
+    fn resample(
+        &self,
+        weights: &LogWeights,
+        n: usize,
+        rng: &mut dyn Rng,
+        ancestors: &mut Vec<usize>,
+    );
 }
 
 impl<F> Resampler for F
 where
     F: Fn(&LogWeights, usize, &mut dyn Rng, &mut Vec<usize>) + Send + Sync,
 {
-    fn resample(&self, weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
+    fn resample(
+        &self,
+        weights: &LogWeights,
+        n: usize,
+        rng: &mut dyn Rng,
+        ancestors: &mut Vec<usize>,
+    ) {
         self(weights, n, rng, ancestors)
     }
 }
@@ -52,8 +64,13 @@ pub enum Scheme {
 
 impl Scheme {
     /// Every built-in scheme, for tests and benchmarks that run over all of them.
-    pub const ALL: [Scheme; 5] =
-        [Scheme::Multinomial, Scheme::Stratified, Scheme::Systematic, Scheme::Residual, Scheme::Ssp];
+    pub const ALL: [Scheme; 5] = [
+        Scheme::Multinomial,
+        Scheme::Stratified,
+        Scheme::Systematic,
+        Scheme::Residual,
+        Scheme::Ssp,
+    ];
 
     /// The scheme's lower-case name, as accepted by [`FromStr`].
     pub fn name(self) -> &'static str {
@@ -68,7 +85,13 @@ impl Scheme {
 }
 
 impl Resampler for Scheme {
-    fn resample(&self, weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
+    fn resample(
+        &self,
+        weights: &LogWeights,
+        n: usize,
+        rng: &mut dyn Rng,
+        ancestors: &mut Vec<usize>,
+    ) {
         match self {
             Scheme::Multinomial => multinomial(weights, n, rng, ancestors),
             Scheme::Stratified => stratified(weights, n, rng, ancestors),
@@ -87,13 +110,18 @@ impl fmt::Display for Scheme {
 
 /// The error of parsing an unknown scheme name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown resampling scheme `{0}` (expected one of multinomial, stratified, systematic, residual, ssp)")]
+#[error(
+    "unknown resampling scheme `{0}` (expected one of multinomial, stratified, systematic, residual, ssp)"
+)]
 pub struct UnknownScheme(pub String);
 
 impl FromStr for Scheme {
     type Err = UnknownScheme;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Scheme::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| UnknownScheme(s.to_owned()))
+        Scheme::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| UnknownScheme(s.to_owned()))
     }
 }
 
@@ -109,7 +137,12 @@ pub fn multinomial(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors:
 pub fn stratified(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
     let inv = 1.0 / n as f64;
-    invert_increasing(weights.normalized(), n, |i| (i as f64 + rng.random::<f64>()) * inv, ancestors);
+    invert_increasing(
+        weights.normalized(),
+        n,
+        |i| (i as f64 + rng.random::<f64>()) * inv,
+        ancestors,
+    );
 }
 
 /// Systematic resampling: `u_i = (i + V) / n` with one `V ~ U[0, 1)`.
@@ -139,7 +172,11 @@ pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
         // Particles with no points share a start with the next particle that has some, and are
         // overwritten by it because it comes later.
         ancestors[start] = j;
-        start = if j == last { n } else { ceil_index(nf * cumulative - v).min(n) };
+        start = if j == last {
+            n
+        } else {
+            ceil_index(nf * cumulative - v).min(n)
+        };
     }
     ancestors.truncate(n);
     let mut running = 0;
@@ -220,7 +257,13 @@ pub fn ssp(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Ve
 
 /// Draws `m` indices from the unnormalised categorical distribution `probs` (total `total`) and
 /// appends them, in decreasing index order.
-fn categorical_sorted(probs: &[f64], total: f64, m: usize, rng: &mut dyn Rng, out: &mut Vec<usize>) {
+fn categorical_sorted(
+    probs: &[f64],
+    total: f64,
+    m: usize,
+    rng: &mut dyn Rng,
+    out: &mut Vec<usize>,
+) {
     categorical_sorted_by(probs.len(), total, m, rng, out, |i| probs[i]);
 }
 
@@ -317,7 +360,11 @@ mod tests {
                 // ⌊nw⌋ + Binomial(R, frac/R).
                 Scheme::Residual => {
                     let r = residual_mass.round();
-                    if r > 0.0 { frac(wi) * (1.0 - frac(wi) / r) } else { 0.0 }
+                    if r > 0.0 {
+                        frac(wi) * (1.0 - frac(wi) / r)
+                    } else {
+                        0.0
+                    }
                 }
             })
             .collect()
@@ -367,7 +414,10 @@ mod tests {
                     scheme.resample(&w, n, &mut rng, &mut anc);
                     for (i, c) in offspring(&anc, raw.len()).into_iter().enumerate() {
                         let lo = (n as f64 * w.normalized()[i]).floor() as usize;
-                        assert!(c == lo || c == lo + 1, "{scheme}: n={n}, particle {i} got {c}, floor {lo}");
+                        assert!(
+                            c == lo || c == lo + 1,
+                            "{scheme}: n={n}, particle {i} got {c}, floor {lo}"
+                        );
                     }
                 }
             }
@@ -387,7 +437,13 @@ mod tests {
 
     #[test]
     fn zero_weight_particles_are_never_chosen() {
-        let w = LogWeights::from_log_unnormalized(&[f64::NEG_INFINITY, 0.0, f64::NEG_INFINITY, 0.0, f64::NEG_INFINITY]);
+        let w = LogWeights::from_log_unnormalized(&[
+            f64::NEG_INFINITY,
+            0.0,
+            f64::NEG_INFINITY,
+            0.0,
+            f64::NEG_INFINITY,
+        ]);
         let mut rng = StdRng::seed_from_u64(5);
         let mut anc = Vec::new();
         for scheme in Scheme::ALL {
@@ -429,7 +485,17 @@ mod tests {
 
     #[test]
     fn ceil_index_matches_ceil() {
-        for x in [0.0, 1e-12, 0.5, 1.0, 1.0 + 1e-12, 2.999_999, 3.0, 1e6 - 0.5, 7.25] {
+        for x in [
+            0.0,
+            1e-12,
+            0.5,
+            1.0,
+            1.0 + 1e-12,
+            2.999_999,
+            3.0,
+            1e6 - 0.5,
+            7.25,
+        ] {
             assert_eq!(ceil_index(x), x.ceil() as usize, "{x}");
         }
         assert_eq!(ceil_index(-0.3), 0);
@@ -441,7 +507,13 @@ mod tests {
         for scheme in Scheme::ALL {
             assert_eq!(scheme.name().parse::<Scheme>().unwrap(), scheme);
         }
-        assert!("bogus".parse::<Scheme>().unwrap_err().to_string().contains("bogus"));
+        assert!(
+            "bogus"
+                .parse::<Scheme>()
+                .unwrap_err()
+                .to_string()
+                .contains("bogus")
+        );
     }
 
     #[test]
@@ -451,7 +523,12 @@ mod tests {
             out.resize(n, 0);
         };
         let mut anc = Vec::new();
-        keep_first.resample(&LogWeights::uniform(3), 2, &mut StdRng::seed_from_u64(0), &mut anc);
+        keep_first.resample(
+            &LogWeights::uniform(3),
+            2,
+            &mut StdRng::seed_from_u64(0),
+            &mut anc,
+        );
         assert_eq!(anc, vec![0, 0]);
     }
 }

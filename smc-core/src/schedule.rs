@@ -96,12 +96,18 @@ impl Schedule {
     /// Reweight at every level, always resample at the listed levels and elsewhere when
     /// `ESS / N < threshold`.
     pub fn intermittent_and_ess(levels: impl IntoIterator<Item = usize>, threshold: f64) -> Self {
-        Schedule { resample_at: Levels::only(levels), ..Schedule::ess_triggered(threshold) }
+        Schedule {
+            resample_at: Levels::only(levels),
+            ..Schedule::ess_triggered(threshold)
+        }
     }
 
     /// Leave the final population weighted instead of resampling it.
     pub fn weighted_output(self) -> Self {
-        Schedule { resample_final: false, ..self }
+        Schedule {
+            resample_final: false,
+            ..self
+        }
     }
 
     /// Whether level `t` is a steering event.

@@ -43,7 +43,11 @@ impl LogWeights {
     /// As [`LogWeights::from_log_unnormalized`], reusing the buffers of `recycled` so that a loop
     /// that reweights every step does not allocate.
     pub fn from_log_unnormalized_in(log_w: &[f64], recycled: LogWeights) -> Self {
-        let LogWeights { mut log_normalized, mut normalized, .. } = recycled;
+        let LogWeights {
+            mut log_normalized,
+            mut normalized,
+            ..
+        } = recycled;
         log_normalized.clear();
         normalized.clear();
         // Three passes over the data (sanitise + max, exp + sum, scale), each branch-free so it
@@ -65,13 +69,22 @@ impl LogWeights {
         }
         if max == f64::INFINITY {
             // +∞ weights dominate everything else: share the mass among them alone.
-            let k = log_normalized.iter().filter(|l| **l == f64::INFINITY).count() as f64;
+            let k = log_normalized
+                .iter()
+                .filter(|l| **l == f64::INFINITY)
+                .count() as f64;
             for l in log_normalized.iter_mut() {
                 let top = *l == f64::INFINITY;
                 normalized.push(if top { 1.0 / k } else { 0.0 });
                 *l = if top { -k.ln() } else { f64::NEG_INFINITY };
             }
-            return Self { log_normalized, normalized, log_sum: f64::INFINITY, nan_count, fell_back: false };
+            return Self {
+                log_normalized,
+                normalized,
+                log_sum: f64::INFINITY,
+                nan_count,
+                fell_back: false,
+            };
         }
         let mut sum = 0.0;
         normalized.extend(log_normalized.iter().map(|&l| {
@@ -87,10 +100,20 @@ impl LogWeights {
             *l = (*l - max) - log_sum_shift;
             *w *= inv;
         }
-        Self { log_normalized, normalized, log_sum: max + log_sum_shift, nan_count, fell_back: false }
+        Self {
+            log_normalized,
+            normalized,
+            log_sum: max + log_sum_shift,
+            nan_count,
+            fell_back: false,
+        }
     }
 
-    fn uniform_from_buffers(n: usize, mut log_normalized: Vec<f64>, mut normalized: Vec<f64>) -> Self {
+    fn uniform_from_buffers(
+        n: usize,
+        mut log_normalized: Vec<f64>,
+        mut normalized: Vec<f64>,
+    ) -> Self {
         log_normalized.clear();
         normalized.clear();
         if n > 0 {
@@ -98,7 +121,13 @@ impl LogWeights {
             log_normalized.resize(n, lw);
             normalized.resize(n, 1.0 / n as f64);
         }
-        Self { log_normalized, normalized, log_sum: f64::NEG_INFINITY, nan_count: 0, fell_back: false }
+        Self {
+            log_normalized,
+            normalized,
+            log_sum: f64::NEG_INFINITY,
+            nan_count: 0,
+            fell_back: false,
+        }
     }
 
     /// Number of particles.
@@ -130,7 +159,11 @@ impl LogWeights {
     /// Effective sample size `1 / Σ W_i²`, in `[1, N]` for a non-empty population.
     pub fn ess(&self) -> f64 {
         let s: f64 = self.normalized.iter().map(|w| w * w).sum();
-        if s > 0.0 { (1.0 / s).clamp(1.0, self.len() as f64) } else { 0.0 }
+        if s > 0.0 {
+            (1.0 / s).clamp(1.0, self.len() as f64)
+        } else {
+            0.0
+        }
     }
 
     /// How many inputs were NaN (each was treated as `−∞`).
@@ -186,7 +219,8 @@ mod tests {
 
     #[test]
     fn all_negative_infinity_falls_back_to_uniform() {
-        let w = LogWeights::from_log_unnormalized(&[f64::NEG_INFINITY, f64::NAN, f64::NEG_INFINITY]);
+        let w =
+            LogWeights::from_log_unnormalized(&[f64::NEG_INFINITY, f64::NAN, f64::NEG_INFINITY]);
         assert!(w.fell_back_to_uniform());
         assert_eq!(w.nan_count(), 1);
         for p in w.normalized() {

@@ -85,10 +85,16 @@ fn allocations_of_a_run(n: usize, schedule: Schedule) -> usize {
 
 #[test]
 fn allocations_do_not_grow_with_the_population() {
-    for schedule in [Schedule::intermittent(0..30), Schedule::intermittent([20, 10, 5])] {
+    for schedule in [
+        Schedule::intermittent(0..30),
+        Schedule::intermittent([20, 10, 5]),
+    ] {
         let small = allocations_of_a_run(16, schedule.clone());
         let large = allocations_of_a_run(4096, schedule);
-        assert_eq!(small, large, "allocations depend on N: {small} for 16 particles, {large} for 4096");
+        assert_eq!(
+            small, large,
+            "allocations depend on N: {small} for 16 particles, {large} for 4096"
+        );
         // One genealogy record per resampling event plus a fixed set of buffers.
         assert!(small < 100, "{small} allocations for a 30-step run");
     }

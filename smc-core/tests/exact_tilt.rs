@@ -17,7 +17,7 @@
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use smc_core::exact::{GaussianMixture, GaussianMixtureDdpm, QuadraticReward, VpSchedule};
-use smc_core::{PotentialForm, Scheme, Schedule, Smc, SmcConfig};
+use smc_core::{PotentialForm, Schedule, Scheme, Smc, SmcConfig};
 
 const N: usize = 1000;
 const REPEATS: usize = 40;
@@ -32,7 +32,10 @@ fn prior() -> GaussianMixtureDdpm {
 }
 
 fn reward() -> QuadraticReward {
-    QuadraticReward { center: 6.0, curvature: 0.1 }
+    QuadraticReward {
+        center: 6.0,
+        curvature: 0.1,
+    }
 }
 
 /// Per-run estimates: the mode weights (as the weighted mean of the target's responsibilities,
@@ -41,7 +44,9 @@ fn reward() -> QuadraticReward {
 fn estimates(config: &SmcConfig, target: &GaussianMixture, seed: u64) -> Vec<f64> {
     let p = prior();
     let q = reward();
-    let out = Smc::new(&p, &q, config.clone()).run(&mut StdRng::seed_from_u64(seed)).unwrap();
+    let out = Smc::new(&p, &q, config.clone())
+        .run(&mut StdRng::seed_from_u64(seed))
+        .unwrap();
     let w = out.log_weights.normalized();
     let mut modes = vec![0.0; target.len()];
     let mut resp = vec![0.0; target.len()];
@@ -65,8 +70,15 @@ fn exact_values(target: &GaussianMixture, z: f64) -> Vec<f64> {
 }
 
 /// The largest |t| statistic over all estimates, and the estimates' means, for `REPEATS` runs.
-fn worst_t(config: &SmcConfig, target: &GaussianMixture, exact: &[f64], seed: u64) -> (f64, Vec<f64>) {
-    let runs: Vec<Vec<f64>> = (0..REPEATS as u64).map(|r| estimates(config, target, seed * 1000 + r)).collect();
+fn worst_t(
+    config: &SmcConfig,
+    target: &GaussianMixture,
+    exact: &[f64],
+    seed: u64,
+) -> (f64, Vec<f64>) {
+    let runs: Vec<Vec<f64>> = (0..REPEATS as u64)
+        .map(|r| estimates(config, target, seed * 1000 + r))
+        .collect();
     let mut worst: f64 = 0.0;
     let mut means = Vec::new();
     for (j, &e) in exact.iter().enumerate() {
@@ -74,7 +86,13 @@ fn worst_t(config: &SmcConfig, target: &GaussianMixture, exact: &[f64], seed: u6
         let mean = xs.iter().sum::<f64>() / REPEATS as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (REPEATS - 1) as f64;
         let se = (var / REPEATS as f64).sqrt();
-        let t = if se > 0.0 { (mean - e).abs() / se } else if (mean - e).abs() < 1e-12 { 0.0 } else { f64::INFINITY };
+        let t = if se > 0.0 {
+            (mean - e).abs() / se
+        } else if (mean - e).abs() < 1e-12 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
         worst = worst.max(t);
         means.push(mean);
     }
@@ -92,7 +110,10 @@ fn assert_matches(name: &str, config: SmcConfig, seed: u64) {
     let exact = exact_values(&target, z);
     let (t, means) = worst_t(&config, &target, &exact, seed);
     eprintln!("{name}: worst t = {t:.2}");
-    assert!(t < T_LIMIT, "{name}: worst t = {t:.2}; estimated {means:.4?}, exact {exact:.4?}");
+    assert!(
+        t < T_LIMIT,
+        "{name}: worst t = {t:.2}; estimated {means:.4?}, exact {exact:.4?}"
+    );
 }
 
 fn intermittent() -> Schedule {
@@ -101,18 +122,30 @@ fn intermittent() -> Schedule {
 
 #[test]
 fn difference_potential_intermittent_schedule_matches_the_tilt() {
-    assert_matches("difference/intermittent", SmcConfig::new(N, TAU, intermittent()), 1);
+    assert_matches(
+        "difference/intermittent",
+        SmcConfig::new(N, TAU, intermittent()),
+        1,
+    );
 }
 
 #[test]
 fn difference_potential_ess_schedule_matches_the_tilt() {
-    assert_matches("difference/ess", SmcConfig::new(N, TAU, Schedule::ess_triggered(0.5)), 2);
+    assert_matches(
+        "difference/ess",
+        SmcConfig::new(N, TAU, Schedule::ess_triggered(0.5)),
+        2,
+    );
 }
 
 #[test]
 fn both_schedules_together_and_a_weighted_output_match_the_tilt() {
     let schedule = Schedule::intermittent_and_ess([40, 20], 0.3).weighted_output();
-    assert_matches("difference/both/weighted", SmcConfig::new(N, TAU, schedule), 3);
+    assert_matches(
+        "difference/both/weighted",
+        SmcConfig::new(N, TAU, schedule),
+        3,
+    );
 }
 
 /// The max, sum and immediate forms are consistent only thanks to the final correction, but
@@ -125,10 +158,17 @@ fn every_potential_form_and_scheme_matches_the_tilt_after_the_final_correction()
     for (i, form) in PotentialForm::ALL.into_iter().enumerate() {
         let scheme = Scheme::ALL[i % Scheme::ALL.len()];
         let schedule = Schedule::intermittent([30, 10]);
-        let config = SmcConfig { potential: form, scheme, ..SmcConfig::new(N, 4.0, schedule) };
+        let config = SmcConfig {
+            potential: form,
+            scheme,
+            ..SmcConfig::new(N, 4.0, schedule)
+        };
         assert_matches(&format!("{form}/{scheme}"), config, 10 + i as u64);
     }
-    let config = SmcConfig { scheme: Scheme::Ssp, ..SmcConfig::new(N, TAU, intermittent()) };
+    let config = SmcConfig {
+        scheme: Scheme::Ssp,
+        ..SmcConfig::new(N, TAU, intermittent())
+    };
     assert_matches("difference/ssp", config, 20);
 }
 
@@ -139,7 +179,10 @@ fn unsteered_sampling_matches_the_untilted_mixture() {
     // With no event Ẑ is reported as exp(0) = 1, the normaliser of the untilted prior.
     exact[data.len() + 2] = 1.0;
     let (t, means) = worst_t(&SmcConfig::new(N, TAU, Schedule::never()), &data, &exact, 4);
-    assert!(t < T_LIMIT, "plain: worst t = {t:.2}; estimated {means:.4?}, exact {exact:.4?}");
+    assert!(
+        t < T_LIMIT,
+        "plain: worst t = {t:.2}; estimated {means:.4?}, exact {exact:.4?}"
+    );
 }
 
 #[test]
@@ -149,5 +192,8 @@ fn a_wrong_temperature_is_detected() {
     let wrong = SmcConfig::new(N, 2.0 * TAU, intermittent());
     let (t, means) = worst_t(&wrong, &target, &exact, 5);
     eprintln!("wrong temperature: worst t = {t:.2}");
-    assert!(t > 4.0 * T_LIMIT, "τ = 2 was not told apart from τ = 1: t = {t:.2}, {means:.4?}");
+    assert!(
+        t > 4.0 * T_LIMIT,
+        "τ = 2 was not told apart from τ = 1: t = {t:.2}, {means:.4?}"
+    );
 }

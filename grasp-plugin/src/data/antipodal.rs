@@ -42,7 +42,13 @@ pub struct AntipodalConfig {
 
 impl Default for AntipodalConfig {
     fn default() -> Self {
-        AntipodalConfig { friction: 0.5, cone_fraction: 0.5, approaches: 8, depths: 2, width_margin: 0.01 }
+        AntipodalConfig {
+            friction: 0.5,
+            cone_fraction: 0.5,
+            approaches: 8,
+            depths: 2,
+            width_margin: 0.01,
+        }
     }
 }
 
@@ -65,42 +71,63 @@ pub struct SolidObject {
 impl SolidObject {
     /// Wraps a watertight mesh (welded and oriented outward here).
     pub fn new(mesh: &TriangleMesh) -> Result<Self, ObstacleError> {
-        Ok(SolidObject { mesh: solid_trimesh(mesh)? })
+        Ok(SolidObject {
+            mesh: solid_trimesh(mesh)?,
+        })
     }
 
     /// Where a ray from just inside `p` along `dir` leaves the object, with the outward normal
     /// there; `None` if it never does (a degenerate start).
     pub fn exit(&self, p: &Point3<f64>, dir: &Vector3<f64>, max_len: f64) -> Option<Contact> {
         let ray = Ray::new(to_dvec(&(p + dir * 1e-7)), to_dvec(&Point3::from(*dir)));
-        let hit = self.mesh.cast_local_ray_and_get_normal(&ray, max_len, false)?;
+        let hit = self
+            .mesh
+            .cast_local_ray_and_get_normal(&ray, max_len, false)?;
         let n = Vector3::new(hit.normal.x, hit.normal.y, hit.normal.z);
         // Leaving the solid, the outward normal points along the ray whatever side parry reports.
         let n = if n.dot(dir) < 0.0 { -n } else { n };
         let point = p + dir * (1e-7 + hit.time_of_impact);
-        Some(Contact { point, normal: n.normalize() })
+        Some(Contact {
+            point,
+            normal: n.normalize(),
+        })
     }
 
     /// The first point where a ray from outside the object, from `origin` along the unit `dir`,
     /// enters it, within `max_len`; with the outward normal there.
     pub fn entry(&self, origin: &Point3<f64>, dir: &Vector3<f64>, max_len: f64) -> Option<Contact> {
         let ray = Ray::new(to_dvec(origin), to_dvec(&Point3::from(*dir)));
-        let hit = self.mesh.cast_local_ray_and_get_normal(&ray, max_len, true)?;
+        let hit = self
+            .mesh
+            .cast_local_ray_and_get_normal(&ray, max_len, true)?;
         let n = Vector3::new(hit.normal.x, hit.normal.y, hit.normal.z);
         // Entering the solid, the outward normal points against the ray.
         let n = if n.dot(dir) > 0.0 { -n } else { n };
-        Some(Contact { point: origin + dir * hit.time_of_impact, normal: n.normalize() })
+        Some(Contact {
+            point: origin + dir * hit.time_of_impact,
+            normal: n.normalize(),
+        })
     }
 
     /// Whether the gripper at `pose` with its jaws `width` apart intersects the object (touching
     /// surfaces or a gripper box inside the object).
     pub fn collides_with(&self, gripper: &Gripper, pose: &Isometry3<f64>, width: f64) -> bool {
-        let Ok(solids) = gripper.solids(width) else { return true };
+        let Ok(solids) = gripper.solids(width) else {
+            return true;
+        };
         solids.iter().any(|b| {
             let box_pose = pose * Translation3::from(b.center);
             let cuboid = Cuboid::new(to_dvec(&Point3::from(b.half_extents)));
-            let inside = self.mesh.contains_local_point(to_dvec(&Point3::from(box_pose.translation.vector)));
-            let touching = parry3d_f64::query::intersection_test(&to_pose(&box_pose), &cuboid, &to_pose(&Isometry3::identity()), &self.mesh)
-                .map_or(true, |i| i.intersecting);
+            let inside = self
+                .mesh
+                .contains_local_point(to_dvec(&Point3::from(box_pose.translation.vector)));
+            let touching = parry3d_f64::query::intersection_test(
+                &to_pose(&box_pose),
+                &cuboid,
+                &to_pose(&Isometry3::identity()),
+                &self.mesh,
+            )
+            .map_or(true, |i| i.intersecting);
             inside || touching
         })
     }
@@ -128,7 +155,11 @@ fn within_cone(axis: &Vector3<f64>, half_angle: f64, rng: &mut dyn Rng) -> Vecto
 
 /// Two unit vectors perpendicular to the unit `v` and to each other.
 fn perpendiculars(v: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let helper = if v.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let helper = if v.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let t1 = v.cross(&helper).normalize();
     (t1, v.cross(&t1))
 }
@@ -155,7 +186,13 @@ pub fn contact_pair(
     if angle(&line, &inward) > cone || angle(&-line, &-far.normal) > cone {
         return None;
     }
-    Some([Contact { point: *p, normal: inward * -1.0 }, far])
+    Some([
+        Contact {
+            point: *p,
+            normal: inward * -1.0,
+        },
+        far,
+    ])
 }
 
 /// Grasp poses for one antipodal pair: approaches about the closing axis × pad depths, keeping
@@ -181,14 +218,24 @@ pub fn grasps_for_pair(
         let theta = 2.0 * std::f64::consts::PI * (k as f64 + offset) / config.approaches as f64;
         let z = b1 * theta.cos() + b2 * theta.sin();
         let y = z.cross(&x);
-        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z])));
+        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_columns(&[x, y, z]),
+        ));
         for j in 0..config.depths {
-            let frac = if config.depths > 1 { j as f64 / (config.depths - 1) as f64 } else { 0.5 };
+            let frac = if config.depths > 1 {
+                j as f64 / (config.depths - 1) as f64
+            } else {
+                0.5
+            };
             let depth = pad_bottom + frac * (pad_top - pad_bottom);
             let origin = mid - z * depth;
             let pose = Isometry3::from_parts(Translation3::from(origin.coords), rotation);
             if !object.collides_with(gripper, &pose, gripper.max_opening) {
-                out.push(AntipodalGrasp { pose, width, contacts: pair });
+                out.push(AntipodalGrasp {
+                    pose,
+                    width,
+                    contacts: pair,
+                });
             }
         }
     }
@@ -220,7 +267,11 @@ mod tests {
     use rand::rngs::StdRng;
 
     /// Points on every face of a box with half extents `h`, with outward normals.
-    fn box_surface(h: &Vector3<f64>, per_face: usize, rng: &mut StdRng) -> Vec<(Point3<f64>, Vector3<f64>)> {
+    fn box_surface(
+        h: &Vector3<f64>,
+        per_face: usize,
+        rng: &mut StdRng,
+    ) -> Vec<(Point3<f64>, Vector3<f64>)> {
         let mut out = Vec::new();
         for axis in 0..3 {
             for s in [1.0, -1.0] {
@@ -247,7 +298,13 @@ mod tests {
         let gripper = Gripper::franka_hand();
         let mut rng = StdRng::seed_from_u64(3);
         let surface = box_surface(&h, 40, &mut rng);
-        let grasps = sample_grasps(&object, &surface, &gripper, &AntipodalConfig::default(), &mut rng);
+        let grasps = sample_grasps(
+            &object,
+            &surface,
+            &gripper,
+            &AntipodalConfig::default(),
+            &mut rng,
+        );
         assert!(grasps.len() > 50, "only {} grasps", grasps.len());
         let cone = 0.5f64.atan();
         let mut widths = std::collections::BTreeSet::new();
@@ -275,7 +332,16 @@ mod tests {
         let object = SolidObject::new(&box_mesh(h)).unwrap();
         let mut rng = StdRng::seed_from_u64(1);
         let surface = box_surface(&h, 20, &mut rng);
-        assert!(sample_grasps(&object, &surface, &Gripper::franka_hand(), &AntipodalConfig::default(), &mut rng).is_empty());
+        assert!(
+            sample_grasps(
+                &object,
+                &surface,
+                &Gripper::franka_hand(),
+                &AntipodalConfig::default(),
+                &mut rng
+            )
+            .is_empty()
+        );
     }
 
     #[test]
@@ -297,7 +363,13 @@ mod tests {
         let run = || {
             let mut rng = StdRng::seed_from_u64(9);
             let surface = box_surface(&h, 10, &mut rng);
-            sample_grasps(&object, &surface, &Gripper::franka_hand(), &AntipodalConfig::default(), &mut rng)
+            sample_grasps(
+                &object,
+                &surface,
+                &Gripper::franka_hand(),
+                &AntipodalConfig::default(),
+                &mut rng,
+            )
         };
         assert_eq!(run(), run());
     }

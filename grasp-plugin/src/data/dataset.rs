@@ -29,7 +29,9 @@ pub fn pose_to_rows(pose: &Isometry3<f64>) -> Pose4 {
 /// Reads a row-major 4×4 rigid transform back, checking that it is one.
 pub fn rows_to_pose(rows: &Pose4) -> Result<Isometry3<f64>, String> {
     let m = Matrix4::from_fn(|r, c| rows[r][c]);
-    manifolds::SE3::from_matrix4(&m).map(|x| x.to_isometry()).map_err(|e| e.to_string())
+    manifolds::SE3::from_matrix4(&m)
+        .map(|x| x.to_isometry())
+        .map_err(|e| e.to_string())
 }
 
 /// Which object a file describes.
@@ -126,8 +128,14 @@ pub enum DatasetError {
 impl ObjectDataset {
     /// Writes the file atomically: to `path.tmp`, then renamed over `path`.
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
-        let io = |e: std::io::Error| DatasetError::Io { path: path.to_path_buf(), message: e.to_string() };
-        let text = serde_json::to_string(self).map_err(|e| DatasetError::Invalid { path: path.to_path_buf(), message: e.to_string() })?;
+        let io = |e: std::io::Error| DatasetError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let text = serde_json::to_string(self).map_err(|e| DatasetError::Invalid {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let tmp = path.with_extension("json.tmp");
         std::fs::write(&tmp, text).map_err(io)?;
         std::fs::rename(&tmp, path).map_err(io)
@@ -135,16 +143,28 @@ impl ObjectDataset {
 
     /// Reads and checks a file: version, finite numbers, rigid poses.
     pub fn load(path: &Path) -> Result<Self, DatasetError> {
-        let text = std::fs::read_to_string(path).map_err(|e| DatasetError::Io { path: path.to_path_buf(), message: e.to_string() })?;
-        let invalid = |message: String| DatasetError::Invalid { path: path.to_path_buf(), message };
-        let data: ObjectDataset = serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        let text = std::fs::read_to_string(path).map_err(|e| DatasetError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let invalid = |message: String| DatasetError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let data: ObjectDataset =
+            serde_json::from_str(&text).map_err(|e| invalid(e.to_string()))?;
         if data.format_version != FORMAT_VERSION {
-            return Err(invalid(format!("format_version: expected {FORMAT_VERSION}, got {}", data.format_version)));
+            return Err(invalid(format!(
+                "format_version: expected {FORMAT_VERSION}, got {}",
+                data.format_version
+            )));
         }
         for (i, g) in data.grasps.iter().enumerate() {
             rows_to_pose(&g.pose).map_err(|e| invalid(format!("grasps[{i}].pose: {e}")))?;
             if !(g.width.is_finite() && g.quality.is_finite()) {
-                return Err(invalid(format!("grasps[{i}]: width and quality must be finite")));
+                return Err(invalid(format!(
+                    "grasps[{i}]: width and quality must be finite"
+                )));
             }
         }
         for (i, p) in data.pairs.iter().enumerate() {
@@ -175,7 +195,11 @@ fn rate(labels: impl Iterator<Item = bool>) -> f64 {
         yes += l as usize;
         all += 1;
     }
-    if all == 0 { 0.0 } else { yes as f64 / all as f64 }
+    if all == 0 {
+        0.0
+    } else {
+        yes as f64 / all as f64
+    }
 }
 
 #[cfg(test)]
@@ -185,12 +209,17 @@ mod tests {
     use nalgebra::{Translation3, UnitQuaternion};
 
     fn sample() -> ObjectDataset {
-        let pose = Isometry3::from_parts(Translation3::new(0.1, -0.2, 0.3), UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0));
+        let pose = Isometry3::from_parts(
+            Translation3::new(0.1, -0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0),
+        );
         ObjectDataset {
             format_version: FORMAT_VERSION,
             object: ObjectRecord {
                 id: "box_0001".into(),
-                spec: Some(ObjectSpec::Box(BoxParams { size: [0.1, 0.06, 0.2] })),
+                spec: Some(ObjectSpec::Box(BoxParams {
+                    size: [0.1, 0.06, 0.2],
+                })),
                 mesh_file: None,
                 scale: 1.0,
                 density: 500.0,
@@ -198,8 +227,20 @@ mod tests {
                 center_of_mass: [0.0, 0.0, 0.1],
             },
             gripper: "franka_hand".into(),
-            grasps: vec![GraspRecord { pose: pose_to_rows(&pose), width: 0.06, quality: 0.02, hold: Some(true), success: true }],
-            pairs: vec![PairRecord { poses: [pose_to_rows(&pose), pose_to_rows(&Isometry3::identity())], widths: [0.06, 0.05], quality: 0.0, hold: None, success: false }],
+            grasps: vec![GraspRecord {
+                pose: pose_to_rows(&pose),
+                width: 0.06,
+                quality: 0.02,
+                hold: Some(true),
+                success: true,
+            }],
+            pairs: vec![PairRecord {
+                poses: [pose_to_rows(&pose), pose_to_rows(&Isometry3::identity())],
+                widths: [0.06, 0.05],
+                quality: 0.0,
+                hold: None,
+                success: false,
+            }],
             generator: serde_json::json!({ "seed": 7 }),
         }
     }
@@ -227,14 +268,32 @@ mod tests {
         data.grasps[0].pose[0][0] = 2.0; // not a rotation
         data.save(&path).unwrap();
         let e = ObjectDataset::load(&path).unwrap_err().to_string();
-        assert!(e.contains("bad.json") && e.contains("grasps[0].pose"), "{e}");
+        assert!(
+            e.contains("bad.json") && e.contains("grasps[0].pose"),
+            "{e}"
+        );
         std::fs::write(&path, "{}").unwrap();
-        assert!(ObjectDataset::load(&path).unwrap_err().to_string().contains("bad.json"));
+        assert!(
+            ObjectDataset::load(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("bad.json")
+        );
         let mut data = sample();
         data.format_version = 99;
         data.save(&path).unwrap();
-        assert!(ObjectDataset::load(&path).unwrap_err().to_string().contains("format_version"));
-        assert!(ObjectDataset::load(&dir.join("missing.json")).unwrap_err().to_string().contains("missing.json"));
+        assert!(
+            ObjectDataset::load(&path)
+                .unwrap_err()
+                .to_string()
+                .contains("format_version")
+        );
+        assert!(
+            ObjectDataset::load(&dir.join("missing.json"))
+                .unwrap_err()
+                .to_string()
+                .contains("missing.json")
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

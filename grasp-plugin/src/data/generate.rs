@@ -14,7 +14,9 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use super::antipodal::{AntipodalConfig, SolidObject, sample_grasps};
-use super::dataset::{FORMAT_VERSION, GraspRecord, ObjectDataset, ObjectRecord, PairRecord, pose_to_rows};
+use super::dataset::{
+    FORMAT_VERSION, GraspRecord, ObjectDataset, ObjectRecord, PairRecord, pose_to_rows,
+};
 use super::labels::close_jaws;
 use super::pairs::{PairConfig, sample_pairs};
 use super::quality::QualityModel;
@@ -24,9 +26,19 @@ use crate::robot::Gripper;
 /// A physics hold test the generator can call (implemented by the physics module).
 pub trait HoldTest: Sync {
     /// Whether each single grasp (gripper-base pose in the object frame) holds the object.
-    fn hold_single(&self, object: &Object, gripper: &Gripper, poses: &[Isometry3<f64>]) -> Vec<bool>;
+    fn hold_single(
+        &self,
+        object: &Object,
+        gripper: &Gripper,
+        poses: &[Isometry3<f64>],
+    ) -> Vec<bool>;
     /// Whether each pair of grasps holds the object with two grippers.
-    fn hold_pairs(&self, object: &Object, gripper: &Gripper, pairs: &[[Isometry3<f64>; 2]]) -> Vec<bool>;
+    fn hold_pairs(
+        &self,
+        object: &Object,
+        gripper: &Gripper,
+        pairs: &[[Isometry3<f64>; 2]],
+    ) -> Vec<bool>;
 }
 
 /// Settings of the generator.
@@ -123,7 +135,10 @@ pub fn generate_object(
     hold: Option<&dyn HoldTest>,
     seed: u64,
 ) -> Result<ObjectDataset, GenerateError> {
-    let err = |m: String| GenerateError::Object { id: id.to_owned(), message: m };
+    let err = |m: String| GenerateError::Object {
+        id: id.to_owned(),
+        message: m,
+    };
     let object = Object::from_spec(spec, config.density).map_err(|e| err(e.to_string()))?;
     let solid = SolidObject::new(object.mesh()).map_err(|e| err(e.to_string()))?;
     let mut rng = StdRng::seed_from_u64(seed);
@@ -131,27 +146,48 @@ pub fn generate_object(
         .sample_surface(&SampleOptions::new(config.surface_points.max(1)), &mut rng)
         .map_err(|e| err(e.to_string()))?;
     let normals = cloud.normals().unwrap_or(&[]);
-    let surface: Vec<(Point3<f64>, Vector3<f64>)> =
-        cloud.points().iter().copied().zip(normals.iter().copied()).collect();
+    let surface: Vec<(Point3<f64>, Vector3<f64>)> = cloud
+        .points()
+        .iter()
+        .copied()
+        .zip(normals.iter().copied())
+        .collect();
     let antipodal = sample_grasps(&solid, &surface, gripper, &config.antipodal, &mut rng);
     let positives = subset(&antipodal, config.max_positives, &mut rng);
 
     let com = object.center_of_mass();
     let rho = characteristic_length(&object);
-    let model = QualityModel { friction: config.antipodal.friction, directions: config.quality_directions, ..QualityModel::default() };
+    let model = QualityModel {
+        friction: config.antipodal.friction,
+        directions: config.quality_directions,
+        ..QualityModel::default()
+    };
 
     let mut poses: Vec<Isometry3<f64>> = positives.iter().map(|g| g.pose).collect();
     let negatives = (config.negatives_per_positive * positives.len() as f64).round() as usize;
     for k in 0..negatives {
         let base = positives[k % positives.len().max(1)].pose;
-        poses.push(perturb(&base, config.negative_translation, config.negative_rotation, &mut rng));
+        poses.push(perturb(
+            &base,
+            config.negative_translation,
+            config.negative_rotation,
+            &mut rng,
+        ));
     }
     let holds = hold.map(|h| h.hold_single(&object, gripper, &poses));
     let grasps: Vec<GraspRecord> = poses
         .iter()
         .enumerate()
         .map(|(i, pose)| {
-            let outcome = close_jaws(&solid, gripper, pose, &com, rho, config.antipodal.friction, &model);
+            let outcome = close_jaws(
+                &solid,
+                gripper,
+                pose,
+                &com,
+                rho,
+                config.antipodal.friction,
+                &model,
+            );
             let held = holds.as_ref().map(|h| h[i]);
             GraspRecord {
                 pose: pose_to_rows(pose),
@@ -165,9 +201,20 @@ pub fn generate_object(
 
     let mut pair_records = Vec::new();
     if dual {
-        let pairs = sample_pairs(&antipodal, gripper, &com, rho, &model, &config.pairs, &mut rng);
+        let pairs = sample_pairs(
+            &antipodal,
+            gripper,
+            &com,
+            rho,
+            &model,
+            &config.pairs,
+            &mut rng,
+        );
         let pairs = subset(&pairs, config.max_pairs, &mut rng);
-        let poses: Vec<[Isometry3<f64>; 2]> = pairs.iter().map(|p| [p.grasps[0].pose, p.grasps[1].pose]).collect();
+        let poses: Vec<[Isometry3<f64>; 2]> = pairs
+            .iter()
+            .map(|p| [p.grasps[0].pose, p.grasps[1].pose])
+            .collect();
         let holds = hold.map(|h| h.hold_pairs(&object, gripper, &poses));
         pair_records = pairs
             .iter()
@@ -175,7 +222,10 @@ pub fn generate_object(
             .map(|(i, p)| {
                 let held = holds.as_ref().map(|h| h[i]);
                 PairRecord {
-                    poses: [pose_to_rows(&p.grasps[0].pose), pose_to_rows(&p.grasps[1].pose)],
+                    poses: [
+                        pose_to_rows(&p.grasps[0].pose),
+                        pose_to_rows(&p.grasps[1].pose),
+                    ],
                     widths: [p.grasps[0].width, p.grasps[1].width],
                     quality: p.quality,
                     hold: held,
@@ -210,9 +260,14 @@ mod tests {
 
     #[test]
     fn a_box_gets_labelled_positives_and_negatives_deterministically() {
-        let spec = ObjectSpec::Box(BoxParams { size: [0.06, 0.05, 0.12] });
+        let spec = ObjectSpec::Box(BoxParams {
+            size: [0.06, 0.05, 0.12],
+        });
         let g = Gripper::franka_hand();
-        let cfg = GeneratorConfig { max_positives: 40, ..GeneratorConfig::default() };
+        let cfg = GeneratorConfig {
+            max_positives: 40,
+            ..GeneratorConfig::default()
+        };
         let a = generate_object("box", &spec, &g, false, &cfg, None, 3).unwrap();
         let b = generate_object("box", &spec, &g, false, &cfg, None, 3).unwrap();
         assert_eq!(a, b);
@@ -221,16 +276,28 @@ mod tests {
         let first: Vec<bool> = a.grasps[..40].iter().map(|g| g.success).collect();
         let second: Vec<bool> = a.grasps[40..].iter().map(|g| g.success).collect();
         let rate = |v: &[bool]| v.iter().filter(|x| **x).count() as f64 / v.len() as f64;
-        eprintln!("analytic success: positives {:.2}, perturbed {:.2}", rate(&first), rate(&second));
+        eprintln!(
+            "analytic success: positives {:.2}, perturbed {:.2}",
+            rate(&first),
+            rate(&second)
+        );
         assert!(rate(&first) > 0.9, "positives {:.2}", rate(&first));
-        assert!(rate(&second) < rate(&first) - 0.2, "negatives {:.2}", rate(&second));
+        assert!(
+            rate(&second) < rate(&first) - 0.2,
+            "negatives {:.2}",
+            rate(&second)
+        );
     }
 
     #[test]
     fn random_objects_of_both_scales_produce_data() {
         let mut rng = StdRng::seed_from_u64(5);
         let g = Gripper::franka_hand();
-        let cfg = GeneratorConfig { max_positives: 20, max_pairs: 20, ..GeneratorConfig::default() };
+        let cfg = GeneratorConfig {
+            max_positives: 20,
+            max_pairs: 20,
+            ..GeneratorConfig::default()
+        };
         for i in 0..4 {
             let spec = random_single_arm(None, &mut rng);
             let d = generate_object(&format!("s{i}"), &spec, &g, false, &cfg, None, i).unwrap();

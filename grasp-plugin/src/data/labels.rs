@@ -15,8 +15,17 @@ use crate::robot::Gripper;
 
 /// Where on a finger pad rays are cast, as fractions of its half extents (y across the pad, z
 /// along the approach): the centre, the four edge midpoints and the four corners.
-const PAD_GRID: [(f64, f64); 9] =
-    [(0.0, 0.0), (0.9, 0.0), (-0.9, 0.0), (0.0, 0.9), (0.0, -0.9), (0.9, 0.9), (-0.9, 0.9), (0.9, -0.9), (-0.9, -0.9)];
+const PAD_GRID: [(f64, f64); 9] = [
+    (0.0, 0.0),
+    (0.9, 0.0),
+    (-0.9, 0.0),
+    (0.0, 0.9),
+    (0.0, -0.9),
+    (0.9, 0.9),
+    (-0.9, 0.9),
+    (0.9, -0.9),
+    (-0.9, -0.9),
+];
 
 /// What closing the jaws at a pose would do.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,19 +85,41 @@ pub fn close_jaws(
     let from_minus = first_touch(-1.0);
     let from_plus = first_touch(1.0);
     let (Some(a), Some(b)) = (from_minus, from_plus) else {
-        return ClosingOutcome { contacts: None, width: 0.0, collides, friction_ok: false, quality: 0.0 };
+        return ClosingOutcome {
+            contacts: None,
+            width: 0.0,
+            collides,
+            friction_ok: false,
+            quality: 0.0,
+        };
     };
     let width = (b.point - a.point).dot(&x);
     if width <= 0.0 {
         // The rays crossed inside a thin part: the fingers would meet before both touch.
-        return ClosingOutcome { contacts: None, width: 0.0, collides, friction_ok: false, quality: 0.0 };
+        return ClosingOutcome {
+            contacts: None,
+            width: 0.0,
+            collides,
+            friction_ok: false,
+            quality: 0.0,
+        };
     }
     let cone = friction.atan();
     let within = |push: Vector3<f64>, c: &Contact| push.angle(&-c.normal) <= cone;
     let friction_ok = within(x, &a) && within(-x, &b);
     let contacts = [a, b];
-    let quality = if friction_ok { grasp_quality(&contacts, com, rho, model) } else { 0.0 };
-    ClosingOutcome { contacts: Some(contacts), width, collides, friction_ok, quality }
+    let quality = if friction_ok {
+        grasp_quality(&contacts, com, rho, model)
+    } else {
+        0.0
+    };
+    ClosingOutcome {
+        contacts: Some(contacts),
+        width,
+        collides,
+        friction_ok,
+        quality,
+    }
 }
 
 #[cfg(test)]
@@ -99,8 +130,12 @@ mod tests {
 
     fn top_down(x: f64, y: f64, z: f64, yaw: f64) -> Isometry3<f64> {
         // Approach straight down (+Z of the gripper = −Z of the object), closing along yaw.
-        let r = Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0) * Rotation3::from_euler_angles(0.0, 0.0, yaw);
-        Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_rotation_matrix(&r))
+        let r = Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0)
+            * Rotation3::from_euler_angles(0.0, 0.0, yaw);
+        Isometry3::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
     }
 
     #[test]
@@ -111,17 +146,49 @@ mod tests {
         let m = QualityModel::default();
         // Pad centre 1 cm below the top face.
         let z = h.z + g.finger_center_z - 0.01;
-        let good = close_jaws(&object, &g, &top_down(0.0, 0.0, z, 0.0), &Point3::origin(), 0.05, 0.5, &m);
+        let good = close_jaws(
+            &object,
+            &g,
+            &top_down(0.0, 0.0, z, 0.0),
+            &Point3::origin(),
+            0.05,
+            0.5,
+            &m,
+        );
         assert!(good.success(), "{good:?}");
         assert!((good.width - 0.06).abs() < 1e-9);
         // Beside the box: the jaws close on air.
-        let air = close_jaws(&object, &g, &top_down(0.2, 0.0, z, 0.0), &Point3::origin(), 0.05, 0.5, &m);
+        let air = close_jaws(
+            &object,
+            &g,
+            &top_down(0.2, 0.0, z, 0.0),
+            &Point3::origin(),
+            0.05,
+            0.5,
+            &m,
+        );
         assert!(!air.success() && air.contacts.is_none());
         // Straight through the box: the open gripper collides.
-        let inside = close_jaws(&object, &g, &top_down(0.0, 0.0, 0.0, 0.0), &Point3::origin(), 0.05, 0.5, &m);
+        let inside = close_jaws(
+            &object,
+            &g,
+            &top_down(0.0, 0.0, 0.0, 0.0),
+            &Point3::origin(),
+            0.05,
+            0.5,
+            &m,
+        );
         assert!(inside.collides && !inside.success());
         // Rotated 60° about the approach: the faces are hit obliquely, outside the cone of μ = 0.5.
-        let oblique = close_jaws(&object, &g, &top_down(0.0, 0.0, z, 1.05), &Point3::origin(), 0.05, 0.5, &m);
+        let oblique = close_jaws(
+            &object,
+            &g,
+            &top_down(0.0, 0.0, z, 1.05),
+            &Point3::origin(),
+            0.05,
+            0.5,
+            &m,
+        );
         assert!(!oblique.friction_ok && !oblique.success(), "{oblique:?}");
     }
 }

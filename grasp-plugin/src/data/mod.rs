@@ -2,12 +2,12 @@
 //! generation pipeline.
 
 pub mod antipodal;
-pub mod quality;
-pub mod pairs;
 pub mod dataset;
-pub mod labels;
 pub mod generate;
+pub mod labels;
+pub mod pairs;
 pub mod physics_labels;
-pub mod pipeline;
 pub mod picture;
+pub mod pipeline;
+pub mod quality;
 pub mod training_set;

@@ -24,7 +24,10 @@ pub struct PairConfig {
 
 impl Default for PairConfig {
     fn default() -> Self {
-        PairConfig { min_separation: 0.2, attempts: 2000 }
+        PairConfig {
+            min_separation: 0.2,
+            attempts: 2000,
+        }
     }
 }
 
@@ -49,15 +52,23 @@ fn midpoint(g: &AntipodalGrasp) -> Point3<f64> {
 }
 
 /// Whether two grippers, each with its jaws at `width`, intersect.
-pub fn grippers_collide(gripper: &Gripper, a: &Isometry3<f64>, b: &Isometry3<f64>, width: f64) -> bool {
-    let (Ok(sa), Ok(sb)) = (gripper.solids(width), gripper.solids(width)) else { return true };
+pub fn grippers_collide(
+    gripper: &Gripper,
+    a: &Isometry3<f64>,
+    b: &Isometry3<f64>,
+    width: f64,
+) -> bool {
+    let (Ok(sa), Ok(sb)) = (gripper.solids(width), gripper.solids(width)) else {
+        return true;
+    };
     sa.iter().any(|ba| {
         let pa = to_pose(&(a * Translation3::from(ba.center)));
         let ca = Cuboid::new(to_dvec(&Point3::from(ba.half_extents)));
         sb.iter().any(|bb| {
             let pb = to_pose(&(b * Translation3::from(bb.center)));
             let cb = Cuboid::new(to_dvec(&Point3::from(bb.half_extents)));
-            parry3d_f64::query::intersection_test(&pa, &ca, &pb, &cb).map_or(true, |i| i.intersecting)
+            parry3d_f64::query::intersection_test(&pa, &ca, &pb, &cb)
+                .map_or(true, |i| i.intersecting)
         })
     })
 }
@@ -89,7 +100,10 @@ pub fn sample_pairs(
             continue;
         }
         let contacts = [a.contacts[0], a.contacts[1], b.contacts[0], b.contacts[1]];
-        out.push(GraspPair { grasps: [a, b], quality: grasp_quality(&contacts, com, rho, model) });
+        out.push(GraspPair {
+            grasps: [a, b],
+            quality: grasp_quality(&contacts, com, rho, model),
+        });
     }
     out
 }
@@ -104,19 +118,41 @@ mod tests {
 
     /// A top-down pinch of a 4 cm wide rim at (x, 0, 0): closing along ±y.
     fn rim_grasp(x: f64) -> AntipodalGrasp {
-        let c1 = Contact { point: Point3::new(x, -0.02, 0.0), normal: -Vector3::y() };
-        let c2 = Contact { point: Point3::new(x, 0.02, 0.0), normal: Vector3::y() };
+        let c1 = Contact {
+            point: Point3::new(x, -0.02, 0.0),
+            normal: -Vector3::y(),
+        };
+        let c2 = Contact {
+            point: Point3::new(x, 0.02, 0.0),
+            normal: Vector3::y(),
+        };
         // X along +y (closing), Z down (approach from above).
-        let rot = UnitQuaternion::from_basis_unchecked(&[Vector3::y(), Vector3::x(), -Vector3::z()]);
+        let rot =
+            UnitQuaternion::from_basis_unchecked(&[Vector3::y(), Vector3::x(), -Vector3::z()]);
         let pose = Isometry3::from_parts(Translation3::new(x, 0.0, 0.09), rot);
-        AntipodalGrasp { pose, width: 0.04, contacts: [c1, c2] }
+        AntipodalGrasp {
+            pose,
+            width: 0.04,
+            contacts: [c1, c2],
+        }
     }
 
     #[test]
     fn opposite_rims_make_a_force_closure_pair_and_close_grasps_are_skipped() {
         let singles = [rim_grasp(-0.3), rim_grasp(0.3), rim_grasp(-0.28)];
         let mut rng = StdRng::seed_from_u64(0);
-        let pairs = sample_pairs(&singles, &Gripper::franka_hand(), &Point3::origin(), 0.3, &QualityModel::default(), &PairConfig { attempts: 200, ..PairConfig::default() }, &mut rng);
+        let pairs = sample_pairs(
+            &singles,
+            &Gripper::franka_hand(),
+            &Point3::origin(),
+            0.3,
+            &QualityModel::default(),
+            &PairConfig {
+                attempts: 200,
+                ..PairConfig::default()
+            },
+            &mut rng,
+        );
         assert!(!pairs.is_empty());
         for p in &pairs {
             let d = (midpoint(&p.grasps[0]) - midpoint(&p.grasps[1])).norm();
@@ -130,6 +166,11 @@ mod tests {
         let g = Gripper::franka_hand();
         let a = rim_grasp(0.0).pose;
         assert!(grippers_collide(&g, &a, &a, g.max_opening));
-        assert!(!grippers_collide(&g, &a, &rim_grasp(0.5).pose, g.max_opening));
+        assert!(!grippers_collide(
+            &g,
+            &a,
+            &rim_grasp(0.5).pose,
+            g.max_opening
+        ));
     }
 }

@@ -17,21 +17,41 @@ pub struct PhysicsHoldTest {
 
 impl PhysicsHoldTest {
     fn prepare(&self, object: &Object) -> Option<HoldObject> {
-        HoldObject::from_mesh(object.mesh(), MeshMode::Auto, object.mass(), Some(object.center_of_mass())).ok()
+        HoldObject::from_mesh(
+            object.mesh(),
+            MeshMode::Auto,
+            object.mass(),
+            Some(object.center_of_mass()),
+        )
+        .ok()
     }
 }
 
 impl HoldTest for PhysicsHoldTest {
-    fn hold_single(&self, object: &Object, gripper: &Gripper, poses: &[Isometry3<f64>]) -> Vec<bool> {
-        let Some(body) = self.prepare(object) else { return vec![false; poses.len()] };
+    fn hold_single(
+        &self,
+        object: &Object,
+        gripper: &Gripper,
+        poses: &[Isometry3<f64>],
+    ) -> Vec<bool> {
+        let Some(body) = self.prepare(object) else {
+            return vec![false; poses.len()];
+        };
         hold_test_batch(&body, gripper, poses, &self.config)
             .into_iter()
             .map(|r| r.is_ok_and(|h| h.success))
             .collect()
     }
 
-    fn hold_pairs(&self, object: &Object, gripper: &Gripper, pairs: &[[Isometry3<f64>; 2]]) -> Vec<bool> {
-        let Some(body) = self.prepare(object) else { return vec![false; pairs.len()] };
+    fn hold_pairs(
+        &self,
+        object: &Object,
+        gripper: &Gripper,
+        pairs: &[[Isometry3<f64>; 2]],
+    ) -> Vec<bool> {
+        let Some(body) = self.prepare(object) else {
+            return vec![false; pairs.len()];
+        };
         hold_test_batch_dual(&body, [gripper, gripper], pairs, &self.config)
             .into_iter()
             .map(|r| r.is_ok_and(|h| h.success))

@@ -31,7 +31,12 @@ fn gripper_outline(gripper: &Gripper, width: f64) -> Vec<[Point3<f64>; 2]> {
 }
 
 /// Draws `points` (object frame) and the dataset's grasps into a PNG at `path`.
-pub fn draw_grasps(data: &ObjectDataset, points: &[Point3<f64>], gripper: &Gripper, path: &Path) -> Result<(), String> {
+pub fn draw_grasps(
+    data: &ObjectDataset,
+    points: &[Point3<f64>],
+    gripper: &Gripper,
+    path: &Path,
+) -> Result<(), String> {
     let grasps: Vec<(Isometry3<f64>, f64, bool)> = data
         .grasps
         .iter()
@@ -40,14 +45,27 @@ pub fn draw_grasps(data: &ObjectDataset, points: &[Point3<f64>], gripper: &Gripp
     let segments: Vec<([Point3<f64>; 2], bool)> = grasps
         .iter()
         .flat_map(|(pose, width, ok)| {
-            gripper_outline(gripper, if *width > 0.0 { *width } else { gripper.max_opening })
-                .into_iter()
-                .map(move |[a, b]| ([pose * a, pose * b], *ok))
+            gripper_outline(
+                gripper,
+                if *width > 0.0 {
+                    *width
+                } else {
+                    gripper.max_opening
+                },
+            )
+            .into_iter()
+            .map(move |[a, b]| ([pose * a, pose * b], *ok))
         })
         .collect();
     // One scale for all views, fitted to the object and its grasps with a margin.
-    let all = points.iter().copied().chain(segments.iter().flat_map(|(s, _)| s.iter().copied()));
-    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    let all = points
+        .iter()
+        .copied()
+        .chain(segments.iter().flat_map(|(s, _)| s.iter().copied()));
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
     for p in all {
         lo = lo.inf(&p.coords);
         hi = hi.sup(&p.coords);
@@ -64,22 +82,42 @@ pub fn draw_grasps(data: &ObjectDataset, points: &[Point3<f64>], gripper: &Gripp
         let to_px = |p: &Point3<f64>| -> (i32, i32) {
             let x = (p[u] - centre[u]) / half;
             let y = (p[v] - centre[v]) / half;
-            ((0.5 * (1.0 + x) * VIEW as f64) as i32, (0.5 * (1.0 - y) * VIEW as f64) as i32)
+            (
+                (0.5 * (1.0 + x) * VIEW as f64) as i32,
+                (0.5 * (1.0 - y) * VIEW as f64) as i32,
+            )
         };
-        panel.draw(&Rectangle::new([(0, 0), (VIEW as i32 - 1, VIEW as i32 - 1)], BLACK.mix(0.3))).map_err(|e| e.to_string())?;
+        panel
+            .draw(&Rectangle::new(
+                [(0, 0), (VIEW as i32 - 1, VIEW as i32 - 1)],
+                BLACK.mix(0.3),
+            ))
+            .map_err(|e| e.to_string())?;
         for p in points {
-            panel.draw(&Circle::new(to_px(p), 1, RGBColor(90, 90, 90).filled())).map_err(|e| e.to_string())?;
+            panel
+                .draw(&Circle::new(to_px(p), 1, RGBColor(90, 90, 90).filled()))
+                .map_err(|e| e.to_string())?;
         }
         // Failures first, so successes stay visible on top.
         for want in [false, true] {
-            let color = if want { RGBColor(20, 160, 60).mix(0.7) } else { RGBColor(210, 40, 40).mix(0.35) };
+            let color = if want {
+                RGBColor(20, 160, 60).mix(0.7)
+            } else {
+                RGBColor(210, 40, 40).mix(0.35)
+            };
             for ([a, b], ok) in segments.iter().filter(|(_, ok)| *ok == want) {
                 let _ = ok;
-                panel.draw(&PathElement::new(vec![to_px(a), to_px(b)], color.stroke_width(1))).map_err(|e| e.to_string())?;
+                panel
+                    .draw(&PathElement::new(
+                        vec![to_px(a), to_px(b)],
+                        color.stroke_width(1),
+                    ))
+                    .map_err(|e| e.to_string())?;
             }
         }
     }
-    root.present().map_err(|e| format!("{}: {e}", path.display()))
+    root.present()
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 #[cfg(test)]
@@ -92,12 +130,19 @@ mod tests {
 
     #[test]
     fn draws_a_png_with_both_colours() {
-        let spec = ObjectSpec::Box(BoxParams { size: [0.06, 0.05, 0.12] });
+        let spec = ObjectSpec::Box(BoxParams {
+            size: [0.06, 0.05, 0.12],
+        });
         let g = Gripper::franka_hand();
-        let cfg = GeneratorConfig { max_positives: 10, ..GeneratorConfig::default() };
+        let cfg = GeneratorConfig {
+            max_positives: 10,
+            ..GeneratorConfig::default()
+        };
         let data = generate_object("box", &spec, &g, false, &cfg, None, 1).unwrap();
         let object = Object::from_spec(&spec, 500.0).unwrap();
-        let cloud = object.sample_surface(&SampleOptions::new(300), &mut StdRng::seed_from_u64(0)).unwrap();
+        let cloud = object
+            .sample_surface(&SampleOptions::new(300), &mut StdRng::seed_from_u64(0))
+            .unwrap();
         let path = std::env::temp_dir().join(format!("s2g_picture_{}.png", std::process::id()));
         draw_grasps(&data, cloud.points(), &g, &path).unwrap();
         let bytes = std::fs::read(&path).unwrap();

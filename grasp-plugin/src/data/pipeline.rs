@@ -105,11 +105,38 @@ pub struct DatasetSummary {
 
 impl std::fmt::Display for DatasetSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let pct = |a: usize, b: usize| if b == 0 { 0.0 } else { 100.0 * a as f64 / b as f64 };
-        writeln!(f, "objects: {} ({} generated now, {} failed)", self.objects, self.generated, self.failures.len())?;
-        writeln!(f, "grasps:  {} ({:.1} % positive)", self.grasps, pct(self.grasp_successes, self.grasps))?;
-        writeln!(f, "pairs:   {} ({:.1} % positive)", self.pairs, pct(self.pair_successes, self.pairs))?;
-        write!(f, "hold test: {} run, {:.1} % passed", self.hold_tested, pct(self.hold_passed, self.hold_tested))
+        let pct = |a: usize, b: usize| {
+            if b == 0 {
+                0.0
+            } else {
+                100.0 * a as f64 / b as f64
+            }
+        };
+        writeln!(
+            f,
+            "objects: {} ({} generated now, {} failed)",
+            self.objects,
+            self.generated,
+            self.failures.len()
+        )?;
+        writeln!(
+            f,
+            "grasps:  {} ({:.1} % positive)",
+            self.grasps,
+            pct(self.grasp_successes, self.grasps)
+        )?;
+        writeln!(
+            f,
+            "pairs:   {} ({:.1} % positive)",
+            self.pairs,
+            pct(self.pair_successes, self.pairs)
+        )?;
+        write!(
+            f,
+            "hold test: {} run, {:.1} % passed",
+            self.hold_tested,
+            pct(self.hold_passed, self.hold_tested)
+        )
     }
 }
 
@@ -127,7 +154,10 @@ pub enum PipelineError {
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> PipelineError + '_ {
-    move |e| PipelineError::Io { path: path.to_path_buf(), message: e.to_string() }
+    move |e| PipelineError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// A seed for object `index` of a run: SplitMix64 of both, so neighbouring indices decorrelate.
@@ -145,7 +175,12 @@ fn entry(d: &ObjectDataset, split: &str) -> ManifestEntry {
     ManifestEntry {
         id: d.object.id.clone(),
         split: split.to_owned(),
-        kind: d.object.spec.as_ref().map_or("mesh", |s| s.kind()).to_owned(),
+        kind: d
+            .object
+            .spec
+            .as_ref()
+            .map_or("mesh", |s| s.kind())
+            .to_owned(),
         grasps: d.grasps.len(),
         grasp_successes: d.grasps.iter().filter(|g| g.success).count(),
         pairs: d.pairs.len(),
@@ -166,14 +201,22 @@ pub fn run(
     std::fs::create_dir_all(&plan.out).map_err(io_err(&plan.out))?;
     let log_path = plan.out.join("progress.jsonl");
     let log = Mutex::new(
-        std::fs::OpenOptions::new().create(true).append(true).open(&log_path).map_err(io_err(&log_path))?,
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log_path)
+            .map_err(io_err(&log_path))?,
     );
     let results: Vec<Result<(ManifestEntry, bool), String>> = (0..plan.objects)
         .into_par_iter()
         .map(|i| {
             let id = format!("{}_{i:05}", plan.arm.name());
             let path = plan.out.join(format!("{id}.json"));
-            let split = if plan.holdout_every > 0 && i % plan.holdout_every == 0 { "val" } else { "train" };
+            let split = if plan.holdout_every > 0 && i % plan.holdout_every == 0 {
+                "val"
+            } else {
+                "train"
+            };
             if let Ok(existing) = ObjectDataset::load(&path) {
                 let e = entry(&existing, split);
                 on_object(&e);
@@ -185,8 +228,16 @@ pub fn run(
                 ArmKind::Single => random_single_arm(None, &mut rng),
                 ArmKind::Dual => random_dual_arm(None, &mut rng),
             };
-            let data = generate_object(&id, &spec, gripper, plan.arm == ArmKind::Dual, &plan.config, hold, seed)
-                .map_err(|e| e.to_string())?;
+            let data = generate_object(
+                &id,
+                &spec,
+                gripper,
+                plan.arm == ArmKind::Dual,
+                &plan.config,
+                hold,
+                seed,
+            )
+            .map_err(|e| e.to_string())?;
             data.save(&path).map_err(|e: DatasetError| e.to_string())?;
             let e = entry(&data, split);
             if let Ok(line) = serde_json::to_string(&e)
@@ -225,7 +276,10 @@ pub fn run(
         "objects": manifest,
         "summary": &summary,
     }))
-    .map_err(|e| PipelineError::Io { path: manifest_path.clone(), message: e.to_string() })?;
+    .map_err(|e| PipelineError::Io {
+        path: manifest_path.clone(),
+        message: e.to_string(),
+    })?;
     let tmp = manifest_path.with_extension("json.tmp");
     std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
     std::fs::rename(&tmp, &manifest_path).map_err(io_err(&manifest_path))?;
@@ -248,7 +302,12 @@ mod tests {
             let mut rng = StdRng::seed_from_u64(object_seed(0, i));
             let spec = random_dual_arm(None, &mut rng);
             let object = Object::from_spec(&spec, GeneratorConfig::default().density).unwrap();
-            let body = HoldObject::from_mesh(object.mesh(), MeshMode::Auto, object.mass(), Some(object.center_of_mass()));
+            let body = HoldObject::from_mesh(
+                object.mesh(),
+                MeshMode::Auto,
+                object.mass(),
+                Some(object.center_of_mass()),
+            );
             assert!(body.is_ok(), "object {i}: {:?}", body.err());
         }
     }
@@ -263,7 +322,11 @@ mod tests {
             objects: 3,
             holdout_every: 3,
             seed: 11,
-            config: GeneratorConfig { max_positives: 10, surface_points: 100, ..GeneratorConfig::default() },
+            config: GeneratorConfig {
+                max_positives: 10,
+                surface_points: 100,
+                ..GeneratorConfig::default()
+            },
         };
         let g = Gripper::franka_hand();
         let seen = AtomicUsize::new(0);
@@ -281,11 +344,16 @@ mod tests {
         assert_eq!((second.objects, second.generated), (3, 1));
         assert_eq!(std::fs::read(&file).unwrap(), before);
         assert_eq!(first.grasps, second.grasps);
-        let manifest: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+        let manifest: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
         assert_eq!(manifest["objects"][0]["split"], "val");
         assert_eq!(manifest["objects"][1]["split"], "train");
         let log = std::fs::read_to_string(dir.join("progress.jsonl")).unwrap();
-        assert_eq!(log.lines().count(), 4, "three objects, then one regenerated");
+        assert_eq!(
+            log.lines().count(),
+            4,
+            "three objects, then one regenerated"
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

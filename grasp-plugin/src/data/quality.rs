@@ -41,12 +41,22 @@ impl Default for QualityModel {
     /// μ = 0.5 (the data pipeline's default), γ = 5 mm (a finger pad of about 1 cm radius at
     /// μ = 0.5), 8 cone edges, 2,000 directions.
     fn default() -> Self {
-        QualityModel { friction: 0.5, torsional_friction: 0.005, cone_edges: 8, directions: 2000 }
+        QualityModel {
+            friction: 0.5,
+            torsional_friction: 0.005,
+            cone_edges: 8,
+            directions: 2000,
+        }
     }
 }
 
 /// Every wrench a set of contacts can apply with unit normal force, torques divided by `rho`.
-pub fn contact_wrenches(contacts: &[Contact], com: &Point3<f64>, rho: f64, model: &QualityModel) -> Vec<Vector6<f64>> {
+pub fn contact_wrenches(
+    contacts: &[Contact],
+    com: &Point3<f64>,
+    rho: f64,
+    model: &QualityModel,
+) -> Vec<Vector6<f64>> {
     let mut out = Vec::with_capacity(contacts.len() * (model.cone_edges + 2));
     for c in contacts {
         let inward = -c.normal.normalize();
@@ -71,7 +81,12 @@ pub fn epsilon_quality(wrenches: &[Vector6<f64>], model: &QualityModel) -> f64 {
     if wrenches.is_empty() {
         return 0.0;
     }
-    let support = |u: &Vector6<f64>| wrenches.iter().map(|w| w.dot(u)).fold(f64::NEG_INFINITY, f64::max);
+    let support = |u: &Vector6<f64>| {
+        wrenches
+            .iter()
+            .map(|w| w.dot(u))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
     let mut best = f64::INFINITY;
     for axis in 0..6 {
         for s in [1.0, -1.0] {
@@ -90,13 +105,22 @@ pub fn epsilon_quality(wrenches: &[Vector6<f64>], model: &QualityModel) -> f64 {
 }
 
 /// ε-quality of a grasp given by its contacts (see the module doc).
-pub fn grasp_quality(contacts: &[Contact], com: &Point3<f64>, rho: f64, model: &QualityModel) -> f64 {
+pub fn grasp_quality(
+    contacts: &[Contact],
+    com: &Point3<f64>,
+    rho: f64,
+    model: &QualityModel,
+) -> f64 {
     epsilon_quality(&contact_wrenches(contacts, com, rho, model), model)
 }
 
 /// Two unit vectors completing `n` to an orthonormal basis.
 fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    let helper = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let helper = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let t1 = n.cross(&helper).normalize();
     (t1, n.cross(&t1))
 }
@@ -137,14 +161,25 @@ mod tests {
         let n1 = Vector3::new(-normal_tilt.cos(), normal_tilt.sin(), 0.0);
         let n2 = Vector3::new(normal_tilt.cos(), normal_tilt.sin(), 0.0);
         [
-            Contact { point: Point3::new(-half_width, 0.0, 0.0), normal: n1 },
-            Contact { point: Point3::new(half_width, 0.0, 0.0), normal: n2 },
+            Contact {
+                point: Point3::new(-half_width, 0.0, 0.0),
+                normal: n1,
+            },
+            Contact {
+                point: Point3::new(half_width, 0.0, 0.0),
+                normal: n2,
+            },
         ]
     }
 
     #[test]
     fn an_opposed_pinch_is_in_force_closure() {
-        let q = grasp_quality(&pinch(0.03, 0.0), &Point3::origin(), 0.05, &QualityModel::default());
+        let q = grasp_quality(
+            &pinch(0.03, 0.0),
+            &Point3::origin(),
+            0.05,
+            &QualityModel::default(),
+        );
         assert!(q > 0.01, "ε = {q}");
     }
 
@@ -161,14 +196,23 @@ mod tests {
 
     #[test]
     fn without_torsional_friction_two_contacts_never_close() {
-        let m = QualityModel { torsional_friction: 0.0, ..QualityModel::default() };
-        assert_eq!(grasp_quality(&pinch(0.03, 0.0), &Point3::origin(), 0.05, &m), 0.0);
+        let m = QualityModel {
+            torsional_friction: 0.0,
+            ..QualityModel::default()
+        };
+        assert_eq!(
+            grasp_quality(&pinch(0.03, 0.0), &Point3::origin(), 0.05, &m),
+            0.0
+        );
     }
 
     #[test]
     fn a_single_contact_or_none_is_not_force_closure() {
         let m = QualityModel::default();
-        assert_eq!(grasp_quality(&pinch(0.03, 0.0)[..1], &Point3::origin(), 0.05, &m), 0.0);
+        assert_eq!(
+            grasp_quality(&pinch(0.03, 0.0)[..1], &Point3::origin(), 0.05, &m),
+            0.0
+        );
         assert_eq!(grasp_quality(&[], &Point3::origin(), 0.05, &m), 0.0);
     }
 
@@ -176,9 +220,14 @@ mod tests {
     fn four_contacts_of_two_grippers_beat_one_pair() {
         let m = QualityModel::default();
         let mut four = pinch(0.03, 0.0).to_vec();
-        four.extend(pinch(0.03, 0.0).map(|c| Contact { point: c.point + Vector3::new(0.0, 0.0, 0.2), ..c }));
+        four.extend(pinch(0.03, 0.0).map(|c| Contact {
+            point: c.point + Vector3::new(0.0, 0.0, 0.2),
+            ..c
+        }));
         let com = Point3::new(0.0, 0.0, 0.1);
-        assert!(grasp_quality(&four, &com, 0.1, &m) > grasp_quality(&pinch(0.03, 0.0), &com, 0.1, &m));
+        assert!(
+            grasp_quality(&four, &com, 0.1, &m) > grasp_quality(&pinch(0.03, 0.0), &com, 0.1, &m)
+        );
     }
 
     #[test]

@@ -65,12 +65,21 @@ pub struct LoadedObject {
 /// Loads the objects of `split` from the dataset folder `dir`, sampling `points` surface points
 /// per object with a per-object seed derived from `seed`. Objects without any grasp or pair are
 /// skipped (the generator writes them when the gripper cannot hold an object at all).
-pub fn load_folder(dir: &Path, split: Split, points: usize, seed: u64) -> Result<Vec<LoadedObject>, DatasetError> {
+pub fn load_folder(
+    dir: &Path,
+    split: Split,
+    points: usize,
+    seed: u64,
+) -> Result<Vec<LoadedObject>, DatasetError> {
     let manifest_path = dir.join("manifest.json");
-    let text = std::fs::read_to_string(&manifest_path)
-        .map_err(|e| DatasetError::Io { path: manifest_path.clone(), message: e.to_string() })?;
-    let manifest: Manifest = serde_json::from_str(&text)
-        .map_err(|e| DatasetError::Invalid { path: manifest_path.clone(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(&manifest_path).map_err(|e| DatasetError::Io {
+        path: manifest_path.clone(),
+        message: e.to_string(),
+    })?;
+    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| DatasetError::Invalid {
+        path: manifest_path.clone(),
+        message: e.to_string(),
+    })?;
     let mut out = Vec::new();
     for (index, line) in manifest.objects.iter().enumerate() {
         if !split.admits(&line.split) {
@@ -81,22 +90,40 @@ pub fn load_folder(dir: &Path, split: Split, points: usize, seed: u64) -> Result
         if data.grasps.is_empty() && data.pairs.is_empty() {
             continue;
         }
-        let invalid = |message: String| DatasetError::Invalid { path: file.clone(), message };
+        let invalid = |message: String| DatasetError::Invalid {
+            path: file.clone(),
+            message,
+        };
         let object = rebuild_object(&data, dir).map_err(invalid)?;
-        let mut rng = StdRng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng =
+            StdRng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let cloud = object
             .sample_surface(&SampleOptions::new(points), &mut rng)
             .map_err(|e| invalid(format!("sampling the surface: {e}")))?;
-        let grasps = to_grasps(&data, cloud.points().iter().map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect())
-            .map_err(invalid)?;
-        out.push(LoadedObject { id: line.id.clone(), object, grasps, file });
+        let grasps = to_grasps(
+            &data,
+            cloud
+                .points()
+                .iter()
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .collect(),
+        )
+        .map_err(invalid)?;
+        out.push(LoadedObject {
+            id: line.id.clone(),
+            object,
+            grasps,
+            file,
+        });
     }
     Ok(out)
 }
 
 /// The objects of a folder as an in-memory training set.
 pub fn training_set(objects: &[LoadedObject]) -> InMemoryDataset {
-    InMemoryDataset { objects: objects.iter().map(|o| o.grasps.clone()).collect() }
+    InMemoryDataset {
+        objects: objects.iter().map(|o| o.grasps.clone()).collect(),
+    }
 }
 
 /// A translation scale κ for the chart: the reciprocal of the largest per-axis distance between
@@ -111,9 +138,18 @@ pub fn suggest_kappa(set: &InMemoryDataset) -> Option<f64> {
         }
         let n = o.cloud.len() as f64;
         let c = o.cloud.iter().fold([0.0f64; 3], |acc, p| {
-            [acc[0] + p[0] as f64 / n, acc[1] + p[1] as f64 / n, acc[2] + p[2] as f64 / n]
+            [
+                acc[0] + p[0] as f64 / n,
+                acc[1] + p[1] as f64 / n,
+                acc[2] + p[2] as f64 / n,
+            ]
         });
-        let positives = o.grasps.iter().zip(&o.labels).filter(|(_, l)| **l).map(|(g, _)| g);
+        let positives = o
+            .grasps
+            .iter()
+            .zip(&o.labels)
+            .filter(|(_, l)| **l)
+            .map(|(g, _)| g);
         for g in positives.chain(o.pairs.iter().flatten()) {
             for d in 0..3 {
                 reach = reach.max((g.translation[d] - c[d]).abs());
@@ -147,7 +183,9 @@ fn rebuild_object(data: &ObjectDataset, dir: &Path) -> Result<Object, String> {
 
 fn to_grasps(data: &ObjectDataset, cloud: Vec<[f32; 3]>) -> Result<ObjectGrasps, String> {
     let pose = |rows: &super::dataset::Pose4, field: String| {
-        rows_to_pose(rows).map(|iso| SE3::from_isometry(&iso)).map_err(|e| format!("{field}: {e}"))
+        rows_to_pose(rows)
+            .map(|iso| SE3::from_isometry(&iso))
+            .map_err(|e| format!("{field}: {e}"))
     };
     let mut grasps = Vec::with_capacity(data.grasps.len());
     let mut labels = Vec::with_capacity(data.grasps.len());
@@ -157,9 +195,17 @@ fn to_grasps(data: &ObjectDataset, cloud: Vec<[f32; 3]>) -> Result<ObjectGrasps,
     }
     let mut pairs = Vec::new();
     for (i, p) in data.pairs.iter().enumerate().filter(|(_, p)| p.success) {
-        pairs.push([pose(&p.poses[0], format!("pairs[{i}].poses[0]"))?, pose(&p.poses[1], format!("pairs[{i}].poses[1]"))?]);
+        pairs.push([
+            pose(&p.poses[0], format!("pairs[{i}].poses[0]"))?,
+            pose(&p.poses[1], format!("pairs[{i}].poses[1]"))?,
+        ]);
     }
-    Ok(ObjectGrasps { cloud, grasps, labels, pairs })
+    Ok(ObjectGrasps {
+        cloud,
+        grasps,
+        labels,
+        pairs,
+    })
 }
 
 #[cfg(test)]
@@ -169,7 +215,12 @@ mod tests {
     use nalgebra::Vector3;
 
     fn object_with(cloud: Vec<[f32; 3]>, grasp_t: Vector3<f64>, label: bool) -> ObjectGrasps {
-        ObjectGrasps { cloud, grasps: vec![SE3::new(SO3::identity(), grasp_t)], labels: vec![label], pairs: vec![] }
+        ObjectGrasps {
+            cloud,
+            grasps: vec![SE3::new(SO3::identity(), grasp_t)],
+            labels: vec![label],
+            pairs: vec![],
+        }
     }
 
     #[test]
@@ -189,13 +240,19 @@ mod tests {
 
     #[test]
     fn kappa_is_none_without_positives() {
-        let set = InMemoryDataset { objects: vec![object_with(vec![[0.0; 3]], Vector3::x(), false)] };
+        let set = InMemoryDataset {
+            objects: vec![object_with(vec![[0.0; 3]], Vector3::x(), false)],
+        };
         assert_eq!(suggest_kappa(&set), None);
     }
 
     #[test]
     fn a_missing_manifest_names_the_file() {
         let err = load_folder(Path::new("/nonexistent/dataset"), Split::Train, 10, 0).unwrap_err();
-        assert!(err.to_string().contains("/nonexistent/dataset/manifest.json"), "{err}");
+        assert!(
+            err.to_string()
+                .contains("/nonexistent/dataset/manifest.json"),
+            "{err}"
+        );
     }
 }

@@ -44,9 +44,18 @@ impl AblationSetting {
     pub fn label(&self) -> String {
         match self {
             AblationSetting::Temperature(t) => format!("τ = {t}"),
-            AblationSetting::RewardTerms { collision: true, reachability: true } => "full reward".into(),
-            AblationSetting::RewardTerms { collision: false, reachability: true } => "no collision term".into(),
-            AblationSetting::RewardTerms { collision: true, reachability: false } => "no reachability term".into(),
+            AblationSetting::RewardTerms {
+                collision: true,
+                reachability: true,
+            } => "full reward".into(),
+            AblationSetting::RewardTerms {
+                collision: false,
+                reachability: true,
+            } => "no collision term".into(),
+            AblationSetting::RewardTerms {
+                collision: true,
+                reachability: false,
+            } => "no reachability term".into(),
             AblationSetting::RewardTerms { .. } => "no reward".into(),
             AblationSetting::Particles(n) => format!("N = {n}"),
             AblationSetting::ScheduleSteps(k) => format!("{k} steering steps"),
@@ -66,7 +75,13 @@ pub struct AblationOutput {
 /// Runs the ablated method in one configuration.
 pub trait ConfiguredRunner: Sync {
     /// Runs `setting` on `scene` for `n` grasps with `seed`.
-    fn run(&self, scene: &EvalScene, setting: &AblationSetting, n: usize, seed: u64) -> Result<AblationOutput, String>;
+    fn run(
+        &self,
+        scene: &EvalScene,
+        setting: &AblationSetting,
+        n: usize,
+        seed: u64,
+    ) -> Result<AblationOutput, String>;
 }
 
 /// Draws plots from a written CSV: `(csv path, sweep name)`.
@@ -107,12 +122,22 @@ pub struct SweepOptions {
 
 impl Default for SweepOptions {
     fn default() -> Self {
-        SweepOptions { n: 50, seed: 0, rho: 0.1, mode_threshold: 0.05 }
+        SweepOptions {
+            n: 50,
+            seed: 0,
+            rho: 0.1,
+            mode_threshold: 0.05,
+        }
     }
 }
 
 /// Runs every setting on every scene and averages.
-pub fn sweep(settings: &[AblationSetting], scenes: &[EvalScene], runner: &dyn ConfiguredRunner, options: &SweepOptions) -> Vec<AblationPoint> {
+pub fn sweep(
+    settings: &[AblationSetting],
+    scenes: &[EvalScene],
+    runner: &dyn ConfiguredRunner,
+    options: &SweepOptions,
+) -> Vec<AblationPoint> {
     settings
         .iter()
         .map(|setting| {
@@ -124,7 +149,11 @@ pub fn sweep(settings: &[AblationSetting], scenes: &[EvalScene], runner: &dyn Co
                 .par_iter()
                 .map(|s| {
                     let out = runner.run(s, setting, n, scene_seed(options.seed, &s.id))?;
-                    let m = scene_metrics(&out.output.grasps, &format!("scene {} / {}", s.id, setting.label())).map_err(|e| e.to_string())?;
+                    let m = scene_metrics(
+                        &out.output.grasps,
+                        &format!("scene {} / {}", s.id, setting.label()),
+                    )
+                    .map_err(|e| e.to_string())?;
                     Ok((m, out))
                 })
                 .collect();
@@ -134,9 +163,14 @@ pub fn sweep(settings: &[AblationSetting], scenes: &[EvalScene], runner: &dyn Co
                 setting: setting.clone(),
                 metrics: MeanMetrics::of(&metrics),
                 ess_fraction: Mean::of(ok.iter().map(|(_, o)| o.ess_fraction)),
-                diversity: Mean::of(ok.iter().map(|(_, o)| mean_pairwise_distance(&o.output.grasps, options.rho))),
+                diversity: Mean::of(
+                    ok.iter()
+                        .map(|(_, o)| mean_pairwise_distance(&o.output.grasps, options.rho)),
+                ),
                 modes: Mean::of(ok.iter().map(|(_, o)| {
-                    (!o.output.grasps.is_empty()).then(|| distinct_modes(&o.output.grasps, options.rho, options.mode_threshold) as f64)
+                    (!o.output.grasps.is_empty()).then(|| {
+                        distinct_modes(&o.output.grasps, options.rho, options.mode_threshold) as f64
+                    })
                 })),
                 seconds: Mean::of(ok.iter().map(|(_, o)| o.output.generation_seconds)),
                 failed: runs.len() - ok.len(),
@@ -145,27 +179,67 @@ pub fn sweep(settings: &[AblationSetting], scenes: &[EvalScene], runner: &dyn Co
         .collect()
 }
 
-const COLUMNS: [&str; 9] = ["setting", "reach", "coll", "cs_at_10", "cs_at_all", "ess_fraction", "diversity", "modes", "seconds"];
+const COLUMNS: [&str; 9] = [
+    "setting",
+    "reach",
+    "coll",
+    "cs_at_10",
+    "cs_at_all",
+    "ess_fraction",
+    "diversity",
+    "modes",
+    "seconds",
+];
 
 fn values(p: &AblationPoint) -> [Option<f64>; 8] {
     let m = &p.metrics;
-    [m.reach.value, m.coll.value, m.cs_at_10.value, m.cs_at_all.value, p.ess_fraction.value, p.diversity.value, p.modes.value, p.seconds.value]
+    [
+        m.reach.value,
+        m.coll.value,
+        m.cs_at_10.value,
+        m.cs_at_all.value,
+        p.ess_fraction.value,
+        p.diversity.value,
+        p.modes.value,
+        p.seconds.value,
+    ]
 }
 
 /// Writes `<out>/<name>.csv` and `<out>/<name>.md` and calls `plot` on the CSV.
-pub fn write_sweep(name: &str, title: &str, points: &[AblationPoint], out: &Path, plot: PlotHook) -> Result<(), EvalError> {
+pub fn write_sweep(
+    name: &str,
+    title: &str,
+    points: &[AblationPoint],
+    out: &Path,
+    plot: PlotHook,
+) -> Result<(), EvalError> {
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let num = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x}"));
     let mut csv = COLUMNS.join(",") + "\n";
-    let mut md = format!("## {title}\n\n| Setting | Reach % | Coll % | CS@10 % | CS@all % | ESS/N | Diversity | Modes | Time s | Failed |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut md = format!(
+        "## {title}\n\n| Setting | Reach % | Coll % | CS@10 % | CS@all % | ESS/N | Diversity | Modes | Time s | Failed |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+    );
     for p in points {
         let v = values(p);
-        csv.push_str(&format!("\"{}\",{}\n", p.setting.label(), v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",")));
+        csv.push_str(&format!(
+            "\"{}\",{}\n",
+            p.setting.label(),
+            v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(",")
+        ));
         let pct = |x: Option<f64>| x.map_or("—".into(), |x| format!("{:.2}", 100.0 * x));
         let f3 = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.3}"));
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            p.setting.label(), pct(v[0]), pct(v[1]), pct(v[2]), pct(v[3]), f3(v[4]), f3(v[5]), f3(v[6]), f3(v[7]), p.failed
+            p.setting.label(),
+            pct(v[0]),
+            pct(v[1]),
+            pct(v[2]),
+            pct(v[3]),
+            f3(v[4]),
+            f3(v[5]),
+            f3(v[6]),
+            f3(v[7]),
+            p.failed
         ));
     }
     let csv_path = out.join(format!("{name}.csv"));
@@ -178,38 +252,107 @@ pub fn write_sweep(name: &str, title: &str, points: &[AblationPoint], out: &Path
 }
 
 /// The τ sweep of Fig. 5a.
-pub fn temperature_sweep(taus: &[f64], scenes: &[EvalScene], runner: &dyn ConfiguredRunner, options: &SweepOptions, out: &Path, plot: PlotHook) -> Result<Vec<AblationPoint>, EvalError> {
-    let settings: Vec<_> = taus.iter().map(|&t| AblationSetting::Temperature(t)).collect();
+pub fn temperature_sweep(
+    taus: &[f64],
+    scenes: &[EvalScene],
+    runner: &dyn ConfiguredRunner,
+    options: &SweepOptions,
+    out: &Path,
+    plot: PlotHook,
+) -> Result<Vec<AblationPoint>, EvalError> {
+    let settings: Vec<_> = taus
+        .iter()
+        .map(|&t| AblationSetting::Temperature(t))
+        .collect();
     let points = sweep(&settings, scenes, runner, options);
-    write_sweep("tau", "Temperature sweep (CS, ESS, diversity)", &points, out, plot)?;
+    write_sweep(
+        "tau",
+        "Temperature sweep (CS, ESS, diversity)",
+        &points,
+        out,
+        plot,
+    )?;
     Ok(points)
 }
 
 /// The reward-term ablation of Fig. 5b: full, no collision term, no reachability term.
-pub fn reward_term_ablation(scenes: &[EvalScene], runner: &dyn ConfiguredRunner, options: &SweepOptions, out: &Path, plot: PlotHook) -> Result<Vec<AblationPoint>, EvalError> {
+pub fn reward_term_ablation(
+    scenes: &[EvalScene],
+    runner: &dyn ConfiguredRunner,
+    options: &SweepOptions,
+    out: &Path,
+    plot: PlotHook,
+) -> Result<Vec<AblationPoint>, EvalError> {
     let settings = [
-        AblationSetting::RewardTerms { collision: true, reachability: true },
-        AblationSetting::RewardTerms { collision: false, reachability: true },
-        AblationSetting::RewardTerms { collision: true, reachability: false },
+        AblationSetting::RewardTerms {
+            collision: true,
+            reachability: true,
+        },
+        AblationSetting::RewardTerms {
+            collision: false,
+            reachability: true,
+        },
+        AblationSetting::RewardTerms {
+            collision: true,
+            reachability: false,
+        },
     ];
     let points = sweep(&settings, scenes, runner, options);
-    write_sweep("reward_terms", "Reward-term ablation (Reach, Coll)", &points, out, plot)?;
+    write_sweep(
+        "reward_terms",
+        "Reward-term ablation (Reach, Coll)",
+        &points,
+        out,
+        plot,
+    )?;
     Ok(points)
 }
 
 /// Particle count N against CS@all and time.
-pub fn particle_sweep(counts: &[usize], scenes: &[EvalScene], runner: &dyn ConfiguredRunner, options: &SweepOptions, out: &Path, plot: PlotHook) -> Result<Vec<AblationPoint>, EvalError> {
-    let settings: Vec<_> = counts.iter().map(|&n| AblationSetting::Particles(n)).collect();
+pub fn particle_sweep(
+    counts: &[usize],
+    scenes: &[EvalScene],
+    runner: &dyn ConfiguredRunner,
+    options: &SweepOptions,
+    out: &Path,
+    plot: PlotHook,
+) -> Result<Vec<AblationPoint>, EvalError> {
+    let settings: Vec<_> = counts
+        .iter()
+        .map(|&n| AblationSetting::Particles(n))
+        .collect();
     let points = sweep(&settings, scenes, runner, options);
-    write_sweep("particles", "Particles N vs CS@all and time", &points, out, plot)?;
+    write_sweep(
+        "particles",
+        "Particles N vs CS@all and time",
+        &points,
+        out,
+        plot,
+    )?;
     Ok(points)
 }
 
 /// Steering-schedule density against CS@all and time.
-pub fn schedule_sweep(steps: &[usize], scenes: &[EvalScene], runner: &dyn ConfiguredRunner, options: &SweepOptions, out: &Path, plot: PlotHook) -> Result<Vec<AblationPoint>, EvalError> {
-    let settings: Vec<_> = steps.iter().map(|&k| AblationSetting::ScheduleSteps(k)).collect();
+pub fn schedule_sweep(
+    steps: &[usize],
+    scenes: &[EvalScene],
+    runner: &dyn ConfiguredRunner,
+    options: &SweepOptions,
+    out: &Path,
+    plot: PlotHook,
+) -> Result<Vec<AblationPoint>, EvalError> {
+    let settings: Vec<_> = steps
+        .iter()
+        .map(|&k| AblationSetting::ScheduleSteps(k))
+        .collect();
     let points = sweep(&settings, scenes, runner, options);
-    write_sweep("schedule", "Schedule density vs CS@all and time", &points, out, plot)?;
+    write_sweep(
+        "schedule",
+        "Schedule density vs CS@all and time",
+        &points,
+        out,
+        plot,
+    )?;
     Ok(points)
 }
 
@@ -223,21 +366,39 @@ mod tests {
     /// falls: the sweep must report both trends.
     struct TauFake;
     impl ConfiguredRunner for TauFake {
-        fn run(&self, _: &EvalScene, s: &AblationSetting, n: usize, _: u64) -> Result<AblationOutput, String> {
-            let AblationSetting::Temperature(tau) = *s else { return Err("only τ".into()) };
+        fn run(
+            &self,
+            _: &EvalScene,
+            s: &AblationSetting,
+            n: usize,
+            _: u64,
+        ) -> Result<AblationOutput, String> {
+            let AblationSetting::Temperature(tau) = *s else {
+                return Err("only τ".into());
+            };
             let good = ((1.0 - tau) * n as f64).round() as usize;
             let spread = (tau * 10.0).round().max(1.0) as usize;
             let grasps = (0..n)
                 .map(|i| GraspOutcome {
                     reachable: true,
-                    collisions: CollisionFlags { env: i >= good, ..Default::default() },
+                    collisions: CollisionFlags {
+                        env: i >= good,
+                        ..Default::default()
+                    },
                     quality: 1.0,
                     feasibility: if i < good { 1.0 } else { 0.0 },
                     hold: None,
                     poses: vec![[(i % spread) as f64, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]],
                 })
                 .collect();
-            Ok(AblationOutput { output: MethodOutput { grasps, generation_seconds: Some(tau), peak_memory_bytes: None }, ess_fraction: Some(tau) })
+            Ok(AblationOutput {
+                output: MethodOutput {
+                    grasps,
+                    generation_seconds: Some(tau),
+                    peak_memory_bytes: None,
+                },
+                ess_fraction: Some(tau),
+            })
         }
     }
 
@@ -245,16 +406,27 @@ mod tests {
     fn tau_sweep_reports_cs_ess_and_diversity_and_writes_files() {
         let dir = std::env::temp_dir().join(format!("s2g_ablation_{}", std::process::id()));
         let scenes = fake_scenes(2);
-        let opts = SweepOptions { n: 20, ..SweepOptions::default() };
-        let pts = temperature_sweep(&[0.2, 0.5, 1.0], &scenes, &TauFake, &opts, &dir, None).unwrap();
-        let cs: Vec<f64> = pts.iter().map(|p| p.metrics.cs_at_all.value.unwrap()).collect();
+        let opts = SweepOptions {
+            n: 20,
+            ..SweepOptions::default()
+        };
+        let pts =
+            temperature_sweep(&[0.2, 0.5, 1.0], &scenes, &TauFake, &opts, &dir, None).unwrap();
+        let cs: Vec<f64> = pts
+            .iter()
+            .map(|p| p.metrics.cs_at_all.value.unwrap())
+            .collect();
         assert_eq!(cs, vec![0.8, 0.5, 0.0]);
         let modes: Vec<f64> = pts.iter().map(|p| p.modes.value.unwrap()).collect();
         assert_eq!(modes, vec![2.0, 5.0, 10.0]);
         assert_eq!(pts[1].ess_fraction.value, Some(0.5));
         let csv = std::fs::read_to_string(dir.join("tau.csv")).unwrap();
         assert_eq!(csv.lines().count(), 4);
-        assert!(std::fs::read_to_string(dir.join("tau.md")).unwrap().contains("| τ = 0.5 | 100.00 | 50.00 |"));
+        assert!(
+            std::fs::read_to_string(dir.join("tau.md"))
+                .unwrap()
+                .contains("| τ = 0.5 | 100.00 | 50.00 |")
+        );
         // Reward-term settings are not handled by this fake: recorded as failures, not panics.
         let r = reward_term_ablation(&scenes, &TauFake, &opts, &dir, None).unwrap();
         assert!(r.iter().all(|p| p.failed == 2));

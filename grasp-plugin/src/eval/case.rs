@@ -29,19 +29,36 @@ impl EvalScene {
     /// Wraps a scene whose object is procedural or a primitive (box, cylinder, sphere).
     /// Primitives in scene files are centred on their pose, procedural objects stand on z = 0 of
     /// their frame, so for a primitive the object frame sits half a height below the pose.
-    pub fn from_scene(id: &str, arm: ArmKind, scene: Scene, density: f64) -> Result<Self, EvalError> {
+    pub fn from_scene(
+        id: &str,
+        arm: ArmKind,
+        scene: Scene,
+        density: f64,
+    ) -> Result<Self, EvalError> {
         let o = scene.object();
         let (spec, drop) = match &o.geometry {
-            ObjectGeometry::Box { half_extents: h } => {
-                (ObjectSpec::Box(BoxParams { size: [2.0 * h.x, 2.0 * h.y, 2.0 * h.z] }), h.z)
-            }
+            ObjectGeometry::Box { half_extents: h } => (
+                ObjectSpec::Box(BoxParams {
+                    size: [2.0 * h.x, 2.0 * h.y, 2.0 * h.z],
+                }),
+                h.z,
+            ),
             ObjectGeometry::Cylinder { radius, height } => (
-                ObjectSpec::Cylinder(CylinderParams { radius: *radius, height: *height, segments: 48 }),
+                ObjectSpec::Cylinder(CylinderParams {
+                    radius: *radius,
+                    height: *height,
+                    segments: 48,
+                }),
                 0.5 * height,
             ),
-            ObjectGeometry::Sphere { radius } => {
-                (ObjectSpec::Sphere(SphereParams { radius: *radius, segments: 48, rings: 16 }), *radius)
-            }
+            ObjectGeometry::Sphere { radius } => (
+                ObjectSpec::Sphere(SphereParams {
+                    radius: *radius,
+                    segments: 48,
+                    rings: 16,
+                }),
+                *radius,
+            ),
             ObjectGeometry::Procedural { spec, .. } => (spec.clone(), 0.0),
             ObjectGeometry::Mesh { path, .. } => {
                 return Err(EvalError::Input(format!(
@@ -50,9 +67,17 @@ impl EvalScene {
                 )));
             }
         };
-        let object = Object::from_spec(&spec, density).map_err(|e| EvalError::Input(format!("scene {id}: object: {e}")))?;
+        let object = Object::from_spec(&spec, density)
+            .map_err(|e| EvalError::Input(format!("scene {id}: object: {e}")))?;
         let object_to_world = o.pose * Translation3::new(0.0, 0.0, -drop);
-        Ok(EvalScene { id: id.to_owned(), arm, scene, object, object_spec: Some(spec), object_to_world })
+        Ok(EvalScene {
+            id: id.to_owned(),
+            arm,
+            scene,
+            object,
+            object_spec: Some(spec),
+            object_to_world,
+        })
     }
 
     /// Number of arms (1 or 2).

@@ -16,7 +16,9 @@ pub fn curated_scenes(arm: ArmKind, robot: &str) -> Result<Vec<EvalScene>, EvalE
     };
     let list = builtin::curated(arms, robot);
     if list.is_empty() {
-        return Err(EvalError::Input(format!("--robot `{robot}`: no curated scenes (known robots: panda, ur5e)")));
+        return Err(EvalError::Input(format!(
+            "--robot `{robot}`: no curated scenes (known robots: panda, ur5e)"
+        )));
     }
     list.iter()
         .map(|c| {
@@ -36,9 +38,21 @@ mod tests {
             let s = curated_scenes(arm, "ur5e").unwrap();
             assert_eq!(s.len(), 4);
             for c in &s {
-                assert!(c.scene.robots().iter().all(|r| r.source == crate::scene::RobotSource::Model("ur5e".into())), "{}", c.id);
+                assert!(
+                    c.scene
+                        .robots()
+                        .iter()
+                        .all(|r| r.source == crate::scene::RobotSource::Model("ur5e".into())),
+                    "{}",
+                    c.id
+                );
             }
         }
-        assert!(curated_scenes(ArmKind::Single, "kuka").unwrap_err().to_string().contains("kuka"));
+        assert!(
+            curated_scenes(ArmKind::Single, "kuka")
+                .unwrap_err()
+                .to_string()
+                .contains("kuka")
+        );
     }
 }

@@ -25,7 +25,12 @@ pub fn outcome_distance(a: &GraspOutcome, b: &GraspOutcome, rho: f64) -> Option<
     if a.poses.is_empty() || a.poses.len() != b.poses.len() {
         return None;
     }
-    let sum: f64 = a.poses.iter().zip(&b.poses).map(|(p, q)| pose_distance(p, q, rho)).sum();
+    let sum: f64 = a
+        .poses
+        .iter()
+        .zip(&b.poses)
+        .map(|(p, q)| pose_distance(p, q, rho))
+        .sum();
     Some(sum / a.poses.len() as f64)
 }
 
@@ -49,7 +54,10 @@ pub fn mean_pairwise_distance(outcomes: &[GraspOutcome], rho: f64) -> Option<f64
 pub fn distinct_modes(outcomes: &[GraspOutcome], rho: f64, threshold: f64) -> usize {
     let mut leaders: Vec<&GraspOutcome> = Vec::new();
     for o in outcomes.iter().filter(|o| !o.poses.is_empty()) {
-        if !leaders.iter().any(|l| outcome_distance(l, o, rho).is_some_and(|d| d <= threshold)) {
+        if !leaders
+            .iter()
+            .any(|l| outcome_distance(l, o, rho).is_some_and(|d| d <= threshold))
+        {
             leaders.push(o);
         }
     }
@@ -74,8 +82,16 @@ mod tests {
 
     #[test]
     fn distances_and_modes_on_a_known_layout() {
-        let v = vec![at(0.0, 0.0), at(0.01, 0.0), at(1.0, 0.0), at(1.0, std::f64::consts::PI)];
-        assert!((pose_distance(&v[2].poses[0], &v[3].poses[0], 0.1) - 0.1 * std::f64::consts::PI).abs() < 1e-12);
+        let v = vec![
+            at(0.0, 0.0),
+            at(0.01, 0.0),
+            at(1.0, 0.0),
+            at(1.0, std::f64::consts::PI),
+        ];
+        assert!(
+            (pose_distance(&v[2].poses[0], &v[3].poses[0], 0.1) - 0.1 * std::f64::consts::PI).abs()
+                < 1e-12
+        );
         // Pairs: 0.01, 1, 1+0.1π, 0.99, 0.99+0.1π, 0.1π → mean.
         let pi = 0.1 * std::f64::consts::PI;
         let expect = (0.01 + 1.0 + (1.0 + pi) + 0.99 + (0.99 + pi) + pi) / 6.0;

@@ -33,7 +33,10 @@ pub enum EvalError {
 
 /// Wraps an I/O error with its path.
 pub(crate) fn io_err(path: &std::path::Path) -> impl Fn(std::io::Error) -> EvalError + '_ {
-    move |e| EvalError::Io { path: path.to_path_buf(), message: e.to_string() }
+    move |e| EvalError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// Writes `bytes` to `path` atomically: a sibling temporary file, then a rename, so a reader

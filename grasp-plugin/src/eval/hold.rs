@@ -22,17 +22,28 @@ pub struct HoldOracle {
 impl HoldOracle {
     /// Prepares the scene's object (its mesh, mass and centre of mass) for `gripper`.
     pub fn new(case: &EvalScene, gripper: Gripper, config: HoldConfig) -> Result<Self, EvalError> {
-        config.validate().map_err(|e| EvalError::Input(format!("hold config: {e}")))?;
+        config
+            .validate()
+            .map_err(|e| EvalError::Input(format!("hold config: {e}")))?;
         let o = &case.object;
-        let body = HoldObject::from_mesh(o.mesh(), MeshMode::Auto, o.mass(), Some(o.center_of_mass()))
-            .map_err(|e| EvalError::Input(format!("scene {}: hold object: {e}", case.id)))?;
-        Ok(HoldOracle { body, world_to_object: case.object_to_world.inverse(), gripper, config })
+        let body =
+            HoldObject::from_mesh(o.mesh(), MeshMode::Auto, o.mass(), Some(o.center_of_mass()))
+                .map_err(|e| EvalError::Input(format!("scene {}: hold object: {e}", case.id)))?;
+        Ok(HoldOracle {
+            body,
+            world_to_object: case.object_to_world.inverse(),
+            gripper,
+            config,
+        })
     }
 
     /// Hold results of single-arm grasps given as gripper poses in the world. A grasp whose
     /// simulation cannot be set up (a non-finite pose) fails, as in the dataset labeller.
     pub fn hold_single(&self, world_poses: &[Isometry3<f64>]) -> Vec<bool> {
-        let local: Vec<_> = world_poses.iter().map(|p| self.world_to_object * p).collect();
+        let local: Vec<_> = world_poses
+            .iter()
+            .map(|p| self.world_to_object * p)
+            .collect();
         hold_test_batch(&self.body, &self.gripper, &local, &self.config)
             .into_iter()
             .map(|r| r.is_ok_and(|h| h.success))
@@ -45,9 +56,14 @@ impl HoldOracle {
             .iter()
             .map(|[a, b]| [self.world_to_object * a, self.world_to_object * b])
             .collect();
-        hold_test_batch_dual(&self.body, [&self.gripper, &self.gripper], &local, &self.config)
-            .into_iter()
-            .map(|r| r.is_ok_and(|h| h.success))
-            .collect()
+        hold_test_batch_dual(
+            &self.body,
+            [&self.gripper, &self.gripper],
+            &local,
+            &self.config,
+        )
+        .into_iter()
+        .map(|r| r.is_ok_and(|h| h.success))
+        .collect()
     }
 }

@@ -30,10 +30,14 @@ use super::error::{EvalError, io_err, write_atomic};
 use super::sampler::{SamplerConfig, SceneEvaluator, candidates};
 use crate::data::antipodal::{AntipodalConfig, SolidObject, sample_grasps};
 use crate::data::pipeline::ArmKind;
-use crate::object::{DEFAULT_DENSITY, Object, ObjectSpec, SampleOptions, random_dual_arm, random_single_arm};
-use crate::robot::Gripper;
+use crate::object::{
+    DEFAULT_DENSITY, Object, ObjectSpec, SampleOptions, random_dual_arm, random_single_arm,
+};
 use crate::reward::EvaluatorOptions;
-use crate::scene::{ObjectSpec as SceneObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, Scene, SceneFile, ShapeSpec};
+use crate::robot::Gripper;
+use crate::scene::{
+    ObjectSpec as SceneObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, Scene, SceneFile, ShapeSpec,
+};
 
 /// Domain tag of the evaluation object stream (ASCII "s2g-eval").
 pub const EVAL_OBJECT_STREAM: u64 = 0x7332_672d_6576_616c;
@@ -50,7 +54,9 @@ fn mix(mut z: u64) -> u64 {
 
 /// A seed for `parts` within the stream `tag` of run `seed`.
 pub fn stream_seed(seed: u64, tag: u64, parts: &[u64]) -> u64 {
-    parts.iter().fold(mix(seed ^ tag), |acc, &p| mix(acc ^ mix(p)))
+    parts
+        .iter()
+        .fold(mix(seed ^ tag), |acc, &p| mix(acc ^ mix(p)))
 }
 
 /// Settings of a large-scale scene set.
@@ -92,7 +98,9 @@ impl LargeScaleConfig {
 
     /// Every scene slot `(object, scene)`, in canonical order (object-major).
     pub fn slots(&self) -> Vec<(usize, usize)> {
-        (0..self.objects).flat_map(|o| (0..self.scenes_per_object).map(move |s| (o, s))).collect()
+        (0..self.objects)
+            .flat_map(|o| (0..self.scenes_per_object).map(move |s| (o, s)))
+            .collect()
     }
 }
 
@@ -128,24 +136,49 @@ const OBJECT_REDRAWS: u64 = 32;
 /// Robotiq 2F-85 has the wider stroke, so what passes here is graspable by both.
 pub fn object_spec(config: &LargeScaleConfig, index: usize) -> ObjectSpec {
     let draw = |k: u64| {
-        let parts: &[u64] = if k == 0 { &[index as u64] } else { &[index as u64, k] };
+        let parts: &[u64] = if k == 0 {
+            &[index as u64]
+        } else {
+            &[index as u64, k]
+        };
         let mut rng = StdRng::seed_from_u64(stream_seed(config.seed, EVAL_OBJECT_STREAM, parts));
         match config.arm {
             ArmKind::Single => random_single_arm(None, &mut rng),
             ArmKind::Dual => random_dual_arm(None, &mut rng),
         }
     };
-    (0..OBJECT_REDRAWS).map(draw).find(|spec| graspable(spec, config.seed)).unwrap_or_else(|| draw(0))
+    (0..OBJECT_REDRAWS)
+        .map(draw)
+        .find(|spec| graspable(spec, config.seed))
+        .unwrap_or_else(|| draw(0))
 }
 
 /// Whether a quick antipodal sample finds any grasp on `spec` for the Franka Hand.
 fn graspable(spec: &ObjectSpec, seed: u64) -> bool {
-    let Ok(object) = Object::from_spec(spec, DEFAULT_DENSITY) else { return false };
-    let Ok(solid) = SolidObject::new(object.mesh()) else { return false };
+    let Ok(object) = Object::from_spec(spec, DEFAULT_DENSITY) else {
+        return false;
+    };
+    let Ok(solid) = SolidObject::new(object.mesh()) else {
+        return false;
+    };
     let mut rng = StdRng::seed_from_u64(seed);
-    let Ok(cloud) = object.sample_surface(&SampleOptions::new(300), &mut rng) else { return false };
-    let surface: Vec<_> = cloud.points().iter().copied().zip(cloud.normals().unwrap_or(&[]).iter().copied()).collect();
-    !sample_grasps(&solid, &surface, &Gripper::franka_hand(), &AntipodalConfig::default(), &mut rng).is_empty()
+    let Ok(cloud) = object.sample_surface(&SampleOptions::new(300), &mut rng) else {
+        return false;
+    };
+    let surface: Vec<_> = cloud
+        .points()
+        .iter()
+        .copied()
+        .zip(cloud.normals().unwrap_or(&[]).iter().copied())
+        .collect();
+    !sample_grasps(
+        &solid,
+        &surface,
+        &Gripper::franka_hand(),
+        &AntipodalConfig::default(),
+        &mut rng,
+    )
+    .is_empty()
 }
 
 /// Object id (mesh file stem) of object `index`.
@@ -155,36 +188,67 @@ pub fn object_id(config: &LargeScaleConfig, index: usize) -> String {
 
 /// The scene-file shape of object `index`: the procedural spec itself.
 pub fn object_shape(config: &LargeScaleConfig, index: usize) -> ShapeSpec {
-    ShapeSpec::Procedural { object: object_spec(config, index) }
+    ShapeSpec::Procedural {
+        object: object_spec(config, index),
+    }
 }
 
 fn yaw_pose(xyz: [f64; 3], yaw: f64) -> PoseSpec {
-    PoseSpec { xyz, rpy: Some([0.0, 0.0, yaw]), quat_xyzw: None }
+    PoseSpec {
+        xyz,
+        rpy: Some([0.0, 0.0, yaw]),
+        quat_xyzw: None,
+    }
 }
 
 fn wall(name: &str, axis: Vector3<f64>, distance: f64, height: f64) -> ObstacleSpec {
     const THICK: f64 = 0.04;
     const LENGTH: f64 = 3.0;
     let c = axis * (distance + 0.5 * THICK);
-    let size = if axis.x.abs() > 0.5 { [THICK, LENGTH, height] } else { [LENGTH, THICK, height] };
+    let size = if axis.x.abs() > 0.5 {
+        [THICK, LENGTH, height]
+    } else {
+        [LENGTH, THICK, height]
+    };
     ObstacleSpec {
         name: name.into(),
         pose: PoseSpec::from_xyz([c.x, c.y, 0.5 * height]),
-        shape: ShapeSpec::Box { size: Some(size), half_extents: None },
+        shape: ShapeSpec::Box {
+            size: Some(size),
+            half_extents: None,
+        },
     }
 }
 
 /// Draws one scene layout (not yet checked for feasibility) around `object`.
-pub fn draw_layout(config: &LargeScaleConfig, index: usize, object: &Object, rng: &mut StdRng) -> SceneFile {
+pub fn draw_layout(
+    config: &LargeScaleConfig,
+    index: usize,
+    object: &Object,
+    rng: &mut StdRng,
+) -> SceneFile {
     let dual = config.arm == ArmKind::Dual;
     let (lo, hi) = object.aabb();
     // Horizontal radius of the object about its axis, whatever its yaw.
-    let r_obj = [lo.x, hi.x, lo.y, hi.y].iter().fold(0.0_f64, |m, v| m.max(v.abs())) * std::f64::consts::SQRT_2;
+    let r_obj = [lo.x, hi.x, lo.y, hi.y]
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+        * std::f64::consts::SQRT_2;
     let on_table = rng.random_bool(0.5);
     let (table_h, table_half) = if on_table {
-        let h = if dual { rng.random_range(0.3..0.6) } else { rng.random_range(0.3..0.75) };
+        let h = if dual {
+            rng.random_range(0.3..0.6)
+        } else {
+            rng.random_range(0.3..0.75)
+        };
         let m = r_obj / std::f64::consts::SQRT_2;
-        (h, [m + rng.random_range(0.05..0.25), m + rng.random_range(0.05..0.25)])
+        (
+            h,
+            [
+                m + rng.random_range(0.05..0.25),
+                m + rng.random_range(0.05..0.25),
+            ],
+        )
     } else {
         (0.0, [0.0, 0.0])
     };
@@ -198,24 +262,43 @@ pub fn draw_layout(config: &LargeScaleConfig, index: usize, object: &Object, rng
         obstacles.push(ObstacleSpec {
             name: "table".into(),
             pose: PoseSpec::from_xyz([0.0, 0.0, table_h - 0.02]),
-            shape: ShapeSpec::Box { size: Some([2.0 * table_half[0], 2.0 * table_half[1], 0.04]), half_extents: None },
+            shape: ShapeSpec::Box {
+                size: Some([2.0 * table_half[0], 2.0 * table_half[1], 0.04]),
+                half_extents: None,
+            },
         });
     }
     // Bases: outside the object and the table by a base radius, heading toward the object ±20°.
     let phi0 = rng.random_range(0.0..std::f64::consts::TAU);
-    let bearings = if dual { vec![phi0, phi0 + std::f64::consts::PI + rng.random_range(-0.5..0.5)] } else { vec![phi0] };
+    let bearings = if dual {
+        vec![
+            phi0,
+            phi0 + std::f64::consts::PI + rng.random_range(-0.5..0.5),
+        ]
+    } else {
+        vec![phi0]
+    };
     let names: &[&str] = if dual { &["left", "right"] } else { &["arm"] };
     let mut robots = Vec::new();
     let mut bases = Vec::new();
     for (k, phi) in bearings.iter().enumerate() {
         let (c, s) = (phi.cos(), phi.sin());
-        let exit = if on_table { (table_half[0] / c.abs().max(1e-9)).min(table_half[1] / s.abs().max(1e-9)) } else { 0.0 };
+        let exit = if on_table {
+            (table_half[0] / c.abs().max(1e-9)).min(table_half[1] / s.abs().max(1e-9))
+        } else {
+            0.0
+        };
         let r_min = (r_obj + 0.15).max(exit + 0.12).max(0.3);
         let r = r_min + rng.random_range(0.0..0.35);
         let xy = [r * c, r * s];
         let heading = phi + std::f64::consts::PI + rng.random_range(-0.35..0.35);
         bases.push(Vector3::new(xy[0], xy[1], 0.0));
-        robots.push(RobotSpec { name: names[k].into(), model: Some(config.robot.clone()), urdf: None, base: yaw_pose([xy[0], xy[1], 0.0], heading) });
+        robots.push(RobotSpec {
+            name: names[k].into(),
+            model: Some(config.robot.clone()),
+            urdf: None,
+            base: yaw_pose([xy[0], xy[1], 0.0], heading),
+        });
     }
     // Walls beyond the object, the table and every base, so none stands between them.
     let height = if dual { 1.5 } else { 1.2 };
@@ -228,7 +311,10 @@ pub fn draw_layout(config: &LargeScaleConfig, index: usize, object: &Object, rng
         if !rng.random_bool(0.5) {
             continue;
         }
-        let base_extent = bases.iter().map(|b| b.dot(&axis) + 0.15).fold(f64::NEG_INFINITY, f64::max);
+        let base_extent = bases
+            .iter()
+            .map(|b| b.dot(&axis) + 0.15)
+            .fold(f64::NEG_INFINITY, f64::max);
         let lower = (r_obj + 0.05).max(table_extent + 0.02).max(base_extent);
         obstacles.push(wall(name, axis, lower + rng.random_range(0.0..0.5), height));
     }
@@ -249,23 +335,52 @@ pub fn draw_layout(config: &LargeScaleConfig, index: usize, object: &Object, rng
 
 /// Compiles a scene file; `dir` resolves relative file references (there are none in
 /// generated scenes).
-pub fn load_case(id: &str, arm: ArmKind, file: &SceneFile, object: &Object, spec: Option<&ObjectSpec>, dir: &Path) -> Result<EvalScene, EvalError> {
-    let scene = Scene::from_spec(file.clone(), id, Some(dir)).map_err(|e| EvalError::Scene(e.to_string()))?;
+pub fn load_case(
+    id: &str,
+    arm: ArmKind,
+    file: &SceneFile,
+    object: &Object,
+    spec: Option<&ObjectSpec>,
+    dir: &Path,
+) -> Result<EvalScene, EvalError> {
+    let scene = Scene::from_spec(file.clone(), id, Some(dir))
+        .map_err(|e| EvalError::Scene(e.to_string()))?;
     let object_to_world = scene.object().pose;
-    Ok(EvalScene { id: id.to_owned(), arm, scene, object: object.clone(), object_spec: spec.cloned(), object_to_world })
+    Ok(EvalScene {
+        id: id.to_owned(),
+        arm,
+        scene,
+        object: object.clone(),
+        object_spec: spec.cloned(),
+        object_to_world,
+    })
 }
 
 /// Counts executable candidates, evaluating in chunks and stopping at the first chunk with one
 /// (the check needs existence, not the count). Returns (executable, evaluated).
-fn feasibility(case: &EvalScene, config: &LargeScaleConfig, seed: u64) -> Result<(usize, usize), EvalError> {
-    let options = EvaluatorOptions { seed, ..EvaluatorOptions::default() };
+fn feasibility(
+    case: &EvalScene,
+    config: &LargeScaleConfig,
+    seed: u64,
+) -> Result<(usize, usize), EvalError> {
+    let options = EvaluatorOptions {
+        seed,
+        ..EvaluatorOptions::default()
+    };
     let evaluator = SceneEvaluator::new(case, &options)?;
-    let gripper = evaluator.gripper().cloned().ok_or_else(|| EvalError::Scene(format!("scene {}: robot has no gripper", case.id)))?;
+    let gripper = evaluator
+        .gripper()
+        .cloned()
+        .ok_or_else(|| EvalError::Scene(format!("scene {}: robot has no gripper", case.id)))?;
     let cands = candidates(case, &gripper, &config.sampler, seed)?;
     let mut evaluated = 0;
     for chunk in cands.chunks(256) {
         evaluated += chunk.len();
-        let ok = evaluator.outcomes(chunk).iter().filter(|o| o.constraint_satisfying()).count();
+        let ok = evaluator
+            .outcomes(chunk)
+            .iter()
+            .filter(|o| o.constraint_satisfying())
+            .count();
         if ok > 0 {
             return Ok((ok, evaluated));
         }
@@ -275,21 +390,46 @@ fn feasibility(case: &EvalScene, config: &LargeScaleConfig, seed: u64) -> Result
 
 /// Generates one scene slot: draws until a feasible layout or `max_attempts`. `None` if no
 /// attempt was feasible.
-pub fn generate_slot(config: &LargeScaleConfig, object: usize, scene: usize, dir: &Path) -> Result<Option<(LargeScaleScene, EvalScene)>, EvalError> {
+pub fn generate_slot(
+    config: &LargeScaleConfig,
+    object: usize,
+    scene: usize,
+    dir: &Path,
+) -> Result<Option<(LargeScaleScene, EvalScene)>, EvalError> {
     let spec = object_spec(config, object);
-    let solid = Object::from_spec(&spec, DEFAULT_DENSITY).map_err(|e| EvalError::Scene(format!("object {object}: {e}")))?;
+    let solid = Object::from_spec(&spec, DEFAULT_DENSITY)
+        .map_err(|e| EvalError::Scene(format!("object {object}: {e}")))?;
     let id = format!("{}_s{scene:03}", object_id(config, object));
     for attempt in 0..config.max_attempts {
-        let seed = stream_seed(config.seed, EVAL_SCENE_STREAM, &[object as u64, scene as u64, attempt as u64]);
+        let seed = stream_seed(
+            config.seed,
+            EVAL_SCENE_STREAM,
+            &[object as u64, scene as u64, attempt as u64],
+        );
         let mut rng = StdRng::seed_from_u64(seed);
         let mut file = draw_layout(config, object, &solid, &mut rng);
         file.name = Some(id.clone());
-        file.description = Some(format!("large-scale {} scene: object {object}, scene {scene}, attempt {attempt}, run seed {}", config.arm.name(), config.seed));
+        file.description = Some(format!(
+            "large-scale {} scene: object {object}, scene {scene}, attempt {attempt}, run seed {}",
+            config.arm.name(),
+            config.seed
+        ));
         // A layout whose object touches a wall is invalid, not infeasible: draw again.
-        let Ok(case) = load_case(&id, config.arm, &file, &solid, Some(&spec), dir) else { continue };
+        let Ok(case) = load_case(&id, config.arm, &file, &solid, Some(&spec), dir) else {
+            continue;
+        };
         let (executable, evaluated) = feasibility(&case, config, seed)?;
         if executable > 0 {
-            let kept = LargeScaleScene { id: id.clone(), object, scene, attempt, object_spec: spec.clone(), file, executable, candidates: evaluated };
+            let kept = LargeScaleScene {
+                id: id.clone(),
+                object,
+                scene,
+                attempt,
+                object_spec: spec.clone(),
+                file,
+                executable,
+                candidates: evaluated,
+            };
             return Ok(Some((kept, case)));
         }
     }
@@ -299,17 +439,26 @@ pub fn generate_slot(config: &LargeScaleConfig, object: usize, scene: usize, dir
 /// Generates the kept scenes of `slots` (all of [`LargeScaleConfig::slots`] or a shard of them)
 /// in parallel, writes `<dir>/<id>.toml` for each, and returns them in slot order. Slots where no
 /// attempt was feasible are returned in the second list as `(object, scene)`.
-pub fn generate(config: &LargeScaleConfig, slots: &[(usize, usize)], dir: &Path) -> Result<(Vec<(LargeScaleScene, EvalScene)>, Vec<(usize, usize)>), EvalError> {
+pub fn generate(
+    config: &LargeScaleConfig,
+    slots: &[(usize, usize)],
+    dir: &Path,
+) -> Result<(Vec<(LargeScaleScene, EvalScene)>, Vec<(usize, usize)>), EvalError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let results: Vec<Result<Option<(LargeScaleScene, EvalScene)>, EvalError>> =
-        slots.par_iter().map(|&(o, s)| generate_slot(config, o, s, dir)).collect();
+    let results: Vec<Result<Option<(LargeScaleScene, EvalScene)>, EvalError>> = slots
+        .par_iter()
+        .map(|&(o, s)| generate_slot(config, o, s, dir))
+        .collect();
     let mut kept = Vec::new();
     let mut dropped = Vec::new();
     for (r, slot) in results.into_iter().zip(slots) {
         match r? {
             Some((scene, case)) => {
                 let path = dir.join(format!("{}.toml", scene.id));
-                let text = scene.file.to_toml_string().map_err(|e| EvalError::Scene(e.to_string()))?;
+                let text = scene
+                    .file
+                    .to_toml_string()
+                    .map_err(|e| EvalError::Scene(e.to_string()))?;
                 write_atomic(&path, text.as_bytes())?;
                 kept.push((scene, case));
             }
@@ -333,7 +482,10 @@ mod tests {
             objects: 2,
             scenes_per_object: 2,
             max_attempts: 6,
-            sampler: SamplerConfig { surface_points: 120, ..SamplerConfig::default() },
+            sampler: SamplerConfig {
+                surface_points: 120,
+                ..SamplerConfig::default()
+            },
             ..LargeScaleConfig::paper(arm, 5)
         }
     }
@@ -356,7 +508,10 @@ mod tests {
         };
         let training: Vec<ObjectSpec> = (0..200).map(train).collect();
         for i in 0..c.objects {
-            assert!(!training.contains(&object_spec(&c, i)), "object {i} is a training object");
+            assert!(
+                !training.contains(&object_spec(&c, i)),
+                "object {i} is a training object"
+            );
         }
     }
 
@@ -373,7 +528,11 @@ mod tests {
             let f = SceneFile::load(&path).unwrap();
             assert_eq!(&f, &s.file);
             let reloaded = load_case(&s.id, c.arm, &f, &case.object, None, &d1).unwrap();
-            let seed = stream_seed(c.seed, EVAL_SCENE_STREAM, &[s.object as u64, s.scene as u64, s.attempt as u64]);
+            let seed = stream_seed(
+                c.seed,
+                EVAL_SCENE_STREAM,
+                &[s.object as u64, s.scene as u64, s.attempt as u64],
+            );
             let (ok, _) = feasibility(&reloaded, &c, seed).unwrap();
             assert!(ok > 0, "{} as written has no executable grasp", s.id);
             assert!(s.file.robots.len() == 1 && s.file.obstacles.len() <= 6);
@@ -392,7 +551,11 @@ mod tests {
 
     #[test]
     fn dual_arm_scenes_have_two_bases_facing_the_object() {
-        let c = LargeScaleConfig { objects: 1, scenes_per_object: 1, ..tiny(ArmKind::Dual) };
+        let c = LargeScaleConfig {
+            objects: 1,
+            scenes_per_object: 1,
+            ..tiny(ArmKind::Dual)
+        };
         let spec = object_spec(&c, 0);
         let solid = Object::from_spec(&spec, DEFAULT_DENSITY).unwrap();
         for k in 0..20 {
@@ -403,7 +566,10 @@ mod tests {
                 let forward = b.rotation * Vector3::x();
                 let to_object = -b.translation.vector.normalize();
                 // ±20° of heading noise: cos(20°) ≈ 0.94.
-                assert!(forward.dot(&to_object) > 0.93, "robot {r} of draw {k} faces away");
+                assert!(
+                    forward.dot(&to_object) > 0.93,
+                    "robot {r} of draw {k} faces away"
+                );
             }
         }
     }

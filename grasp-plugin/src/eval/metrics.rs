@@ -82,7 +82,10 @@ impl Mean {
             sum += v;
             defined += 1;
         }
-        Mean { value: (defined > 0).then(|| sum / defined as f64), defined }
+        Mean {
+            value: (defined > 0).then(|| sum / defined as f64),
+            defined,
+        }
     }
 }
 
@@ -132,10 +135,19 @@ mod tests {
     use super::super::outcome::CollisionFlags;
     use super::*;
 
-    fn g(reachable: bool, coll: bool, quality: f64, feasibility: f64, hold: Option<bool>) -> GraspOutcome {
+    fn g(
+        reachable: bool,
+        coll: bool,
+        quality: f64,
+        feasibility: f64,
+        hold: Option<bool>,
+    ) -> GraspOutcome {
         GraspOutcome {
             reachable,
-            collisions: CollisionFlags { env: coll, ..Default::default() },
+            collisions: CollisionFlags {
+                env: coll,
+                ..Default::default()
+            },
             quality,
             feasibility,
             hold,
@@ -152,7 +164,13 @@ mod tests {
             let cs = i % 3 != 0; // 0, 3, 6, 9 fail: 8 of 12 satisfy
             let reachable = i != 0 && i != 3; // 0, 3 unreachable (and in collision below)
             let coll = !cs;
-            v.push(g(reachable, coll, i as f64, 10.0 * i as f64, Some(i % 2 == 0)));
+            v.push(g(
+                reachable,
+                coll,
+                i as f64,
+                10.0 * i as f64,
+                Some(i % 2 == 0),
+            ));
         }
         let m = scene_metrics(&v, "t").unwrap();
         assert_eq!(m.count, 12);
@@ -186,7 +204,10 @@ mod tests {
     #[test]
     fn single_constant_and_empty_lists() {
         let one = scene_metrics(&[g(true, false, 3.0, -2.0, Some(true))], "t").unwrap();
-        assert_eq!((one.cs_at_10, one.cs_at_all, one.sr_hold_cs_at_10), (Some(1.0), Some(1.0), Some(1.0)));
+        assert_eq!(
+            (one.cs_at_10, one.cs_at_all, one.sr_hold_cs_at_10),
+            (Some(1.0), Some(1.0), Some(1.0))
+        );
         // Constant scores: one tied group; CS@10 is the expectation over random order = CS@all.
         let v: Vec<_> = (0..20).map(|i| g(true, i < 5, 1.0, 1.0, None)).collect();
         let m = scene_metrics(&v, "t").unwrap();
@@ -202,7 +223,10 @@ mod tests {
     #[test]
     fn hold_only_needed_for_constraint_satisfying_grasps() {
         // The failing grasp was not hold-tested; SR_hold+CS is still defined, SR_hold is not.
-        let v = vec![g(true, false, 1.0, 1.0, Some(true)), g(false, true, 0.0, 0.0, None)];
+        let v = vec![
+            g(true, false, 1.0, 1.0, Some(true)),
+            g(false, true, 0.0, 0.0, None),
+        ];
         let m = scene_metrics(&v, "t").unwrap();
         assert_eq!(m.sr_hold, None);
         assert_eq!(m.sr_hold_cs_at_all, Some(0.5));
@@ -210,8 +234,15 @@ mod tests {
 
     #[test]
     fn non_finite_score_is_a_clear_error() {
-        let e = scene_metrics(&[g(true, false, f64::NAN, 0.0, None)], "scene s1 / method m").unwrap_err();
-        assert_eq!(e.to_string(), "scene s1 / method m: grasps[0].quality must be finite, got NaN");
+        let e = scene_metrics(
+            &[g(true, false, f64::NAN, 0.0, None)],
+            "scene s1 / method m",
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "scene s1 / method m: grasps[0].quality must be finite, got NaN"
+        );
     }
 
     #[test]
@@ -220,7 +251,19 @@ mod tests {
         let b = scene_metrics(&[], "b").unwrap();
         let mm = MeanMetrics::of(&[&a, &b]);
         assert_eq!(mm.scenes, 2);
-        assert_eq!(mm.reach, Mean { value: Some(1.0), defined: 1 });
-        assert_eq!(mm.count, Mean { value: Some(0.5), defined: 2 });
+        assert_eq!(
+            mm.reach,
+            Mean {
+                value: Some(1.0),
+                defined: 1
+            }
+        );
+        assert_eq!(
+            mm.count,
+            Mean {
+                value: Some(0.5),
+                defined: 2
+            }
+        );
     }
 }

@@ -27,8 +27,9 @@ use crate::data::training_set::LoadedObject;
 use crate::physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use crate::prior::graspgen::ConditionedEpsNet;
 use crate::prior::{
-    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise, EmpiricalScore, EpsNet,
-    GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError, inference_device,
+    DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise,
+    EmpiricalScore, EpsNet, GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError,
+    inference_device,
 };
 use crate::robot::Gripper;
 
@@ -116,31 +117,61 @@ pub fn single_arm_quality(
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
         let prior = GraspGenPrior::new(net, config, &o.grasps.cloud)?;
-        let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng =
+            StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let drawn = prior.sample(samples, &mut rng);
         let body = hold_body(o);
         let count_held = |drawn: &[SE3]| {
-            let poses: Vec<Isometry3<f64>> = drawn.iter().take(hold_samples).map(SE3::to_isometry).collect();
+            let poses: Vec<Isometry3<f64>> = drawn
+                .iter()
+                .take(hold_samples)
+                .map(SE3::to_isometry)
+                .collect();
             match &body {
-                Some(b) => hold_test_batch(b, gripper, &poses, &hold).into_iter().filter(|r| r.as_ref().is_ok_and(|h| h.success)).count(),
+                Some(b) => hold_test_batch(b, gripper, &poses, &hold)
+                    .into_iter()
+                    .filter(|r| r.as_ref().is_ok_and(|h| h.success))
+                    .count(),
                 None => 0,
             }
         };
         let poses = drawn.len().min(hold_samples);
         let passed = count_held(&drawn);
-        let gt: Vec<SE3> = o.grasps.grasps.iter().zip(&o.grasps.labels).filter(|(_, l)| **l).map(|(g, _)| *g).collect();
+        let gt: Vec<SE3> = o
+            .grasps
+            .grasps
+            .iter()
+            .zip(&o.grasps.labels)
+            .filter(|(_, l)| **l)
+            .map(|(g, _)| *g)
+            .collect();
         if let Some(oracle) = EmpiricalNoise::new(&gt, prior.frame(), prior.schedule().clone()) {
-            let network = ConditionedEpsNet::new(net.valid().no_grad(), config, *prior.frame(), &o.grasps.cloud, &inference_device())?;
-            let last_step = LevelSwitch { high: network, low: oracle.clone(), level: 1 };
+            let network = ConditionedEpsNet::new(
+                net.valid().no_grad(),
+                config,
+                *prior.frame(),
+                &o.grasps.cloud,
+                &inference_device(),
+            )?;
+            let last_step = LevelSwitch {
+                high: network,
+                low: oracle.clone(),
+                level: 1,
+            };
             // The same sampler as the network's, fit steps included, with the exact ε.
             let oracle =
-                GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame()).with_fit_steps(prior.fit_steps());
+                GraspGenPrior::with_predictor(oracle, prior.schedule().clone(), *prior.frame())
+                    .with_fit_steps(prior.fit_steps());
             oracle_held += count_held(&oracle.sample(hold_samples.min(samples), &mut rng));
-            let last_step = GraspGenPrior::with_predictor(last_step, prior.schedule().clone(), *prior.frame())
-                .with_fit_steps(prior.fit_steps());
+            let last_step =
+                GraspGenPrior::with_predictor(last_step, prior.schedule().clone(), *prior.frame())
+                    .with_fit_steps(prior.fit_steps());
             last_step_held += count_held(&last_step.sample(hold_samples.min(samples), &mut rng));
         }
-        let hit = gt.iter().filter(|g| drawn.iter().any(|s| grasps_match(g, s))).count();
+        let hit = gt
+            .iter()
+            .filter(|g| drawn.iter().any(|s| grasps_match(g, s)))
+            .count();
         rates.add(passed, poses, !gt.is_empty());
         covered += hit;
         positives += gt.len();
@@ -203,11 +234,15 @@ pub fn dual_arm_quality(
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
         let prior = DagDiffPrior::new(net, config, &o.grasps.cloud)?;
-        let mut rng = StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng =
+            StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let pairs = prior.sample(samples, &mut rng);
         let body = hold_body(o);
         let holds = |pairs: &[[SE3; 2]]| -> Vec<bool> {
-            let isos: Vec<[Isometry3<f64>; 2]> = pairs.iter().map(|[a, b]| [a.to_isometry(), b.to_isometry()]).collect();
+            let isos: Vec<[Isometry3<f64>; 2]> = pairs
+                .iter()
+                .map(|[a, b]| [a.to_isometry(), b.to_isometry()])
+                .collect();
             match &body {
                 Some(b) => hold_test_batch_dual(b, [gripper, gripper], &isos, &hold)
                     .into_iter()
@@ -216,10 +251,18 @@ pub fn dual_arm_quality(
                 None => vec![false; pairs.len()],
             }
         };
-        let holding: Vec<[SE3; 2]> = pairs.iter().zip(holds(&pairs)).filter(|(_, h)| *h).map(|(p, _)| *p).collect();
+        let holding: Vec<[SE3; 2]> = pairs
+            .iter()
+            .zip(holds(&pairs))
+            .filter(|(_, h)| *h)
+            .map(|(p, _)| *p)
+            .collect();
         if let Some(oracle) = EmpiricalScore::new(&o.grasps.pairs, *prior.frame()) {
             let oracle = DagDiffPrior::with_predictor(oracle, config, *prior.frame())?;
-            oracle_held += holds(&oracle.sample(samples, &mut rng)).into_iter().filter(|h| *h).count();
+            oracle_held += holds(&oracle.sample(samples, &mut rng))
+                .into_iter()
+                .filter(|h| *h)
+                .count();
         }
         let modes = count_pair_modes(&pairs, 0.05);
         let ways = count_pair_modes(&holding, 0.0);
@@ -235,14 +278,28 @@ pub fn dual_arm_quality(
         hold_rate: ratio(rates.held, rates.tested),
         hold_rate_all_objects: ratio(rates.held_all, rates.tested_all),
         oracle_hold_rate: ratio(oracle_held, rates.tested),
-        mean_modes: if objects.is_empty() { 0.0 } else { modes_sum as f64 / objects.len() as f64 },
-        mean_holding_modes: if objects.is_empty() { 0.0 } else { ways_sum as f64 / objects.len() as f64 },
+        mean_modes: if objects.is_empty() {
+            0.0
+        } else {
+            modes_sum as f64 / objects.len() as f64
+        },
+        mean_holding_modes: if objects.is_empty() {
+            0.0
+        } else {
+            ways_sum as f64 / objects.len() as f64
+        },
         per_object,
     })
 }
 
 fn hold_body(o: &LoadedObject) -> Option<HoldObject> {
-    HoldObject::from_mesh(o.object.mesh(), MeshMode::Auto, o.object.mass(), Some(o.object.center_of_mass())).ok()
+    HoldObject::from_mesh(
+        o.object.mesh(),
+        MeshMode::Auto,
+        o.object.mass(),
+        Some(o.object.center_of_mass()),
+    )
+    .ok()
 }
 
 fn ratio(a: usize, b: usize) -> f64 {
@@ -251,7 +308,10 @@ fn ratio(a: usize, b: usize) -> f64 {
 
 /// The grasp turned half-way about its approach axis (the jaws swapped): the same physical grasp.
 pub fn half_turned(g: &SE3) -> SE3 {
-    SE3::new(g.rotation * SO3::exp(&Vector3::new(0.0, 0.0, std::f64::consts::PI)), g.translation)
+    SE3::new(
+        g.rotation * SO3::exp(&Vector3::new(0.0, 0.0, std::f64::consts::PI)),
+        g.translation,
+    )
 }
 
 /// Whether two grasps are within [`MATCH_DISTANCE`] and [`MATCH_ANGLE`], up to the jaw swap.
@@ -266,7 +326,11 @@ pub fn grasps_match(a: &SE3, b: &SE3) -> bool {
 /// ROC AUC of scores against labels: the probability that a random positive outscores a random
 /// negative (ties count half), by the rank-sum formula. 0.5 when a class is missing.
 pub fn roc_auc(scored: &[(f64, bool)]) -> f64 {
-    let mut v: Vec<(f64, bool)> = scored.iter().copied().filter(|(s, _)| s.is_finite()).collect();
+    let mut v: Vec<(f64, bool)> = scored
+        .iter()
+        .copied()
+        .filter(|(s, _)| s.is_finite())
+        .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));
     let pos = v.iter().filter(|(_, l)| *l).count() as f64;
     let neg = v.len() as f64 - pos;
@@ -297,7 +361,9 @@ pub fn count_pair_modes(pairs: &[[SE3; 2]], min_share: f64) -> usize {
         (a.translation - b.translation).norm() <= 2.5 * MATCH_DISTANCE
             && (angle(a, b) <= 1.5 * MATCH_ANGLE || angle(a, &half_turned(b)) <= 1.5 * MATCH_ANGLE)
     };
-    let same = |p: &[SE3; 2], q: &[SE3; 2]| (close(&p[0], &q[0]) && close(&p[1], &q[1])) || (close(&p[0], &q[1]) && close(&p[1], &q[0]));
+    let same = |p: &[SE3; 2], q: &[SE3; 2]| {
+        (close(&p[0], &q[0]) && close(&p[1], &q[1])) || (close(&p[0], &q[1]) && close(&p[1], &q[0]))
+    };
     let mut founders: Vec<([SE3; 2], usize)> = Vec::new();
     for p in pairs {
         match founders.iter_mut().find(|(f, _)| same(f, p)) {
@@ -314,7 +380,10 @@ mod tests {
     use super::*;
 
     fn at(x: f64, yaw: f64) -> SE3 {
-        SE3::new(SO3::exp(&Vector3::new(0.0, 0.0, yaw)), Vector3::new(x, 0.0, 0.0))
+        SE3::new(
+            SO3::exp(&Vector3::new(0.0, 0.0, yaw)),
+            Vector3::new(x, 0.0, 0.0),
+        )
     }
 
     #[test]
@@ -325,7 +394,10 @@ mod tests {
         assert_eq!(roc_auc(&inverted), 0.0);
         assert_eq!(roc_auc(&[(0.5, true), (0.5, false)]), 0.5);
         // One of the four positive–negative orderings is wrong: AUC 3/4.
-        assert_eq!(roc_auc(&[(0.9, true), (0.3, true), (0.5, false), (0.1, false)]), 0.75);
+        assert_eq!(
+            roc_auc(&[(0.9, true), (0.3, true), (0.5, false), (0.1, false)]),
+            0.75
+        );
         assert_eq!(roc_auc(&[(0.9, true)]), 0.5);
     }
 

@@ -26,7 +26,10 @@ pub fn min_max_normalise(values: &[f64]) -> Vec<f64> {
     if !(span > 0.0) {
         return vec![1.0; values.len()];
     }
-    values.iter().map(|v| ((v - lo) / span).clamp(0.0, 1.0)).collect()
+    values
+        .iter()
+        .map(|v| ((v - lo) / span).clamp(0.0, 1.0))
+        .collect()
 }
 
 /// Harmonic mean `2ab / (a + b)` of two values in `[0, 1]`, with `H(0, 0) = 0`.
@@ -51,7 +54,11 @@ impl Ranking {
     pub fn new(outcomes: &[GraspOutcome]) -> Ranking {
         let q = min_max_normalise(&outcomes.iter().map(|o| o.quality).collect::<Vec<_>>());
         let f = min_max_normalise(&outcomes.iter().map(|o| o.feasibility).collect::<Vec<_>>());
-        let scores: Vec<f64> = q.iter().zip(&f).map(|(&a, &b)| harmonic_mean(a, b)).collect();
+        let scores: Vec<f64> = q
+            .iter()
+            .zip(&f)
+            .map(|(&a, &b)| harmonic_mean(a, b))
+            .collect();
         Self::from_scores(scores)
     }
 
@@ -68,7 +75,11 @@ impl Ranking {
                 start = i;
             }
         }
-        Ranking { scores, order, groups }
+        Ranking {
+            scores,
+            order,
+            groups,
+        }
     }
 
     /// Number of ranked grasps.
@@ -144,8 +155,18 @@ mod tests {
         let all = r.top_k_fraction(100, |i| Some(good[i])).unwrap();
         assert!((all - 4.0 / 7.0).abs() < 1e-15);
         // Unknown value outside the top k does not matter; inside, it does.
-        assert!(r.top_k_fraction(1, |i| if i == 6 { None } else { Some(good[i]) }).is_some());
-        assert!(r.top_k_fraction(3, |i| if i == 3 { None } else { Some(good[i]) }).is_none());
-        assert!(Ranking::from_scores(vec![]).top_k_fraction(10, |_| Some(true)).is_none());
+        assert!(
+            r.top_k_fraction(1, |i| if i == 6 { None } else { Some(good[i]) })
+                .is_some()
+        );
+        assert!(
+            r.top_k_fraction(3, |i| if i == 3 { None } else { Some(good[i]) })
+                .is_none()
+        );
+        assert!(
+            Ranking::from_scores(vec![])
+                .top_k_fraction(10, |_| Some(true))
+                .is_none()
+        );
     }
 }

@@ -65,7 +65,13 @@ pub fn read_records(path: &Path) -> Result<Vec<Record>, EvalError> {
         match serde_json::from_str::<Record>(line) {
             Ok(r) => out.push(r),
             Err(_) if i + 1 == lines.len() && !complete => break,
-            Err(e) => return Err(EvalError::Parse { path: path.to_path_buf(), line: i + 1, message: e.to_string() }),
+            Err(e) => {
+                return Err(EvalError::Parse {
+                    path: path.to_path_buf(),
+                    line: i + 1,
+                    message: e.to_string(),
+                });
+            }
         }
     }
     Ok(out)
@@ -93,12 +99,21 @@ impl ResultsLog {
     pub fn open(dir: &Path) -> Result<Self, EvalError> {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         let path = dir.join(RESULTS_FILE);
-        let needs_newline = std::fs::read(&path).map(|b| !b.is_empty() && !b.ends_with(b"\n")).unwrap_or(false);
-        let mut file = std::fs::OpenOptions::new().create(true).append(true).open(&path).map_err(io_err(&path))?;
+        let needs_newline = std::fs::read(&path)
+            .map(|b| !b.is_empty() && !b.ends_with(b"\n"))
+            .unwrap_or(false);
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
         if needs_newline {
             file.write_all(b"\n").map_err(io_err(&path))?;
         }
-        Ok(ResultsLog { path, file: Mutex::new(file) })
+        Ok(ResultsLog {
+            path,
+            file: Mutex::new(file),
+        })
     }
 
     /// The log's path.
@@ -108,9 +123,13 @@ impl ResultsLog {
 
     /// Appends one record as a single `write` of a whole line, then flushes.
     pub fn append(&self, record: &Record) -> Result<(), EvalError> {
-        let mut line = serde_json::to_string(record).map_err(|e| EvalError::Input(e.to_string()))?;
+        let mut line =
+            serde_json::to_string(record).map_err(|e| EvalError::Input(e.to_string()))?;
         line.push('\n');
-        let mut f = self.file.lock().map_err(|_| EvalError::Input("results log lock poisoned".into()))?;
+        let mut f = self
+            .file
+            .lock()
+            .map_err(|_| EvalError::Input("results log lock poisoned".into()))?;
         f.write_all(line.as_bytes()).map_err(io_err(&self.path))?;
         f.flush().map_err(io_err(&self.path))
     }
@@ -128,7 +147,10 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<BTreeMap<(String, String), Record>
             {
                 return Err(EvalError::Input(format!(
                     "scene `{}` method `{}` appears in both {} and {} with different results; were these shards of one run?",
-                    k.0, k.1, from.display(), d.display()
+                    k.0,
+                    k.1,
+                    from.display(),
+                    d.display()
                 )));
             }
             all.insert(k, (r, d.clone()));
@@ -142,7 +164,17 @@ mod tests {
     use super::*;
 
     fn rec(scene: &str) -> Record {
-        Record { scene: scene.into(), method: "m".into(), n: 1, seed: 0, metrics: None, seconds: None, peak_memory_bytes: None, error: Some("x".into()), grasps: vec![] }
+        Record {
+            scene: scene.into(),
+            method: "m".into(),
+            n: 1,
+            seed: 0,
+            metrics: None,
+            seconds: None,
+            peak_memory_bytes: None,
+            error: Some("x".into()),
+            grasps: vec![],
+        }
     }
 
     #[test]
@@ -153,7 +185,10 @@ mod tests {
         log.append(&rec("a")).unwrap();
         drop(log);
         let path = dir.join(RESULTS_FILE);
-        let mut f = std::fs::OpenOptions::new().append(true).open(&path).unwrap();
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
         f.write_all(b"{\"scene\":\"b\",\"meth").unwrap();
         drop(f);
         assert_eq!(read_records(&path).unwrap().len(), 1);

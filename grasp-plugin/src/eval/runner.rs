@@ -34,7 +34,13 @@ pub trait MethodRunner: Sync {
 
     /// Runs `method` on `scene` asking for `n` grasps (pairs) with `seed`. An `Err` is recorded
     /// for that (scene, method) and retried on resume.
-    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String>;
+    fn run(
+        &self,
+        scene: &EvalScene,
+        method: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<MethodOutput, String>;
 }
 
 /// Antipodal candidates evaluated in the scene, selected by the baseline rules of paper Sec. V-A:
@@ -50,7 +56,8 @@ pub struct SamplerRunner {
 
 impl SamplerRunner {
     /// The method names.
-    pub const METHODS: [&'static str; 3] = ["sampler-plain", "sampler-reject", "sampler-oversample"];
+    pub const METHODS: [&'static str; 3] =
+        ["sampler-plain", "sampler-reject", "sampler-oversample"];
 }
 
 /// Seeded Fisher–Yates shuffle of `0..n` (SplitMix-style LCG steps; only order matters here).
@@ -69,25 +76,48 @@ impl MethodRunner for SamplerRunner {
         Self::METHODS.iter().map(|s| s.to_string()).collect()
     }
 
-    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String> {
+    fn run(
+        &self,
+        scene: &EvalScene,
+        method: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<MethodOutput, String> {
         let factor = match (method, scene.arm) {
             ("sampler-plain" | "sampler-reject", _) => 1,
             ("sampler-oversample", ArmKind::Single) => 3,
             ("sampler-oversample", ArmKind::Dual) => 5,
-            _ => return Err(format!("unknown method `{method}` (known: {})", Self::METHODS.join(", "))),
+            _ => {
+                return Err(format!(
+                    "unknown method `{method}` (known: {})",
+                    Self::METHODS.join(", ")
+                ));
+            }
         };
         let start = Instant::now();
-        let options = EvaluatorOptions { seed, ..EvaluatorOptions::default() };
+        let options = EvaluatorOptions {
+            seed,
+            ..EvaluatorOptions::default()
+        };
         let evaluator = SceneEvaluator::new(scene, &options).map_err(|e| e.to_string())?;
         let gripper = evaluator.gripper().cloned().ok_or("robot has no gripper")?;
         let all = candidates(scene, &gripper, &self.sampler, seed).map_err(|e| e.to_string())?;
-        let picked: Vec<_> = shuffled(all.len(), seed).into_iter().take(factor * n).map(|i| all[i].clone()).collect();
+        let picked: Vec<_> = shuffled(all.len(), seed)
+            .into_iter()
+            .take(factor * n)
+            .map(|i| all[i].clone())
+            .collect();
         let outcomes = evaluator.outcomes(&picked);
         let mut idx: Vec<usize> = (0..picked.len()).collect();
         match method {
             "sampler-reject" => idx.retain(|&i| outcomes[i].feasibility > 0.0),
             "sampler-oversample" => {
-                idx.sort_by(|&a, &b| outcomes[b].feasibility.total_cmp(&outcomes[a].feasibility).then(a.cmp(&b)));
+                idx.sort_by(|&a, &b| {
+                    outcomes[b]
+                        .feasibility
+                        .total_cmp(&outcomes[a].feasibility)
+                        .then(a.cmp(&b))
+                });
                 idx.truncate(n);
             }
             _ => {}
@@ -97,13 +127,23 @@ impl MethodRunner for SamplerRunner {
         if let Some(cfg) = &self.hold {
             let oracle = HoldOracle::new(scene, gripper, cfg.clone()).map_err(|e| e.to_string())?;
             let held = match scene.arm {
-                ArmKind::Single => oracle.hold_single(&idx.iter().map(|&i| picked[i].poses[0]).collect::<Vec<_>>()),
-                ArmKind::Dual => oracle.hold_pairs(&idx.iter().map(|&i| [picked[i].poses[0], picked[i].poses[1]]).collect::<Vec<_>>()),
+                ArmKind::Single => {
+                    oracle.hold_single(&idx.iter().map(|&i| picked[i].poses[0]).collect::<Vec<_>>())
+                }
+                ArmKind::Dual => oracle.hold_pairs(
+                    &idx.iter()
+                        .map(|&i| [picked[i].poses[0], picked[i].poses[1]])
+                        .collect::<Vec<_>>(),
+                ),
             };
             for (g, h) in grasps.iter_mut().zip(held) {
                 g.hold = Some(h);
             }
         }
-        Ok(MethodOutput { grasps, generation_seconds: Some(generation_seconds), peak_memory_bytes: None })
+        Ok(MethodOutput {
+            grasps,
+            generation_seconds: Some(generation_seconds),
+            peak_memory_bytes: None,
+        })
     }
 }

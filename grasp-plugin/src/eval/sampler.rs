@@ -17,7 +17,10 @@ use crate::data::pairs::{PairConfig, sample_pairs};
 use crate::data::pipeline::ArmKind;
 use crate::data::quality::{QualityModel, grasp_quality};
 use crate::object::SampleOptions;
-use crate::reward::{ArmPlacement, DualArmEvaluator, DualPlacement, EvaluatorOptions, GraspEvaluation, SingleArmEvaluator};
+use crate::reward::{
+    ArmPlacement, DualArmEvaluator, DualPlacement, EvaluatorOptions, GraspEvaluation,
+    SingleArmEvaluator,
+};
 use crate::robot::Gripper;
 
 /// Settings of the candidate sampler.
@@ -35,7 +38,14 @@ pub struct SamplerConfig {
 
 impl Default for SamplerConfig {
     fn default() -> Self {
-        SamplerConfig { surface_points: 400, antipodal: AntipodalConfig::default(), pairs: PairConfig { min_separation: 0.2, attempts: 2000 } }
+        SamplerConfig {
+            surface_points: 400,
+            antipodal: AntipodalConfig::default(),
+            pairs: PairConfig {
+                min_separation: 0.2,
+                attempts: 2000,
+            },
+        }
     }
 }
 
@@ -51,7 +61,12 @@ pub struct Candidate {
 /// Antipodal candidates on the scene's object for `gripper`, deterministic per `seed`.
 /// Dual arm: pairs at least `min(config.pairs.min_separation, 0.4 · longest object edge)` apart,
 /// so that small dual-arm objects still give pairs.
-pub fn candidates(case: &EvalScene, gripper: &Gripper, config: &SamplerConfig, seed: u64) -> Result<Vec<Candidate>, EvalError> {
+pub fn candidates(
+    case: &EvalScene,
+    gripper: &Gripper,
+    config: &SamplerConfig,
+    seed: u64,
+) -> Result<Vec<Candidate>, EvalError> {
     let err = |m: String| EvalError::Scene(format!("scene {}: {m}", case.id));
     let object = &case.object;
     let solid = SolidObject::new(object.mesh()).map_err(|e| err(e.to_string()))?;
@@ -59,25 +74,41 @@ pub fn candidates(case: &EvalScene, gripper: &Gripper, config: &SamplerConfig, s
     let cloud = object
         .sample_surface(&SampleOptions::new(config.surface_points.max(1)), &mut rng)
         .map_err(|e| err(e.to_string()))?;
-    let surface: Vec<(Point3<f64>, Vector3<f64>)> =
-        cloud.points().iter().copied().zip(cloud.normals().unwrap_or(&[]).iter().copied()).collect();
+    let surface: Vec<(Point3<f64>, Vector3<f64>)> = cloud
+        .points()
+        .iter()
+        .copied()
+        .zip(cloud.normals().unwrap_or(&[]).iter().copied())
+        .collect();
     let singles = sample_grasps(&solid, &surface, gripper, &config.antipodal, &mut rng);
     let com = object.center_of_mass();
     let (lo, hi) = object.aabb();
     let rho = (0.5 * (hi - lo).norm()).max(1e-3);
-    let model = QualityModel { friction: config.antipodal.friction, ..QualityModel::default() };
+    let model = QualityModel {
+        friction: config.antipodal.friction,
+        ..QualityModel::default()
+    };
     let to_world = |p: &Isometry3<f64>| case.object_to_world * p;
     Ok(match case.arm {
         ArmKind::Single => singles
             .iter()
-            .map(|g| Candidate { poses: vec![to_world(&g.pose)], quality: grasp_quality(&g.contacts, &com, rho, &model) })
+            .map(|g| Candidate {
+                poses: vec![to_world(&g.pose)],
+                quality: grasp_quality(&g.contacts, &com, rho, &model),
+            })
             .collect(),
         ArmKind::Dual => {
             let longest = (hi - lo).max();
-            let pc = PairConfig { min_separation: config.pairs.min_separation.min(0.4 * longest), ..config.pairs };
+            let pc = PairConfig {
+                min_separation: config.pairs.min_separation.min(0.4 * longest),
+                ..config.pairs
+            };
             sample_pairs(&singles, gripper, &com, rho, &model, &pc, &mut rng)
                 .into_iter()
-                .map(|p| Candidate { poses: vec![to_world(&p.grasps[0].pose), to_world(&p.grasps[1].pose)], quality: p.quality })
+                .map(|p| Candidate {
+                    poses: vec![to_world(&p.grasps[0].pose), to_world(&p.grasps[1].pose)],
+                    quality: p.quality,
+                })
                 .collect()
         }
     })
@@ -110,10 +141,18 @@ fn pose7(p: &Isometry3<f64>) -> [f64; 7] {
 impl SceneEvaluator {
     /// Builds the evaluator for the scene's placements.
     pub fn new(case: &EvalScene, options: &EvaluatorOptions) -> Result<Self, EvalError> {
-        let err = |e: crate::reward::RewardError| EvalError::Scene(format!("scene {}: evaluator: {e}", case.id));
+        let err = |e: crate::reward::RewardError| {
+            EvalError::Scene(format!("scene {}: evaluator: {e}", case.id))
+        };
         Ok(match case.arm {
-            ArmKind::Single => SceneEvaluator::Single(SingleArmEvaluator::from_scene(&case.scene, ArmPlacement::Only, options).map_err(err)?),
-            ArmKind::Dual => SceneEvaluator::Dual(DualArmEvaluator::from_scene(&case.scene, DualPlacement::Scene, options).map_err(err)?),
+            ArmKind::Single => SceneEvaluator::Single(
+                SingleArmEvaluator::from_scene(&case.scene, ArmPlacement::Only, options)
+                    .map_err(err)?,
+            ),
+            ArmKind::Dual => SceneEvaluator::Dual(
+                DualArmEvaluator::from_scene(&case.scene, DualPlacement::Scene, options)
+                    .map_err(err)?,
+            ),
         })
     }
 
@@ -145,14 +184,18 @@ impl SceneEvaluator {
                     .collect()
             }
             SceneEvaluator::Dual(e) => {
-                let pairs: Vec<_> = candidates.iter().map(|c| [c.poses[0], c.poses[1]]).collect();
+                let pairs: Vec<_> = candidates
+                    .iter()
+                    .map(|c| [c.poses[0], c.poses[1]])
+                    .collect();
                 e.evaluate(&pairs)
                     .iter()
                     .zip(candidates)
                     .map(|(ev, c)| {
                         let [a, b] = [single_flags(&ev.arms[0]), single_flags(&ev.arms[1])];
                         GraspOutcome {
-                            reachable: ev.arms[0].verdicts.reachable && ev.arms[1].verdicts.reachable,
+                            reachable: ev.arms[0].verdicts.reachable
+                                && ev.arms[1].verdicts.reachable,
                             collisions: CollisionFlags {
                                 env: a.env || b.env,
                                 object: a.object || b.object,

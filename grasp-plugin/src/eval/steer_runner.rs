@@ -45,10 +45,13 @@ impl Default for SteerRunner {
 
 /// The method of a name, or an error listing the known ones.
 pub fn parse_method(name: &str) -> Result<Method, String> {
-    Method::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
-        let known: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
-        format!("unknown method `{name}` (known: {})", known.join(", "))
-    })
+    Method::ALL
+        .into_iter()
+        .find(|m| m.name() == name)
+        .ok_or_else(|| {
+            let known: Vec<_> = Method::ALL.iter().map(|m| m.name()).collect();
+            format!("unknown method `{name}` (known: {})", known.join(", "))
+        })
 }
 
 /// `[x, y, z, qx, qy, qz, qw]` of a 4×4 row-major pose.
@@ -79,15 +82,35 @@ fn outcome(g: &GraspRecord) -> Result<GraspOutcome, String> {
 
 impl SteerRunner {
     /// Runs the pipeline; the record is returned for callers that want its diagnostics.
-    pub fn run_record(&self, scene: &EvalScene, method: Method, n: usize, seed: u64) -> Result<RunOutput, String> {
+    pub fn run_record(
+        &self,
+        scene: &EvalScene,
+        method: Method,
+        n: usize,
+        seed: u64,
+    ) -> Result<RunOutput, String> {
         let out = match scene.arm {
             ArmKind::Single => {
-                let config = SteerConfig { n, oversample_m: self.single.oversample_m.max(n), ..self.single.clone() };
-                Steer2Grasp::single(scene.scene.clone()).method(method).config(config).run(seed)
+                let config = SteerConfig {
+                    n,
+                    oversample_m: self.single.oversample_m.max(n),
+                    ..self.single.clone()
+                };
+                Steer2Grasp::single(scene.scene.clone())
+                    .method(method)
+                    .config(config)
+                    .run(seed)
             }
             ArmKind::Dual => {
-                let config = SteerConfig { n, oversample_m: self.dual.oversample_m.max(n), ..self.dual.clone() };
-                Steer2Grasp::dual(scene.scene.clone()).method(method).config(config).run(seed)
+                let config = SteerConfig {
+                    n,
+                    oversample_m: self.dual.oversample_m.max(n),
+                    ..self.dual.clone()
+                };
+                Steer2Grasp::dual(scene.scene.clone())
+                    .method(method)
+                    .config(config)
+                    .run(seed)
             }
         };
         out.map_err(|e| format!("scene {}: {method}: {e}", scene.id))
@@ -99,10 +122,20 @@ impl MethodRunner for SteerRunner {
         self.methods.iter().map(|m| m.name().to_string()).collect()
     }
 
-    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String> {
+    fn run(
+        &self,
+        scene: &EvalScene,
+        method: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<MethodOutput, String> {
         let method = parse_method(method)?;
         let record = self.run_record(scene, method, n, seed)?;
-        let mut grasps: Vec<GraspOutcome> = record.grasps.iter().map(outcome).collect::<Result<_, _>>()?;
+        let mut grasps: Vec<GraspOutcome> = record
+            .grasps
+            .iter()
+            .map(outcome)
+            .collect::<Result<_, _>>()?;
         if let Some(cfg) = &self.hold {
             let gripper = crate::reward::robot_for_placement(&scene.scene.robots()[0])
                 .map_err(|e| e.to_string())?
@@ -113,18 +146,31 @@ impl MethodRunner for SteerRunner {
             let poses: Vec<Vec<_>> = record
                 .grasps
                 .iter()
-                .map(|g| g.poses.iter().map(rows_to_pose).collect::<Result<Vec<_>, _>>())
+                .map(|g| {
+                    g.poses
+                        .iter()
+                        .map(rows_to_pose)
+                        .collect::<Result<Vec<_>, _>>()
+                })
                 .collect::<Result<_, _>>()?;
             let held = match scene.arm {
-                ArmKind::Single => oracle.hold_single(&poses.iter().map(|p| p[0]).collect::<Vec<_>>()),
-                ArmKind::Dual => oracle.hold_pairs(&poses.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>()),
+                ArmKind::Single => {
+                    oracle.hold_single(&poses.iter().map(|p| p[0]).collect::<Vec<_>>())
+                }
+                ArmKind::Dual => {
+                    oracle.hold_pairs(&poses.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>())
+                }
             };
             for (g, h) in grasps.iter_mut().zip(held) {
                 g.hold = Some(h);
             }
         }
         let generation_seconds = record.timing.as_ref().map(|t| t.total_ms / 1e3);
-        Ok(MethodOutput { grasps, generation_seconds, peak_memory_bytes: None })
+        Ok(MethodOutput {
+            grasps,
+            generation_seconds,
+            peak_memory_bytes: None,
+        })
     }
 }
 
@@ -144,7 +190,13 @@ impl MethodRunner for SuiteRunner {
         self.steer.methods()
     }
 
-    fn run(&self, scene: &EvalScene, method: &str, n: usize, seed: u64) -> Result<MethodOutput, String> {
+    fn run(
+        &self,
+        scene: &EvalScene,
+        method: &str,
+        n: usize,
+        seed: u64,
+    ) -> Result<MethodOutput, String> {
         if SamplerRunner::METHODS.contains(&method) {
             self.sampler.run(scene, method, n, seed)
         } else {
@@ -174,7 +226,10 @@ impl SteerRunner {
         };
         match *setting {
             AblationSetting::Temperature(tau) => c.tau = tau,
-            AblationSetting::RewardTerms { collision, reachability } => {
+            AblationSetting::RewardTerms {
+                collision,
+                reachability,
+            } => {
                 let w = &mut c.reward.weights;
                 if !collision {
                     (w.env, w.obj, w.self_, w.inter) = (0.0, 0.0, 0.0, 0.0);
@@ -192,15 +247,44 @@ impl SteerRunner {
 
 /// The ablations run FK steering ("Ours, O") with the setting applied to the arm's defaults.
 impl ConfiguredRunner for SteerRunner {
-    fn run(&self, scene: &EvalScene, setting: &AblationSetting, n: usize, seed: u64) -> Result<AblationOutput, String> {
+    fn run(
+        &self,
+        scene: &EvalScene,
+        setting: &AblationSetting,
+        n: usize,
+        seed: u64,
+    ) -> Result<AblationOutput, String> {
         let config = self.ablated(scene.arm, setting);
-        let runner = SteerRunner { single: config.clone(), dual: config, hold: self.hold.clone(), methods: self.methods.clone() };
+        let runner = SteerRunner {
+            single: config.clone(),
+            dual: config,
+            hold: self.hold.clone(),
+            methods: self.methods.clone(),
+        };
         let record = runner.run_record(scene, Method::Fk, n, seed)?;
-        let events: Vec<f64> = record.diagnostics.steps.iter().filter(|s| s.event).map(|s| s.ess / n.max(1) as f64).collect();
-        let ess_fraction = (!events.is_empty()).then(|| events.iter().sum::<f64>() / events.len() as f64);
-        let grasps = record.grasps.iter().map(outcome).collect::<Result<_, _>>()?;
+        let events: Vec<f64> = record
+            .diagnostics
+            .steps
+            .iter()
+            .filter(|s| s.event)
+            .map(|s| s.ess / n.max(1) as f64)
+            .collect();
+        let ess_fraction =
+            (!events.is_empty()).then(|| events.iter().sum::<f64>() / events.len() as f64);
+        let grasps = record
+            .grasps
+            .iter()
+            .map(outcome)
+            .collect::<Result<_, _>>()?;
         let generation_seconds = record.timing.as_ref().map(|t| t.total_ms / 1e3);
-        Ok(AblationOutput { output: MethodOutput { grasps, generation_seconds, peak_memory_bytes: None }, ess_fraction })
+        Ok(AblationOutput {
+            output: MethodOutput {
+                grasps,
+                generation_seconds,
+                peak_memory_bytes: None,
+            },
+            ess_fraction,
+        })
     }
 }
 
@@ -232,10 +316,29 @@ mod tests {
         let r = SteerRunner::default();
         let base = SteerConfig::single_arm();
         let c = r.ablated(ArmKind::Single, &AblationSetting::Temperature(0.7));
-        assert_eq!(SteerConfig { tau: base.tau, ..c.clone() }, base);
+        assert_eq!(
+            SteerConfig {
+                tau: base.tau,
+                ..c.clone()
+            },
+            base
+        );
         assert_eq!(c.tau, 0.7);
-        let c = r.ablated(ArmKind::Single, &AblationSetting::RewardTerms { collision: false, reachability: true });
-        assert_eq!((c.reward.weights.env, c.reward.weights.obj, c.reward.weights.ik), (0.0, 0.0, base.reward.weights.ik));
+        let c = r.ablated(
+            ArmKind::Single,
+            &AblationSetting::RewardTerms {
+                collision: false,
+                reachability: true,
+            },
+        );
+        assert_eq!(
+            (
+                c.reward.weights.env,
+                c.reward.weights.obj,
+                c.reward.weights.ik
+            ),
+            (0.0, 0.0, base.reward.weights.ik)
+        );
         let c = r.ablated(ArmKind::Dual, &AblationSetting::ScheduleSteps(2));
         assert_eq!(c.steps, vec![150, 75]);
     }
@@ -243,7 +346,13 @@ mod tests {
     #[test]
     fn outcomes_carry_the_pipelines_verdicts() {
         let scene = builtin::load("single_arm_shelf").unwrap();
-        let case = EvalScene::from_scene("shelf", ArmKind::Single, scene, crate::object::DEFAULT_DENSITY).unwrap();
+        let case = EvalScene::from_scene(
+            "shelf",
+            ArmKind::Single,
+            scene,
+            crate::object::DEFAULT_DENSITY,
+        )
+        .unwrap();
         let runner = SteerRunner::default();
         let record = runner.run_record(&case, Method::Plain, 6, 3).unwrap();
         let out = MethodRunner::run(&runner, &case, "plain", 6, 3).unwrap();

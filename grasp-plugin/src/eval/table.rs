@@ -32,7 +32,11 @@ pub fn rows(methods: &[String], records: &BTreeMap<(String, String), Record>) ->
         .map(|m| {
             let mine: Vec<&Record> = records.values().filter(|r| &r.method == m).collect();
             let ok: Vec<&SceneMetrics> = mine.iter().filter_map(|r| r.metrics.as_ref()).collect();
-            let secs: Vec<f64> = mine.iter().filter(|r| r.metrics.is_some()).filter_map(|r| r.seconds).collect();
+            let secs: Vec<f64> = mine
+                .iter()
+                .filter(|r| r.metrics.is_some())
+                .filter_map(|r| r.seconds)
+                .collect();
             MethodRow {
                 method: m.clone(),
                 metrics: MeanMetrics::of(&ok),
@@ -54,7 +58,10 @@ enum Better {
 
 /// Marks best/second-best among printed values; ties share a mark.
 fn mark(cells: &[Option<String>], better: Better) -> Vec<String> {
-    let parsed: Vec<Option<f64>> = cells.iter().map(|c| c.as_ref().and_then(|s| s.parse().ok())).collect();
+    let parsed: Vec<Option<f64>> = cells
+        .iter()
+        .map(|c| c.as_ref().and_then(|s| s.parse().ok()))
+        .collect();
     let mut distinct: Vec<f64> = parsed.iter().flatten().copied().collect();
     distinct.sort_by(|a, b| match better {
         Better::Low => a.total_cmp(b),
@@ -66,8 +73,16 @@ fn mark(cells: &[Option<String>], better: Better) -> Vec<String> {
         .zip(&parsed)
         .map(|(c, v)| match (c, v) {
             (None, _) => "—".to_string(),
-            (Some(s), Some(v)) if better != Better::Unranked && distinct.first() == Some(v) => format!("**{s}**"),
-            (Some(s), Some(v)) if better != Better::Unranked && distinct.len() > 1 && distinct.get(1) == Some(v) => format!("<u>{s}</u>"),
+            (Some(s), Some(v)) if better != Better::Unranked && distinct.first() == Some(v) => {
+                format!("**{s}**")
+            }
+            (Some(s), Some(v))
+                if better != Better::Unranked
+                    && distinct.len() > 1
+                    && distinct.get(1) == Some(v) =>
+            {
+                format!("<u>{s}</u>")
+            }
             (Some(s), _) => s.clone(),
         })
         .collect()
@@ -76,22 +91,80 @@ fn mark(cells: &[Option<String>], better: Better) -> Vec<String> {
 /// Renders the table with a title line and the footnotes that say what was measured.
 pub fn render(title: &str, rows: &[MethodRow]) -> String {
     let pct = |m: &super::metrics::Mean| m.value.map(|v| format!("{:.2}", 100.0 * v));
-    type Col = (&'static str, Better, Box<dyn Fn(&MethodRow) -> Option<String>>);
+    type Col = (
+        &'static str,
+        Better,
+        Box<dyn Fn(&MethodRow) -> Option<String>>,
+    );
     let cols: Vec<Col> = vec![
-        ("Reach. % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.reach))),
-        ("Coll. % ↓", Better::Low, Box::new(move |r: &MethodRow| pct(&r.metrics.coll))),
-        ("CS@10 % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.cs_at_10))),
-        ("CS@all % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.cs_at_all))),
-        ("SR_hold % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold))),
-        ("SR_hold+CS@10 % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold_cs_at_10))),
-        ("SR_hold+CS@all % ↑", Better::High, Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold_cs_at_all))),
-        ("SR_task ↑", Better::Unranked, Box::new(|_: &MethodRow| None)),
-        ("#grasps", Better::Unranked, Box::new(|r: &MethodRow| r.metrics.count.value.map(|v| format!("{v:.2}")))),
-        ("Time s ↓", Better::Low, Box::new(|r: &MethodRow| r.seconds.map(|s| format!("{s:.3}")))),
-        ("Peak RSS MB ↓", Better::Low, Box::new(|r: &MethodRow| r.peak_memory_bytes.map(|b| format!("{:.1}", b as f64 / 1_048_576.0)))),
+        (
+            "Reach. % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.reach)),
+        ),
+        (
+            "Coll. % ↓",
+            Better::Low,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.coll)),
+        ),
+        (
+            "CS@10 % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.cs_at_10)),
+        ),
+        (
+            "CS@all % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.cs_at_all)),
+        ),
+        (
+            "SR_hold % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold)),
+        ),
+        (
+            "SR_hold+CS@10 % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold_cs_at_10)),
+        ),
+        (
+            "SR_hold+CS@all % ↑",
+            Better::High,
+            Box::new(move |r: &MethodRow| pct(&r.metrics.sr_hold_cs_at_all)),
+        ),
+        (
+            "SR_task ↑",
+            Better::Unranked,
+            Box::new(|_: &MethodRow| None),
+        ),
+        (
+            "#grasps",
+            Better::Unranked,
+            Box::new(|r: &MethodRow| r.metrics.count.value.map(|v| format!("{v:.2}"))),
+        ),
+        (
+            "Time s ↓",
+            Better::Low,
+            Box::new(|r: &MethodRow| r.seconds.map(|s| format!("{s:.3}"))),
+        ),
+        (
+            "Peak RSS MB ↓",
+            Better::Low,
+            Box::new(|r: &MethodRow| {
+                r.peak_memory_bytes
+                    .map(|b| format!("{:.1}", b as f64 / 1_048_576.0))
+            }),
+        ),
     ];
-    let columns: Vec<Vec<String>> = cols.iter().map(|(_, b, f)| mark(&rows.iter().map(|r| f(r)).collect::<Vec<_>>(), *b)).collect();
-    let mut s = format!("## {title}\n\n| Method | {} |\n|---|{}\n", cols.iter().map(|c| c.0).collect::<Vec<_>>().join(" | "), "---:|".repeat(cols.len()));
+    let columns: Vec<Vec<String>> = cols
+        .iter()
+        .map(|(_, b, f)| mark(&rows.iter().map(|r| f(r)).collect::<Vec<_>>(), *b))
+        .collect();
+    let mut s = format!(
+        "## {title}\n\n| Method | {} |\n|---|{}\n",
+        cols.iter().map(|c| c.0).collect::<Vec<_>>().join(" | "),
+        "---:|".repeat(cols.len())
+    );
     for (i, r) in rows.iter().enumerate() {
         let cells: Vec<&str> = columns.iter().map(|c| c[i].as_str()).collect();
         s.push_str(&format!("| {} | {} |\n", r.method, cells.join(" | ")));
@@ -118,11 +191,20 @@ mod tests {
     fn marks_best_and_second_with_ties_and_direction() {
         let c = |v: &[Option<&str>]| v.iter().map(|x| x.map(str::to_string)).collect::<Vec<_>>();
         assert_eq!(
-            mark(&c(&[Some("1.00"), Some("3.00"), Some("3.00"), Some("2.00"), None]), Better::High),
+            mark(
+                &c(&[Some("1.00"), Some("3.00"), Some("3.00"), Some("2.00"), None]),
+                Better::High
+            ),
             vec!["1.00", "**3.00**", "**3.00**", "<u>2.00</u>", "—"]
         );
-        assert_eq!(mark(&c(&[Some("1.00"), Some("3.00")]), Better::Low), vec!["**1.00**", "<u>3.00</u>"]);
+        assert_eq!(
+            mark(&c(&[Some("1.00"), Some("3.00")]), Better::Low),
+            vec!["**1.00**", "<u>3.00</u>"]
+        );
         assert_eq!(mark(&c(&[Some("5")]), Better::High), vec!["**5**"]);
-        assert_eq!(mark(&c(&[Some("5"), Some("6")]), Better::Unranked), vec!["5", "6"]);
+        assert_eq!(
+            mark(&c(&[Some("5"), Some("6")]), Better::Unranked),
+            vec!["5", "6"]
+        );
     }
 }

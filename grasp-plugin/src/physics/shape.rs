@@ -371,13 +371,27 @@ fn mesh_parts(
     // parry's V-HACD can fail on one voxelisation (see [`decompose`]); a slightly finer grid of
     // the same object almost always succeeds. The cap at 256 can make grids coincide, and a
     // repeated grid would fail again, so each is tried once.
-    let mut resolutions: Vec<u32> = [0, 8, 16].iter().map(|extra| (params.resolution + extra).min(256)).collect();
+    let mut resolutions: Vec<u32> = [0, 8, 16]
+        .iter()
+        .map(|extra| (params.resolution + extra).min(256))
+        .collect();
     resolutions.dedup();
     let parts = resolutions
         .iter()
-        .find_map(|&resolution| decompose(&points, &mesh.triangles, &DecompositionParams { resolution, ..params }))
+        .find_map(|&resolution| {
+            decompose(
+                &points,
+                &mesh.triangles,
+                &DecompositionParams {
+                    resolution,
+                    ..params
+                },
+            )
+        })
         .ok_or_else(|| {
-            PhysicsError::InvalidObject(format!("convex decomposition produced no parts at voxel resolutions {resolutions:?}"))
+            PhysicsError::InvalidObject(format!(
+                "convex decomposition produced no parts at voxel resolutions {resolutions:?}"
+            ))
         })?;
     out.extend(parts.into_iter().map(|part| (*at, part)));
     Ok(())
@@ -390,7 +404,11 @@ fn mesh_parts(
 /// one voxelisation of one mesh, not of the caller's input, so the panic is caught here and
 /// reported as a failed attempt (the caller tries another grid, then returns an error naming
 /// the mesh problem) instead of taking down a whole data-generation run.
-fn decompose(points: &[Vector], triangles: &[[u32; 3]], params: &DecompositionParams) -> Option<Vec<SharedShape>> {
+fn decompose(
+    points: &[Vector],
+    triangles: &[[u32; 3]],
+    params: &DecompositionParams,
+) -> Option<Vec<SharedShape>> {
     let vhacd_params = VHACDParameters {
         resolution: params.resolution,
         concavity: params.concavity,
@@ -440,13 +458,19 @@ mod tests {
     #[test]
     fn quiet_catch_unwind_returns_the_value_or_none_and_clears_its_flag() {
         assert_eq!(quiet_catch_unwind(|| 7), Some(7));
-        assert_eq!(quiet_catch_unwind(|| -> i32 { panic!("expected in this test") }), None);
+        assert_eq!(
+            quiet_catch_unwind(|| -> i32 { panic!("expected in this test") }),
+            None
+        );
         // Nested: the inner call restores the outer call's flag, the outer one clears it.
         let outer = quiet_catch_unwind(|| {
             let inner = quiet_catch_unwind(|| -> i32 { panic!("expected in this test") });
             (inner, PANIC_EXPECTED.with(std::cell::Cell::get))
         });
         assert_eq!(outer, Some((None, true)));
-        assert!(!PANIC_EXPECTED.with(std::cell::Cell::get), "the flag must not outlive the call");
+        assert!(
+            !PANIC_EXPECTED.with(std::cell::Cell::get),
+            "the flag must not outlive the call"
+        );
     }
 }

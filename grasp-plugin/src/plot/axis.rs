@@ -27,7 +27,10 @@ pub fn nice_ticks(lo: f64, hi: f64, target: usize) -> (Vec<f64>, f64) {
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     // Snap near-zero values so that "-0.0" or "1e-17" never appear as labels.
-    let ticks = (first..=last).map(|k| k as f64 * step).map(|v| if v.abs() < 1e-9 * step { 0.0 } else { v }).collect();
+    let ticks = (first..=last)
+        .map(|k| k as f64 * step)
+        .map(|v| if v.abs() < 1e-9 * step { 0.0 } else { v })
+        .collect();
     (ticks, step)
 }
 
@@ -40,7 +43,11 @@ pub fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let decades = (lo.floor() as i64)..=(hi.ceil() as i64);
     let span = hi - lo;
     let mults: &[f64] = if span < 3.0 { &[1.0, 2.0, 5.0] } else { &[1.0] };
-    let every = if span > 8.0 { (span / 6.0).ceil() as i64 } else { 1 };
+    let every = if span > 8.0 {
+        (span / 6.0).ceil() as i64
+    } else {
+        1
+    };
     let mut out = Vec::new();
     for d in decades {
         if d.rem_euclid(every) != 0 {
@@ -66,7 +73,11 @@ pub fn format_tick(v: f64, step: f64) -> String {
     if !(1e-3..1e5).contains(&a) {
         return format_sci(v);
     }
-    let decimals = if step > 0.0 { (-step.log10().floor()).max(0.0) as usize } else { 2 };
+    let decimals = if step > 0.0 {
+        (-step.log10().floor()).max(0.0) as usize
+    } else {
+        2
+    };
     format!("{v:.decimals$}")
 }
 
@@ -106,11 +117,21 @@ pub(crate) struct Frame {
 impl Frame {
     /// Lays out title, y tick labels (the widest given), x tick labels and axis labels around
     /// the data rectangle of a picture of `size`.
-    pub fn layout(size: (u32, u32), title: &str, x_label: &str, y_label: &str, widest_y_tick: &str) -> Frame {
+    pub fn layout(
+        size: (u32, u32),
+        title: &str,
+        x_label: &str,
+        y_label: &str,
+        widest_y_tick: &str,
+    ) -> Frame {
         let s = label_scale(size);
         let pad = 6 * s as i32;
         let line = text_size("A", s).1 as i32;
-        let title_h = if title.is_empty() { 0 } else { text_size(title, s + 1).1 as i32 + pad };
+        let title_h = if title.is_empty() {
+            0
+        } else {
+            text_size(title, s + 1).1 as i32 + pad
+        };
         let y_label_w = if y_label.is_empty() { 0 } else { line + pad };
         let tick_w = text_size(widest_y_tick, s).0 as i32;
         let x_label_h = if x_label.is_empty() { 0 } else { line + pad };
@@ -135,57 +156,131 @@ impl Frame {
         let s = self.scale;
         let pad = 6 * s as i32;
         if !title.is_empty() {
-            draw_text(area, title, (size.0 as i32 / 2, pad), &TextStyle::new(s + 1).anchor(Anchor::TopCentre))?;
+            draw_text(
+                area,
+                title,
+                (size.0 as i32 / 2, pad),
+                &TextStyle::new(s + 1).anchor(Anchor::TopCentre),
+            )?;
         }
         if !x_label.is_empty() {
             let y = size.1 as i32 - pad - text_size("A", s).1 as i32;
-            draw_text(area, x_label, ((self.left + self.right) / 2, y), &TextStyle::new(s).anchor(Anchor::TopCentre))?;
+            draw_text(
+                area,
+                x_label,
+                ((self.left + self.right) / 2, y),
+                &TextStyle::new(s).anchor(Anchor::TopCentre),
+            )?;
         }
         if !y_label.is_empty() {
             let (_, h) = text_size(y_label, s);
             let style = TextStyle::new(s).up().anchor(Anchor::Centre);
-            draw_text(area, y_label, (pad + h as i32 / 2, (self.top + self.bottom) / 2), &style)?;
+            draw_text(
+                area,
+                y_label,
+                (pad + h as i32 / 2, (self.top + self.bottom) / 2),
+                &style,
+            )?;
         }
-        area.draw(&Rectangle::new([(self.left, self.top), (self.right, self.bottom)], BLACK.stroke_width(1))).map_err(draw_err)
+        area.draw(&Rectangle::new(
+            [(self.left, self.top), (self.right, self.bottom)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(draw_err)
     }
 
     /// Draws a y tick with its grid line and label at screen row `py`.
-    pub fn y_tick<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, py: i32, label: &str) -> Result<(), PlotError> {
+    pub fn y_tick<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        py: i32,
+        label: &str,
+    ) -> Result<(), PlotError> {
         let grid = RGBColor(225, 225, 225);
-        area.draw(&PathElement::new(vec![(self.left + 1, py), (self.right - 1, py)], grid)).map_err(draw_err)?;
-        area.draw(&PathElement::new(vec![(self.left - 4, py), (self.left, py)], BLACK)).map_err(draw_err)?;
+        area.draw(&PathElement::new(
+            vec![(self.left + 1, py), (self.right - 1, py)],
+            grid,
+        ))
+        .map_err(draw_err)?;
+        area.draw(&PathElement::new(
+            vec![(self.left - 4, py), (self.left, py)],
+            BLACK,
+        ))
+        .map_err(draw_err)?;
         let style = TextStyle::new(self.scale).anchor(Anchor::RightMiddle);
         draw_text(area, label, (self.left - 6, py), &style)
     }
 
     /// Draws an x tick (no grid line when `grid` is false) with its label at screen column `px`.
-    pub fn x_tick<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, px: i32, label: &str, grid: bool) -> Result<(), PlotError> {
+    pub fn x_tick<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        px: i32,
+        label: &str,
+        grid: bool,
+    ) -> Result<(), PlotError> {
         if grid {
             let c = RGBColor(225, 225, 225);
-            area.draw(&PathElement::new(vec![(px, self.top + 1), (px, self.bottom - 1)], c)).map_err(draw_err)?;
+            area.draw(&PathElement::new(
+                vec![(px, self.top + 1), (px, self.bottom - 1)],
+                c,
+            ))
+            .map_err(draw_err)?;
         }
-        area.draw(&PathElement::new(vec![(px, self.bottom), (px, self.bottom + 4)], BLACK)).map_err(draw_err)?;
-        draw_text(area, label, (px, self.bottom + 6), &TextStyle::new(self.scale).anchor(Anchor::TopCentre))
+        area.draw(&PathElement::new(
+            vec![(px, self.bottom), (px, self.bottom + 4)],
+            BLACK,
+        ))
+        .map_err(draw_err)?;
+        draw_text(
+            area,
+            label,
+            (px, self.bottom + 6),
+            &TextStyle::new(self.scale).anchor(Anchor::TopCentre),
+        )
     }
 
     /// Draws a legend box in the top-right corner of the data rectangle: a swatch and a name
     /// per entry.
-    pub fn legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, entries: &[(String, RGBColor)]) -> Result<(), PlotError> {
+    pub fn legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        entries: &[(String, RGBColor)],
+    ) -> Result<(), PlotError> {
         if entries.is_empty() {
             return Ok(());
         }
         let s = self.scale as i32;
         let line = (text_size("A", self.scale).1 as i32) + 3 * s;
         let swatch = 14 * s;
-        let widest = entries.iter().map(|(n, _)| text_size(n, self.scale).0 as i32).max().unwrap_or(0);
-        let (w, h) = (swatch + 3 * s + widest + 8 * s, entries.len() as i32 * line + 4 * s);
+        let widest = entries
+            .iter()
+            .map(|(n, _)| text_size(n, self.scale).0 as i32)
+            .max()
+            .unwrap_or(0);
+        let (w, h) = (
+            swatch + 3 * s + widest + 8 * s,
+            entries.len() as i32 * line + 4 * s,
+        );
         let (x0, y0) = (self.right - w - 6 * s, self.top + 6 * s);
-        area.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], WHITE.filled())).map_err(draw_err)?;
-        area.draw(&Rectangle::new([(x0, y0), (x0 + w, y0 + h)], RGBColor(150, 150, 150))).map_err(draw_err)?;
+        area.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w, y0 + h)],
+            WHITE.filled(),
+        ))
+        .map_err(draw_err)?;
+        area.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w, y0 + h)],
+            RGBColor(150, 150, 150),
+        ))
+        .map_err(draw_err)?;
         for (i, (name, colour)) in entries.iter().enumerate() {
             let cy = y0 + 2 * s + i as i32 * line + line / 2;
             let sx = x0 + 4 * s;
-            area.draw(&Rectangle::new([(sx, cy - 2 * s), (sx + swatch, cy + s)], colour.filled())).map_err(draw_err)?;
+            area.draw(&Rectangle::new(
+                [(sx, cy - 2 * s), (sx + swatch, cy + s)],
+                colour.filled(),
+            ))
+            .map_err(draw_err)?;
             let style = TextStyle::new(self.scale).anchor(Anchor::TopLeft);
             draw_text(area, name, (sx + swatch + 3 * s, cy - 4 * s), &style)?;
         }

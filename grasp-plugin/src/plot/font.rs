@@ -142,13 +142,20 @@ fn parse(rows: &str) -> [u8; GLYPH_H as usize] {
 
 /// The glyph of `c` as row bit masks, or `None` if the font lacks it.
 pub fn glyph(c: char) -> Option<[u8; GLYPH_H as usize]> {
-    GLYPHS.iter().find(|(g, _)| *g == c).map(|(_, rows)| parse(rows))
+    GLYPHS
+        .iter()
+        .find(|(g, _)| *g == c)
+        .map(|(_, rows)| parse(rows))
 }
 
 /// Size in pixels of `text` drawn at `scale` (multi-line text splits at `\n`).
 pub fn text_size(text: &str, scale: u32) -> (u32, u32) {
     let lines: Vec<&str> = text.split('\n').collect();
-    let cols = lines.iter().map(|l| l.chars().count() as u32).max().unwrap_or(0);
+    let cols = lines
+        .iter()
+        .map(|l| l.chars().count() as u32)
+        .max()
+        .unwrap_or(0);
     // The last column's spacing pixel is not part of the visible extent.
     let w = (cols * ADVANCE).saturating_sub(ADVANCE - GLYPH_W) * scale;
     let h = ((lines.len() as u32 - 1) * LINE_HEIGHT + GLYPH_H) * scale;
@@ -194,7 +201,12 @@ pub struct TextStyle {
 impl TextStyle {
     /// Black horizontal text at `scale`, anchored top-left.
     pub fn new(scale: u32) -> Self {
-        TextStyle { scale: scale.max(1), colour: BLACK, direction: Direction::Horizontal, anchor: Anchor::TopLeft }
+        TextStyle {
+            scale: scale.max(1),
+            colour: BLACK,
+            direction: Direction::Horizontal,
+            anchor: Anchor::TopLeft,
+        }
     }
 
     /// The same style in another colour.
@@ -253,7 +265,8 @@ pub fn fill_block<DB: DrawingBackend>(
     let (aw, ah) = area.dim_in_pixel();
     for y in at.1.max(0)..(at.1 + h).min(ah as i32) {
         for x in at.0.max(0)..(at.0 + w).min(aw as i32) {
-            area.draw_pixel((x, y), &colour).map_err(|e| PlotError::Draw(e.to_string()))?;
+            area.draw_pixel((x, y), &colour)
+                .map_err(|e| PlotError::Draw(e.to_string()))?;
         }
     }
     Ok(())
@@ -308,9 +321,16 @@ mod tests {
         let mut seen = HashSet::new();
         for (c, rows) in GLYPHS {
             let rows_v: Vec<&str> = rows.split_whitespace().collect();
-            assert!(!rows_v.is_empty() && rows_v.len() <= GLYPH_H as usize, "{c:?}: {} rows", rows_v.len());
+            assert!(
+                !rows_v.is_empty() && rows_v.len() <= GLYPH_H as usize,
+                "{c:?}: {} rows",
+                rows_v.len()
+            );
             for r in &rows_v {
-                assert!(r.len() == GLYPH_W as usize && r.chars().all(|x| x == '#' || x == '.'), "{c:?}: row {r:?}");
+                assert!(
+                    r.len() == GLYPH_W as usize && r.chars().all(|x| x == '#' || x == '.'),
+                    "{c:?}: row {r:?}"
+                );
             }
             let g = parse(rows);
             assert!(seen.insert(g), "{c:?} duplicates another glyph");
@@ -320,7 +340,11 @@ mod tests {
                 assert!("gjpqy,_|".contains(*c), "{c:?} inks below the baseline");
             }
         }
-        assert_eq!(GLYPHS.iter().map(|(c, _)| c).collect::<HashSet<_>>().len(), GLYPHS.len(), "duplicate keys");
+        assert_eq!(
+            GLYPHS.iter().map(|(c, _)| c).collect::<HashSet<_>>().len(),
+            GLYPHS.len(),
+            "duplicate keys"
+        );
     }
 
     #[test]
@@ -331,7 +355,12 @@ mod tests {
     }
 
     /// Renders `text` into a white buffer and returns the bounding box of non-white pixels.
-    fn ink_box(text: &str, style: TextStyle, at: (i32, i32), size: (u32, u32)) -> Option<(i32, i32, i32, i32)> {
+    fn ink_box(
+        text: &str,
+        style: TextStyle,
+        at: (i32, i32),
+        size: (u32, u32),
+    ) -> Option<(i32, i32, i32, i32)> {
         let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
         {
             let area = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
@@ -358,7 +387,10 @@ mod tests {
         let style = TextStyle::new(2).colour(RED);
         let (x, y, w, h) = text_box("Hg1", &style, (10, 7));
         let (x0, y0, x1, y1) = ink_box("Hg1", style, (10, 7), (80, 40)).expect("no ink");
-        assert!(x0 >= x && y0 >= y && x1 < x + w && y1 < y + h, "ink {x0},{y0}..{x1},{y1} box {x},{y} {w}x{h}");
+        assert!(
+            x0 >= x && y0 >= y && x1 < x + w && y1 < y + h,
+            "ink {x0},{y0}..{x1},{y1} box {x},{y} {w}x{h}"
+        );
         // H spans the cap height from the top, g reaches into the descender rows.
         assert_eq!((x0, y0), (10, 7));
         assert_eq!(y1, 7 + 2 * 9 - 1);
@@ -388,11 +420,19 @@ mod tests {
             let k = ((y * size.0 + x) * 3) as usize;
             [buf[k], buf[k + 1], buf[k + 2]]
         };
-        let count = |c: [u8; 3]| (0..size.1).flat_map(|y| (0..size.0).map(move |x| (x, y))).filter(|(x, y)| at(*x, *y) == c).count();
+        let count = |c: [u8; 3]| {
+            (0..size.1)
+                .flat_map(|y| (0..size.0).map(move |x| (x, y)))
+                .filter(|(x, y)| at(*x, *y) == c)
+                .count()
+        };
         assert_eq!(at(2, 1), [255, 0, 0]);
         assert_eq!(count([255, 0, 0]), 1);
         assert_eq!(count([0, 0, 255]), 6);
-        assert_eq!((at(4, 2), at(6, 3), at(7, 3), at(4, 4)), ([0, 0, 255], [0, 0, 255], [255; 3], [255; 3]));
+        assert_eq!(
+            (at(4, 2), at(6, 3), at(7, 3), at(4, 4)),
+            ([0, 0, 255], [0, 0, 255], [255; 3], [255; 3])
+        );
         assert_eq!((at(0, 5), count([0, 255, 0])), ([0, 255, 0], 1));
     }
 

@@ -27,7 +27,13 @@ pub struct Series {
 impl Series {
     /// A series with a palette colour, 1-pixel line and no markers.
     pub fn new(name: &str, points: impl IntoIterator<Item = (f64, f64)>) -> Self {
-        Series { name: name.to_string(), points: points.into_iter().collect(), colour: None, width: 1, markers: false }
+        Series {
+            name: name.to_string(),
+            points: points.into_iter().collect(),
+            colour: None,
+            width: 1,
+            markers: false,
+        }
     }
 
     /// Sets the colour.
@@ -76,7 +82,10 @@ pub struct LinePlot {
 impl LinePlot {
     /// An empty plot with a title (may be empty).
     pub fn new(title: &str) -> Self {
-        LinePlot { title: title.to_string(), ..LinePlot::default() }
+        LinePlot {
+            title: title.to_string(),
+            ..LinePlot::default()
+        }
     }
 
     /// Sets the x-axis label.
@@ -110,12 +119,19 @@ impl LinePlot {
 
     /// The point mapped to plot space (log10 of y on a log axis), or `None` if not drawable.
     fn map(&self, (x, y): (f64, f64)) -> Option<(f64, f64)> {
-        let y = if self.log_y { if y > 0.0 { y.log10() } else { return None } } else { y };
+        let y = if self.log_y {
+            if y > 0.0 { y.log10() } else { return None }
+        } else {
+            y
+        };
         (x.is_finite() && y.is_finite()).then_some((x, y))
     }
 
     /// Draws the plot onto `area` (whose full size is used).
-    pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<PlotReport, PlotError> {
+    pub fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<PlotReport, PlotError> {
         let size = area.dim_in_pixel();
         check_size(size)?;
         let mut report = PlotReport::default();
@@ -138,10 +154,18 @@ impl LinePlot {
             }
         }
         if !lo.0.is_finite() {
-            return Err(PlotError::Empty { what: self.title.clone() });
+            return Err(PlotError::Empty {
+                what: self.title.clone(),
+            });
         }
         // Widen degenerate ranges so a single point or a flat line still has a scale.
-        let widen = |a: f64, b: f64| if b - a > 1e-12 * a.abs().max(1.0) { (a, b) } else { (a - 0.5 * a.abs().max(1.0), b + 0.5 * b.abs().max(1.0)) };
+        let widen = |a: f64, b: f64| {
+            if b - a > 1e-12 * a.abs().max(1.0) {
+                (a, b)
+            } else {
+                (a - 0.5 * a.abs().max(1.0), b + 0.5 * b.abs().max(1.0))
+            }
+        };
         let (x0, x1) = widen(lo.0, hi.0);
         let (y0, y1) = widen(lo.1, hi.1);
         let pad = 0.05 * (y1 - y0);
@@ -149,18 +173,33 @@ impl LinePlot {
 
         let (x_ticks, x_step) = nice_ticks(x0, x1, 6);
         let y_ticks: Vec<(f64, String)> = if self.log_y {
-            log_ticks(y0, y1).into_iter().map(|t| (t, format_log_tick(t))).collect()
+            log_ticks(y0, y1)
+                .into_iter()
+                .map(|t| (t, format_log_tick(t)))
+                .collect()
         } else {
             let (t, step) = nice_ticks(y0, y1, 6);
             t.into_iter().map(|v| (v, format_tick(v, step))).collect()
         };
-        let widest = y_ticks.iter().map(|(_, l)| l.as_str()).max_by_key(|l| l.len()).unwrap_or("0");
+        let widest = y_ticks
+            .iter()
+            .map(|(_, l)| l.as_str())
+            .max_by_key(|l| l.len())
+            .unwrap_or("0");
         let frame = Frame::layout(size, &self.title, &self.x_label, &self.y_label, widest);
         if frame.right - frame.left < 20 || frame.bottom - frame.top < 20 {
-            return Err(PlotError::Size { width: size.0, height: size.1, min: super::MIN_SIDE });
+            return Err(PlotError::Size {
+                width: size.0,
+                height: size.1,
+                min: super::MIN_SIDE,
+            });
         }
-        let px = |x: f64| frame.left + ((x - x0) / (x1 - x0) * (frame.right - frame.left) as f64).round() as i32;
-        let py = |y: f64| frame.bottom - ((y - y0) / (y1 - y0) * (frame.bottom - frame.top) as f64).round() as i32;
+        let px = |x: f64| {
+            frame.left + ((x - x0) / (x1 - x0) * (frame.right - frame.left) as f64).round() as i32
+        };
+        let py = |y: f64| {
+            frame.bottom - ((y - y0) / (y1 - y0) * (frame.bottom - frame.top) as f64).round() as i32
+        };
 
         area.fill(&WHITE).map_err(draw_err)?;
         for (v, label) in &y_ticks {
@@ -187,7 +226,8 @@ impl LinePlot {
             let mut run: Vec<(i32, i32)> = Vec::new();
             let flush = |run: &mut Vec<(i32, i32)>| -> Result<(), PlotError> {
                 if run.len() >= 2 {
-                    area.draw(&PathElement::new(std::mem::take(run), style)).map_err(draw_err)?;
+                    area.draw(&PathElement::new(std::mem::take(run), style))
+                        .map_err(draw_err)?;
                 }
                 run.clear();
                 Ok(())
@@ -201,7 +241,12 @@ impl LinePlot {
             flush(&mut run)?;
             if s.markers || s.points.len() == 1 {
                 for (x, y) in s.points.iter().filter_map(|p| self.map(*p)) {
-                    area.draw(&Circle::new((px(x), py(y)), 2 + frame.scale as i32, colour.filled())).map_err(draw_err)?;
+                    area.draw(&Circle::new(
+                        (px(x), py(y)),
+                        2 + frame.scale as i32,
+                        colour.filled(),
+                    ))
+                    .map_err(draw_err)?;
                 }
             }
             if !s.name.is_empty() {
@@ -250,7 +295,8 @@ mod tests {
             return None;
         }
         let w = (255.0 - p[k] as f64) / span;
-        let fits = (0..3).all(|j| (p[j] as f64 - (w * cs[j] as f64 + (1.0 - w) * 255.0)).abs() <= 3.0);
+        let fits =
+            (0..3).all(|j| (p[j] as f64 - (w * cs[j] as f64 + (1.0 - w) * 255.0)).abs() <= 3.0);
         (fits && w >= 0.5 && w <= 1.0 + 1e-9).then_some(w)
     }
 
@@ -265,8 +311,15 @@ mod tests {
             .x_label("epoch")
             .y_label("loss")
             .log_y(true)
-            .series("train", (0..50).map(|i| (i as f64 / 10.0, (-(i as f64) / 10.0).exp())))
-            .add(Series::new("held-out", [(1.0, 0.5), (2.0, 0.2), (3.0, 0.1)]).markers(true).width(2));
+            .series(
+                "train",
+                (0..50).map(|i| (i as f64 / 10.0, (-(i as f64) / 10.0).exp())),
+            )
+            .add(
+                Series::new("held-out", [(1.0, 0.5), (2.0, 0.2), (3.0, 0.1)])
+                    .markers(true)
+                    .width(2),
+            );
         let report = plot.save(&path, (640, 400)).unwrap();
         assert_eq!(report, PlotReport::default());
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), Some((640, 400)));
@@ -276,7 +329,9 @@ mod tests {
     #[test]
     fn series_colours_and_text_appear() {
         let red = RGBColor(250, 0, 0);
-        let plot = LinePlot::new("T").series("a", [(0.0, 0.0), (1.0, 1.0)]).add(Series::new("b", [(0.0, 1.0), (1.0, 0.0)]).colour(red));
+        let plot = LinePlot::new("T")
+            .series("a", [(0.0, 0.0), (1.0, 1.0)])
+            .add(Series::new("b", [(0.0, 1.0), (1.0, 0.0)]).colour(red));
         let (buf, _) = render(&plot, (300, 200));
         // 1-pixel lines are anti-aliased by plotters (each column splits its ink between two
         // pixels), so line pixels are mostly blends of the colour with the white background.
@@ -284,17 +339,37 @@ mod tests {
         // adds well over a hundred pixels that are at least half ink.
         assert!(count(&buf, red) >= 42, "red swatch");
         assert!(count(&buf, PALETTE[0]) >= 42, "palette swatch");
-        assert!(count_ink(&buf, red) > 150, "red line: {}", count_ink(&buf, red));
-        assert!(count_ink(&buf, PALETTE[0]) > 150, "palette line: {}", count_ink(&buf, PALETTE[0]));
+        assert!(
+            count_ink(&buf, red) > 150,
+            "red line: {}",
+            count_ink(&buf, red)
+        );
+        assert!(
+            count_ink(&buf, PALETTE[0]) > 150,
+            "palette line: {}",
+            count_ink(&buf, PALETTE[0])
+        );
         // Each line runs where its points are: on the left third of the picture, series b
         // (from y = 1) is in the upper half and series a (from y = 0) in the lower half.
         let mean_row = |c: RGBColor| {
-            let rows: Vec<usize> = (0..200).flat_map(|y| (0..100).map(move |x| (x, y))).filter(|(x, y)| ink(&buf[3 * (y * 300 + x)..][..3], c).is_some()).map(|(_, y)| y).collect();
+            let rows: Vec<usize> = (0..200)
+                .flat_map(|y| (0..100).map(move |x| (x, y)))
+                .filter(|(x, y)| ink(&buf[3 * (y * 300 + x)..][..3], c).is_some())
+                .map(|(_, y)| y)
+                .collect();
             rows.iter().sum::<usize>() as f64 / rows.len().max(1) as f64
         };
-        assert!(mean_row(red) < 100.0 && mean_row(PALETTE[0]) > 100.0, "{} {}", mean_row(red), mean_row(PALETTE[0]));
+        assert!(
+            mean_row(red) < 100.0 && mean_row(PALETTE[0]) > 100.0,
+            "{} {}",
+            mean_row(red),
+            mean_row(PALETTE[0])
+        );
         // Title ink in the top band (black pixels above the frame).
-        let top_black = buf[..300 * 20 * 3].chunks(3).filter(|p| p == &[0, 0, 0]).count();
+        let top_black = buf[..300 * 20 * 3]
+            .chunks(3)
+            .filter(|p| p == &[0, 0, 0])
+            .count();
         assert!(top_black > 10, "{top_black}");
     }
 
@@ -311,10 +386,18 @@ mod tests {
         let err = empty.save(&temp_png("never"), (300, 200)).unwrap_err();
         assert!(matches!(err, PlotError::Empty { .. }), "{err}");
         assert!(err.to_string().contains("nothing"));
-        assert!(!temp_png("never").exists(), "a failed plot must not leave a file");
-        let err = LinePlot::new("none").save(&temp_png("never2"), (300, 200)).unwrap_err();
+        assert!(
+            !temp_png("never").exists(),
+            "a failed plot must not leave a file"
+        );
+        let err = LinePlot::new("none")
+            .save(&temp_png("never2"), (300, 200))
+            .unwrap_err();
         assert!(matches!(err, PlotError::Empty { .. }));
-        let err = LinePlot::new("small").series("s", [(0.0, 1.0)]).save(&temp_png("never3"), (50, 300)).unwrap_err();
+        let err = LinePlot::new("small")
+            .series("s", [(0.0, 1.0)])
+            .save(&temp_png("never3"), (50, 300))
+            .unwrap_err();
         assert!(matches!(err, PlotError::Size { width: 50, .. }), "{err}");
     }
 

@@ -24,15 +24,17 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 pub use bar::BarChart;
-pub use plotters::style::RGBColor;
 pub use font::{Anchor, TextStyle, draw_text, text_size};
 pub use line::{LinePlot, Series};
+pub use plotters::style::RGBColor;
 
 /// Why a plot could not be drawn or written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlotError {
     /// No series (or bar) has a single drawable value.
-    #[error("nothing to plot in {what:?}: every value is missing, non-finite or (on a log axis) not positive")]
+    #[error(
+        "nothing to plot in {what:?}: every value is missing, non-finite or (on a log axis) not positive"
+    )]
     Empty {
         /// The plot's title.
         what: String,
@@ -110,7 +112,11 @@ pub const PALETTE: [RGBColor; 8] = [
 /// Checks a requested plot size.
 pub(crate) fn check_size((width, height): (u32, u32)) -> Result<(), PlotError> {
     if width < MIN_SIDE || height < MIN_SIDE {
-        return Err(PlotError::Size { width, height, min: MIN_SIDE });
+        return Err(PlotError::Size {
+            width,
+            height,
+            min: MIN_SIDE,
+        });
     }
     Ok(())
 }
@@ -145,15 +151,29 @@ where
 }
 
 /// Writes a row-major RGB buffer (`3 * width * height` bytes) as a PNG file.
-pub fn write_rgb_png(path: &Path, (width, height): (u32, u32), rgb: &[u8]) -> Result<(), PlotError> {
+pub fn write_rgb_png(
+    path: &Path,
+    (width, height): (u32, u32),
+    rgb: &[u8],
+) -> Result<(), PlotError> {
     let expected = 3 * width as usize * height as usize;
     if rgb.len() != expected || width == 0 || height == 0 {
-        return Err(PlotError::Buffer { width, height, expected, got: rgb.len() });
+        return Err(PlotError::Buffer {
+            width,
+            height,
+            expected,
+            got: rgb.len(),
+        });
     }
     // Straight to the backend: one blit instead of a drawing call per pixel.
     let mut backend = BitMapBackend::new(path, (width, height));
-    let write = |message: String| PlotError::Write { path: path.to_path_buf(), message };
-    backend.blit_bitmap((0, 0), (width, height), rgb).map_err(|e| write(e.to_string()))?;
+    let write = |message: String| PlotError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    backend
+        .blit_bitmap((0, 0), (width, height), rgb)
+        .map_err(|e| write(e.to_string()))?;
     backend.present().map_err(|e| write(e.to_string()))
 }
 
@@ -187,12 +207,28 @@ mod tests {
         let mut rgb = vec![255u8; 3 * 30 * 20];
         rgb[0] = 0;
         write_rgb_png(&path, (30, 20), &rgb).unwrap();
-        assert_eq!(test_util::png_size(&std::fs::read(&path).unwrap()), Some((30, 20)));
+        assert_eq!(
+            test_util::png_size(&std::fs::read(&path).unwrap()),
+            Some((30, 20))
+        );
         std::fs::remove_file(&path).ok();
         let err = write_rgb_png(&path, (30, 21), &rgb).unwrap_err();
-        assert!(matches!(err, PlotError::Buffer { expected: 1890, got: 1800, .. }), "{err}");
+        assert!(
+            matches!(
+                err,
+                PlotError::Buffer {
+                    expected: 1890,
+                    got: 1800,
+                    ..
+                }
+            ),
+            "{err}"
+        );
         let missing = Path::new("/nonexistent-dir-s2g/x.png");
         let err = write_rgb_png(missing, (30, 20), &rgb).unwrap_err();
-        assert!(err.to_string().contains("/nonexistent-dir-s2g/x.png"), "{err}");
+        assert!(
+            err.to_string().contains("/nonexistent-dir-s2g/x.png"),
+            "{err}"
+        );
     }
 }

@@ -31,7 +31,10 @@ pub fn average_checkpoints<M: LearnedModel>(
             return Err(PriorError::Mismatch {
                 path: input.meta.clone(),
                 expected: M::KIND.name().into(),
-                message: format!("its configuration differs from that of {}", first.meta.display()),
+                message: format!(
+                    "its configuration differs from that of {}",
+                    first.meta.display()
+                ),
             });
         }
         others.push(other);
@@ -47,7 +50,11 @@ pub fn mean_of<M: Module>(first: M, others: &[M]) -> M {
         sums.cursor = 0;
         other.visit(&mut sums);
     }
-    let mut mapper = AddAndScale { sums: sums.flat, cursor: 0, scale: 1.0 / (others.len() + 1) as f32 };
+    let mut mapper = AddAndScale {
+        sums: sums.flat,
+        cursor: 0,
+        scale: 1.0 / (others.len() + 1) as f32,
+    };
     first.map(&mut mapper)
 }
 
@@ -123,19 +130,32 @@ mod tests {
     #[test]
     fn the_mean_of_three_networks_is_their_parameter_wise_mean() {
         let device = training_device();
-        let nets: Vec<EpsNet> = (0..3).map(|seed| EpsNet::new(&small(), seed, &device).unwrap()).collect();
+        let nets: Vec<EpsNet> = (0..3)
+            .map(|seed| EpsNet::new(&small(), seed, &device).unwrap())
+            .collect();
         let expected: Vec<f32> = {
             let v: Vec<Vec<f32>> = nets.iter().map(values).collect();
-            (0..v[0].len()).map(|i| (v[0][i] + v[1][i] + v[2][i]) / 3.0).collect()
+            (0..v[0].len())
+                .map(|i| (v[0][i] + v[1][i] + v[2][i]) / 3.0)
+                .collect()
         };
         assert!(expected.len() > 1000);
         let mean = mean_of(nets[0].clone(), &nets[1..]);
         let got = values(&mean);
         assert_eq!(got.len(), expected.len());
-        let worst = got.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let worst = got
+            .iter()
+            .zip(&expected)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
         assert!(worst < 1e-6, "largest deviation from the mean {worst}");
         // Differently seeded networks differ, so the mean is not just one of them.
-        assert!(values(&nets[0]).iter().zip(&got).any(|(a, b)| (a - b).abs() > 1e-3));
+        assert!(
+            values(&nets[0])
+                .iter()
+                .zip(&got)
+                .any(|(a, b)| (a - b).abs() > 1e-3)
+        );
     }
 
     #[test]
@@ -152,11 +172,21 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let (a, b) = (Checkpoint::at(dir.join("a")), Checkpoint::at(dir.join("b")));
         let config_a = small();
-        let config_b = GraspGenConfig { kappa: config_a.kappa * 2.0, ..small() };
-        a.save(&EpsNet::new(&config_a, 0, &device).unwrap(), &config_a).unwrap();
-        b.save(&EpsNet::new(&config_b, 1, &device).unwrap(), &config_b).unwrap();
-        let err = average_checkpoints::<EpsNet>(&[a.clone(), b.clone()], &device).unwrap_err().to_string();
-        assert!(err.contains("b.json") && err.contains("configuration differs"), "{err}");
+        let config_b = GraspGenConfig {
+            kappa: config_a.kappa * 2.0,
+            ..small()
+        };
+        a.save(&EpsNet::new(&config_a, 0, &device).unwrap(), &config_a)
+            .unwrap();
+        b.save(&EpsNet::new(&config_b, 1, &device).unwrap(), &config_b)
+            .unwrap();
+        let err = average_checkpoints::<EpsNet>(&[a.clone(), b.clone()], &device)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("b.json") && err.contains("configuration differs"),
+            "{err}"
+        );
         assert!(average_checkpoints::<EpsNet>(&[], &device).is_err());
         let (_, config) = average_checkpoints::<EpsNet>(&[a.clone(), a], &device).unwrap();
         assert_eq!(config.kappa, config_a.kappa);

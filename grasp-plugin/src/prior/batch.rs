@@ -117,7 +117,9 @@ impl GraspBatch {
         rng: &mut StdRng,
     ) -> Result<Self, PriorError> {
         if shape.objects == 0 || shape.points == 0 || shape.grasps_per_object == 0 {
-            return Err(PriorError::InvalidConfig("batch dimensions must be positive".into()));
+            return Err(PriorError::InvalidConfig(
+                "batch dimensions must be positive".into(),
+            ));
         }
         let usable: Vec<usize> = (0..dataset.num_objects())
             .filter(|&i| {
@@ -125,13 +127,17 @@ impl GraspBatch {
                 !o.cloud.is_empty()
                     && match content {
                         BatchContent::Positives => o.labels.iter().zip(&o.grasps).any(|(l, _)| *l),
-                        BatchContent::Labelled => !o.grasps.is_empty() && o.labels.len() == o.grasps.len(),
+                        BatchContent::Labelled => {
+                            !o.grasps.is_empty() && o.labels.len() == o.grasps.len()
+                        }
                         BatchContent::Pairs => !o.pairs.is_empty(),
                     }
             })
             .collect();
         if usable.is_empty() {
-            return Err(PriorError::InvalidDataset(format!("no object has grasps usable for {content:?} batches")));
+            return Err(PriorError::InvalidDataset(format!(
+                "no object has grasps usable for {content:?} batches"
+            )));
         }
         let g = shape.grasps_per_object;
         let mut batch = GraspBatch {
@@ -148,20 +154,29 @@ impl GraspBatch {
         for _ in 0..shape.objects {
             let drawn = dataset.object(usable[rng.random_range(0..usable.len())]);
             let obj = if shape.yaw_augmentation {
-                Cow::Owned(rotated_about_z(&drawn, rng.random_range(0.0..std::f64::consts::TAU)))
+                Cow::Owned(rotated_about_z(
+                    &drawn,
+                    rng.random_range(0.0..std::f64::consts::TAU),
+                ))
             } else {
                 drawn
             };
             let frame = ObjectFrame::of_cloud(&obj.cloud, kappa)?;
-            let picked: Vec<[f32; 3]> =
-                (0..shape.points).map(|_| obj.cloud[rng.random_range(0..obj.cloud.len())]).collect();
+            let picked: Vec<[f32; 3]> = (0..shape.points)
+                .map(|_| obj.cloud[rng.random_range(0..obj.cloud.len())])
+                .collect();
             batch.clouds.extend(frame.normalize_cloud(&picked));
             batch.frames.push(frame);
             batch.surfaces.push(obj.cloud.clone());
             match content {
                 BatchContent::Positives => {
-                    let pos: Vec<&SE3> =
-                        obj.grasps.iter().zip(&obj.labels).filter(|(_, l)| **l).map(|(g, _)| g).collect();
+                    let pos: Vec<&SE3> = obj
+                        .grasps
+                        .iter()
+                        .zip(&obj.labels)
+                        .filter(|(_, l)| **l)
+                        .map(|(g, _)| g)
+                        .collect();
                     for _ in 0..g {
                         batch.grasps.push(*pos[rng.random_range(0..pos.len())]);
                         batch.labels.push(true);
@@ -177,7 +192,9 @@ impl GraspBatch {
                 }
                 BatchContent::Pairs => {
                     for _ in 0..g {
-                        batch.pairs.push(obj.pairs[rng.random_range(0..obj.pairs.len())]);
+                        batch
+                            .pairs
+                            .push(obj.pairs[rng.random_range(0..obj.pairs.len())]);
                     }
                 }
             }
@@ -192,16 +209,22 @@ impl GraspBatch {
 
     /// The clouds as a `[objects, points, 3]` tensor.
     pub fn cloud_tensor(&self, device: &Device) -> Tensor<3> {
-        Tensor::from_data(TensorData::new(self.clouds.clone(), [self.num_objects(), self.points, 3]), device)
+        Tensor::from_data(
+            TensorData::new(self.clouds.clone(), [self.num_objects(), self.points, 3]),
+            device,
+        )
     }
 }
 
 /// `obj` rotated by `angle` about the z axis through its cloud centroid (cloud, grasps, pairs).
 fn rotated_about_z(obj: &ObjectGrasps, angle: f64) -> ObjectGrasps {
     let n = obj.cloud.len().max(1) as f64;
-    let c = obj.cloud.iter().fold(Vector3::zeros(), |acc: Vector3<f64>, p| {
-        acc + Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n
-    });
+    let c = obj
+        .cloud
+        .iter()
+        .fold(Vector3::zeros(), |acc: Vector3<f64>, p| {
+            acc + Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) / n
+        });
     let yaw = SO3::exp(&Vector3::new(0.0, 0.0, angle));
     let turn = |g: &SE3| SE3::new(yaw * g.rotation, c + yaw.act(&(g.translation - c)));
     ObjectGrasps {
@@ -227,7 +250,12 @@ mod tests {
     #[test]
     fn yaw_rotation_keeps_grasps_attached_to_the_cloud() {
         let obj = ObjectGrasps {
-            cloud: vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, -2.0, 0.0]],
+            cloud: vec![
+                [1.0, 0.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [0.0, 2.0, 0.0],
+                [0.0, -2.0, 0.0],
+            ],
             grasps: vec![SE3::new(SO3::identity(), Vector3::new(1.0, 0.0, 0.5))],
             labels: vec![true],
             pairs: vec![],
@@ -237,6 +265,8 @@ mod tests {
         assert!((r.cloud[0][0]).abs() < 1e-6 && (r.cloud[0][1] - 1.0).abs() < 1e-6);
         let g = r.grasps[0];
         assert!((g.translation - Vector3::new(0.0, 1.0, 0.5)).norm() < 1e-12);
-        assert!((g.rotation.log() - Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).norm() < 1e-12);
+        assert!(
+            (g.rotation.log() - Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2)).norm() < 1e-12
+        );
     }
 }

@@ -61,7 +61,13 @@ pub trait LearnedModel: Module + Sized {
     /// The translation scale κ its inputs use.
     fn kappa(config: &Self::Config) -> f64;
     /// The training loss on one batch.
-    fn batch_loss(&self, batch: &GraspBatch, config: &Self::Config, rng: &mut StdRng, device: &Device) -> Tensor<1>;
+    fn batch_loss(
+        &self,
+        batch: &GraspBatch,
+        config: &Self::Config,
+        rng: &mut StdRng,
+        device: &Device,
+    ) -> Tensor<1>;
     /// Whether a run stored with `stored` may be resumed with `config`: by default only the
     /// same configuration; a model with training-only settings allows those to change.
     fn resumable(stored: &Self::Config, config: &Self::Config) -> bool {
@@ -70,7 +76,11 @@ pub trait LearnedModel: Module + Sized {
     /// The start of a new run with `config` from a trained model `init` of configuration
     /// `stored` (a warm start): by default `init` itself, when the run could resume from it;
     /// a model whose configuration can grow (the ε-network's fine head) grows it here.
-    fn warm_start(init: Self, stored: &Self::Config, config: &Self::Config) -> Result<Self, PriorError> {
+    fn warm_start(
+        init: Self,
+        stored: &Self::Config,
+        config: &Self::Config,
+    ) -> Result<Self, PriorError> {
         if Self::resumable(stored, config) {
             Ok(init)
         } else {
@@ -94,20 +104,42 @@ impl LearnedModel for EpsNet {
     fn kappa(config: &GraspGenConfig) -> f64 {
         config.kappa
     }
-    fn batch_loss(&self, batch: &GraspBatch, config: &GraspGenConfig, rng: &mut StdRng, device: &Device) -> Tensor<1> {
-        self.loss(batch, config, &DdpmSchedule::new(&config.schedule), rng, device)
+    fn batch_loss(
+        &self,
+        batch: &GraspBatch,
+        config: &GraspGenConfig,
+        rng: &mut StdRng,
+        device: &Device,
+    ) -> Tensor<1> {
+        self.loss(
+            batch,
+            config,
+            &DdpmSchedule::new(&config.schedule),
+            rng,
+            device,
+        )
     }
     fn resumable(stored: &GraspGenConfig, config: &GraspGenConfig) -> bool {
         stored.architecture() == config.architecture()
     }
     /// Also accepts a network without a fine head for a configuration with one: the fine head
     /// starts as a copy of the main head ([`EpsNet::with_fine_head`]).
-    fn warm_start(init: Self, stored: &GraspGenConfig, config: &GraspGenConfig) -> Result<Self, PriorError> {
+    fn warm_start(
+        init: Self,
+        stored: &GraspGenConfig,
+        config: &GraspGenConfig,
+    ) -> Result<Self, PriorError> {
         if Self::resumable(stored, config) {
             return Ok(init);
         }
-        let grown = GraspGenConfig { fine_head: config.fine_head.clone(), ..stored.clone() };
-        if stored.fine_head.is_none() && config.fine_head.is_some() && Self::resumable(&grown, config) {
+        let grown = GraspGenConfig {
+            fine_head: config.fine_head.clone(),
+            ..stored.clone()
+        };
+        if stored.fine_head.is_none()
+            && config.fine_head.is_some()
+            && Self::resumable(&grown, config)
+        {
             return Ok(init.with_fine_head(config));
         }
         Err(PriorError::InvalidConfig(
@@ -155,7 +187,13 @@ impl LearnedModel for ScoreNet {
     fn kappa(config: &DagDiffConfig) -> f64 {
         config.kappa
     }
-    fn batch_loss(&self, batch: &GraspBatch, config: &DagDiffConfig, rng: &mut StdRng, device: &Device) -> Tensor<1> {
+    fn batch_loss(
+        &self,
+        batch: &GraspBatch,
+        config: &DagDiffConfig,
+        rng: &mut StdRng,
+        device: &Device,
+    ) -> Tensor<1> {
         self.loss(batch, config, &VeSchedule::new(config), rng, device)
     }
 }
@@ -180,14 +218,24 @@ impl Checkpoint {
     /// The two files of `stem` (any extension of `stem` is replaced).
     pub fn at(stem: impl AsRef<Path>) -> Self {
         let stem = stem.as_ref();
-        Self { weights: stem.with_extension("bpk"), meta: stem.with_extension("json") }
+        Self {
+            weights: stem.with_extension("bpk"),
+            meta: stem.with_extension("json"),
+        }
     }
 
     /// Writes `model`'s weights and `config`.
     pub fn save<M: LearnedModel>(&self, model: &M, config: &M::Config) -> Result<(), PriorError> {
-        let meta = ModelMeta { kind: M::KIND, config: config.clone() };
+        let meta = ModelMeta {
+            kind: M::KIND,
+            config: config.clone(),
+        };
         write_json(&self.meta, &meta)?;
-        model.clone().into_record().save(&self.weights).map_err(|e| io_error(&self.weights, e))
+        model
+            .clone()
+            .into_record()
+            .save(&self.weights)
+            .map_err(|e| io_error(&self.weights, e))
     }
 
     /// Rebuilds the model from the stored configuration and loads its weights onto `device`.
@@ -214,30 +262,46 @@ pub fn load_from_memory<M: LearnedModel>(
 }
 
 /// Reads a model description, checking that it is of kind `M` and usable.
-pub(crate) fn parse_meta<M: LearnedModel>(text: &str, path: &Path) -> Result<M::Config, PriorError> {
+pub(crate) fn parse_meta<M: LearnedModel>(
+    text: &str,
+    path: &Path,
+) -> Result<M::Config, PriorError> {
     let mismatch = |message: String| PriorError::Mismatch {
         path: path.to_path_buf(),
         expected: M::KIND.name().into(),
         message,
     };
-    let probe: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| mismatch(format!("not a model description: {e}")))?;
-    let found: Option<ModelKind> = probe.get("kind").and_then(|k| serde_json::from_value(k.clone()).ok());
+    let probe: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| mismatch(format!("not a model description: {e}")))?;
+    let found: Option<ModelKind> = probe
+        .get("kind")
+        .and_then(|k| serde_json::from_value(k.clone()).ok());
     if found != Some(M::KIND) {
-        return Err(mismatch(format!("it describes {}", found.map_or("no known model", |k| k.name()))));
+        return Err(mismatch(format!(
+            "it describes {}",
+            found.map_or("no known model", |k| k.name())
+        )));
     }
-    let meta: ModelMeta<M::Config> =
-        serde_json::from_value(probe).map_err(|e| mismatch(format!("unreadable configuration: {e}")))?;
-    M::validate(&meta.config).map_err(|e| mismatch(format!("the stored configuration is unusable: {e}")))?;
+    let meta: ModelMeta<M::Config> = serde_json::from_value(probe)
+        .map_err(|e| mismatch(format!("unreadable configuration: {e}")))?;
+    M::validate(&meta.config)
+        .map_err(|e| mismatch(format!("the stored configuration is unusable: {e}")))?;
     Ok(meta.config)
 }
 
 /// Loads a bare weight file into a model built from `config`. A missing file, a corrupt one, or
 /// one whose tensors do not match this architecture (names or shapes) is an error naming the
 /// file.
-pub fn load_weights<M: LearnedModel>(path: &Path, config: &M::Config, device: &Device) -> Result<M, PriorError> {
+pub fn load_weights<M: LearnedModel>(
+    path: &Path,
+    config: &M::Config,
+    device: &Device,
+) -> Result<M, PriorError> {
     if !path.is_file() {
-        return Err(PriorError::Io { path: path.to_path_buf(), message: "no such weight file".into() });
+        return Err(PriorError::Io {
+            path: path.to_path_buf(),
+            message: "no such weight file".into(),
+        });
     }
     apply_record::<M>(ModuleRecord::load(path), config, path, device)
 }
@@ -256,14 +320,18 @@ fn apply_record<M: LearnedModel>(
     })?;
     // Seed 0: every parameter is overwritten by the record, so the initial draw is irrelevant.
     let model = M::build(config, 0, device)?;
-    model.try_load_record(record).map_err(|e| PriorError::Mismatch {
-        path: path.to_path_buf(),
-        expected: M::KIND.name().into(),
-        message: match e {
-            RecordError::Validation(m) => format!("wrong architecture or other model's weights ({m})"),
-            RecordError::Io(m) => m,
-        },
-    })
+    model
+        .try_load_record(record)
+        .map_err(|e| PriorError::Mismatch {
+            path: path.to_path_buf(),
+            expected: M::KIND.name().into(),
+            message: match e {
+                RecordError::Validation(m) => {
+                    format!("wrong architecture or other model's weights ({m})")
+                }
+                RecordError::Io(m) => m,
+            },
+        })
 }
 
 pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), PriorError> {
@@ -272,5 +340,8 @@ pub(crate) fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), Pri
 }
 
 pub(crate) fn io_error(path: &Path, e: impl std::fmt::Display) -> PriorError {
-    PriorError::Io { path: path.to_path_buf(), message: e.to_string() }
+    PriorError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }

@@ -20,7 +20,9 @@ pub struct PointNetConfig {
 
 impl Default for PointNetConfig {
     fn default() -> Self {
-        Self { widths: vec![64, 128, 256] }
+        Self {
+            widths: vec![64, 128, 256],
+        }
     }
 }
 
@@ -32,7 +34,9 @@ impl PointNetConfig {
 
     fn validate(&self) -> Result<(), PriorError> {
         if self.widths.is_empty() || self.widths.contains(&0) {
-            return Err(PriorError::InvalidConfig("PointNet widths must be non-empty and positive".into()));
+            return Err(PriorError::InvalidConfig(
+                "PointNet widths must be non-empty and positive".into(),
+            ));
         }
         Ok(())
     }
@@ -63,7 +67,13 @@ impl Default for DdpmScheduleConfig {
         // 0.01 scaled units (2 mm at κ = 5). The earlier β_1 = 0.05 blurred them by 4 cm, which
         // averaged neighbouring grasps into ones that miss: with the exact ε of the held-out
         // positives (`prior::oracle`) 65 % of samples held, against 88 % with these betas.
-        Self { num_steps: 10, beta_start: 1e-4, beta_end: 0.9, cosine_offset: 0.008, max_beta: 0.999 }
+        Self {
+            num_steps: 10,
+            beta_start: 1e-4,
+            beta_end: 0.9,
+            cosine_offset: 0.008,
+            max_beta: 0.999,
+        }
     }
 }
 
@@ -205,17 +215,30 @@ impl GraspGenConfig {
     /// Checks ranges the network and schedule rely on.
     pub fn validate(&self) -> Result<(), PriorError> {
         self.pointnet.validate()?;
-        positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
+        positive_widths(
+            &[self.time_features, self.time_dim, self.sample_dim],
+            &self.head,
+        )?;
         if !self.time_features.is_multiple_of(2) {
-            return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
+            return Err(PriorError::InvalidConfig(
+                "time_features must be even (sin and cos halves)".into(),
+            ));
         }
         let s = &self.schedule;
         if s.num_steps == 0 {
-            return Err(PriorError::InvalidConfig("num_steps must be at least 1".into()));
+            return Err(PriorError::InvalidConfig(
+                "num_steps must be at least 1".into(),
+            ));
         }
         let betas_ok = |b: f64| b > 0.0 && b < 1.0;
-        if !betas_ok(s.beta_start) || !betas_ok(s.beta_end) || !betas_ok(s.max_beta) || s.cosine_offset < 0.0 {
-            return Err(PriorError::InvalidConfig("betas must lie in (0, 1) and the cosine offset be ≥ 0".into()));
+        if !betas_ok(s.beta_start)
+            || !betas_ok(s.beta_end)
+            || !betas_ok(s.max_beta)
+            || s.cosine_offset < 0.0
+        {
+            return Err(PriorError::InvalidConfig(
+                "betas must lie in (0, 1) and the cosine offset be ≥ 0".into(),
+            ));
         }
         if let Some(local) = &self.local {
             local.validate()?;
@@ -246,7 +269,11 @@ impl GraspGenConfig {
     /// The configuration without its training-only and sampling-only settings: what fixes the
     /// network.
     pub fn architecture(&self) -> Self {
-        Self { sampler_states: None, fit_steps: 0, ..self.clone() }
+        Self {
+            sampler_states: None,
+            fit_steps: 0,
+            ..self.clone()
+        }
     }
 
     /// The head that serves level `t` ([`GraspGenConfig::fine_head`]).
@@ -286,7 +313,13 @@ pub struct DiscriminatorConfig {
 
 impl Default for DiscriminatorConfig {
     fn default() -> Self {
-        Self { pointnet: PointNetConfig::default(), pose_dim: 128, head: vec![256, 256], kappa: 5.0, local: None }
+        Self {
+            pointnet: PointNetConfig::default(),
+            pose_dim: 128,
+            head: vec![256, 256],
+            kappa: 5.0,
+            local: None,
+        }
     }
 }
 
@@ -358,18 +391,30 @@ impl DagDiffConfig {
     /// Checks ranges the network and sampler rely on.
     pub fn validate(&self) -> Result<(), PriorError> {
         self.pointnet.validate()?;
-        positive_widths(&[self.time_features, self.time_dim, self.sample_dim], &self.head)?;
+        positive_widths(
+            &[self.time_features, self.time_dim, self.sample_dim],
+            &self.head,
+        )?;
         if !self.time_features.is_multiple_of(2) {
-            return Err(PriorError::InvalidConfig("time_features must be even (sin and cos halves)".into()));
+            return Err(PriorError::InvalidConfig(
+                "time_features must be even (sin and cos halves)".into(),
+            ));
         }
-        if !(self.sigma_min > 0.0 && self.sigma_max > self.sigma_min && self.sigma_max.is_finite()) {
-            return Err(PriorError::InvalidConfig("need 0 < sigma_min < sigma_max".into()));
+        if !(self.sigma_min > 0.0 && self.sigma_max > self.sigma_min && self.sigma_max.is_finite())
+        {
+            return Err(PriorError::InvalidConfig(
+                "need 0 < sigma_min < sigma_max".into(),
+            ));
         }
         if self.langevin_steps < 2 {
-            return Err(PriorError::InvalidConfig("need at least 2 Langevin steps".into()));
+            return Err(PriorError::InvalidConfig(
+                "need at least 2 Langevin steps".into(),
+            ));
         }
         if !(self.step_scale > 0.0 && self.step_scale.is_finite()) {
-            return Err(PriorError::InvalidConfig("step_scale must be positive".into()));
+            return Err(PriorError::InvalidConfig(
+                "step_scale must be positive".into(),
+            ));
         }
         if let Some(local) = &self.local {
             local.validate()?;
@@ -380,7 +425,9 @@ impl DagDiffConfig {
 
 fn positive_widths(widths: &[usize], head: &[usize]) -> Result<(), PriorError> {
     if widths.contains(&0) || head.contains(&0) {
-        return Err(PriorError::InvalidConfig("layer widths must be positive".into()));
+        return Err(PriorError::InvalidConfig(
+            "layer widths must be positive".into(),
+        ));
     }
     Ok(())
 }
@@ -389,7 +436,9 @@ fn positive_scale(kappa: f64) -> Result<(), PriorError> {
     if kappa > 0.0 && kappa.is_finite() {
         Ok(())
     } else {
-        Err(PriorError::InvalidConfig(format!("kappa must be positive and finite, got {kappa}")))
+        Err(PriorError::InvalidConfig(format!(
+            "kappa must be positive and finite, got {kappa}"
+        )))
     }
 }
 
@@ -403,16 +452,23 @@ mod tests {
     fn unknown_fields_are_refused_by_name() {
         let mut value = serde_json::to_value(DagDiffConfig::default()).unwrap();
         value["locale"] = serde_json::json!(null);
-        let err = serde_json::from_value::<DagDiffConfig>(value).unwrap_err().to_string();
+        let err = serde_json::from_value::<DagDiffConfig>(value)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("locale"), "{err}");
         let mut value = serde_json::to_value(GraspGenConfig::default()).unwrap();
         value["schedule"]["beta_begin"] = serde_json::json!(0.1);
-        let err = serde_json::from_value::<GraspGenConfig>(value).unwrap_err().to_string();
+        let err = serde_json::from_value::<GraspGenConfig>(value)
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("beta_begin"), "{err}");
         // Files written before the `local` field existed still load.
         let mut value = serde_json::to_value(DiscriminatorConfig::default()).unwrap();
         value.as_object_mut().unwrap().remove("local");
-        assert_eq!(serde_json::from_value::<DiscriminatorConfig>(value).unwrap(), DiscriminatorConfig::default());
+        assert_eq!(
+            serde_json::from_value::<DiscriminatorConfig>(value).unwrap(),
+            DiscriminatorConfig::default()
+        );
     }
 
     #[test]
@@ -423,7 +479,12 @@ mod tests {
         };
         assert!(with(1, 0.5).validate().is_ok());
         assert!(with(9, 1.0).validate().is_ok());
-        for (levels, fraction, named) in [(0, 0.5, "levels"), (10, 0.5, "levels"), (1, 1.5, "fraction"), (1, f64::NAN, "fraction")] {
+        for (levels, fraction, named) in [
+            (0, 0.5, "levels"),
+            (10, 0.5, "levels"),
+            (1, 1.5, "fraction"),
+            (1, f64::NAN, "fraction"),
+        ] {
             let err = with(levels, fraction).validate().unwrap_err().to_string();
             assert!(err.contains(named), "{levels} / {fraction}: {err}");
         }
@@ -435,7 +496,10 @@ mod tests {
 
     #[test]
     fn fit_steps_are_checked_optional_in_files_and_left_out_of_the_architecture() {
-        let with = |fit_steps| GraspGenConfig { fit_steps, ..GraspGenConfig::default() };
+        let with = |fit_steps| GraspGenConfig {
+            fit_steps,
+            ..GraspGenConfig::default()
+        };
         assert!(with(MAX_FIT_STEPS).validate().is_ok());
         let err = with(MAX_FIT_STEPS + 1).validate().unwrap_err().to_string();
         assert!(err.contains("fit_steps"), "{err}");
@@ -447,6 +511,11 @@ mod tests {
         value["fit_steps"] = serde_json::json!(3);
         let read: GraspGenConfig = serde_json::from_value(value).unwrap();
         assert_eq!(read.fit_steps, 3);
-        assert_eq!(serde_json::from_value::<GraspGenConfig>(json).unwrap().fit_steps, 0);
+        assert_eq!(
+            serde_json::from_value::<GraspGenConfig>(json)
+                .unwrap()
+                .fit_steps,
+            0
+        );
     }
 }

@@ -31,7 +31,9 @@ use super::config::DagDiffConfig;
 use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 use super::graspgen::read_rows;
-use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::layers::{
+    Mlp, cloud_input, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows,
+};
 use super::local::LocalGeometry;
 use super::pointnet::PointNet;
 use super::schedule::VeSchedule;
@@ -63,10 +65,16 @@ impl ScoreNet {
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
         let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
         let sample_embed = seeded_linear(pair_width(config), config.sample_dim, &mut rng, device);
-        let mut widths = vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
+        let mut widths =
+            vec![config.pointnet.embedding_dim() + config.time_dim + config.sample_dim];
         widths.extend_from_slice(&config.head);
         widths.push(12);
-        Ok(Self { encoder, time_embed, sample_embed, head: Mlp::new(&widths, &mut rng, device) })
+        Ok(Self {
+            encoder,
+            time_embed,
+            sample_embed,
+            head: Mlp::new(&widths, &mut rng, device),
+        })
     }
 
     /// The scaled score `σ·s` `[n, 12]` for object embeddings `[n|1, E]`, noise features
@@ -77,7 +85,10 @@ impl ScoreNet {
         let noise = silu(self.time_embed.forward(noise));
         let [_, td] = noise.dims();
         let [_, e] = object.dims();
-        self.head.forward(Tensor::cat(vec![object.expand([n, e]), noise.expand([n, td]), sample], 1))
+        self.head.forward(Tensor::cat(
+            vec![object.expand([n, e]), noise.expand([n, td]), sample],
+            1,
+        ))
     }
 
     /// Denoising score matching on a pair batch: per pair a level `σ` from the annealed levels,
@@ -112,7 +123,10 @@ impl ScoreNet {
             pair_features(frame, locals[object].as_ref(), &noisy, &mut feats);
             log_sigmas.push(sigma.ln());
         }
-        let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
+        let object = repeat_rows(
+            self.encoder.forward(batch.cloud_tensor(device)),
+            batch.grasps_per_object,
+        );
         let noise = sinusoidal_rows(&log_sigmas, config.time_features, device);
         let pred = self.forward(object, noise, matrix(feats, n, width, device));
         let diff = pred + matrix(eps, n, 12, device);
@@ -128,7 +142,12 @@ pub fn pair_width(config: &DagDiffConfig) -> usize {
 
 /// Appends the network input of one pair: for each arm its pose features
 /// ([`ObjectFrame::pose_features`]), then for each arm its local surface features.
-pub fn pair_features(frame: &ObjectFrame, local: Option<&LocalGeometry>, pair: &Pair, out: &mut Vec<f32>) {
+pub fn pair_features(
+    frame: &ObjectFrame,
+    local: Option<&LocalGeometry>,
+    pair: &Pair,
+    out: &mut Vec<f32>,
+) {
     for arm in pair {
         out.extend(frame.pose_features(arm));
     }
@@ -184,7 +203,11 @@ impl ScorePredictor for ConditionedScoreNet {
         let x = matrix(feats, pairs.len(), self.width, &self.device);
         let noise = sinusoidal_row(sigma.ln(), self.time_features, &self.device);
         let scaled = self.net.forward(self.embedding.clone(), noise, x);
-        out.extend(read_rows::<12>(scaled).into_iter().map(|r| r.map(|v| v / sigma)));
+        out.extend(
+            read_rows::<12>(scaled)
+                .into_iter()
+                .map(|r| r.map(|v| v / sigma)),
+        );
     }
 }
 
@@ -201,24 +224,54 @@ pub struct DagDiffPrior<S: ScorePredictor = ConditionedScoreNet> {
 impl DagDiffPrior<ConditionedScoreNet> {
     /// Conditions a trained network on an object cloud (world frame, metres); the encoder runs
     /// here, once.
-    pub fn new(net: &ScoreNet, config: &DagDiffConfig, cloud: &[[f32; 3]]) -> Result<Self, PriorError> {
+    pub fn new(
+        net: &ScoreNet,
+        config: &DagDiffConfig,
+        cloud: &[[f32; 3]],
+    ) -> Result<Self, PriorError> {
         config.validate()?;
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
         let device = super::inference_device();
         let net = net.valid().no_grad();
         let embedding = net.encoder.forward(cloud_input(&frame, cloud, &device));
-        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
+        let local = config
+            .local
+            .as_ref()
+            .map(|l| LocalGeometry::new(cloud, l))
+            .transpose()?;
         let width = pair_width(config);
-        let predictor = ConditionedScoreNet { net, embedding, frame, local, width, time_features: config.time_features, device };
-        Ok(Self { predictor, schedule: VeSchedule::new(config), frame, step_scale: config.step_scale })
+        let predictor = ConditionedScoreNet {
+            net,
+            embedding,
+            frame,
+            local,
+            width,
+            time_features: config.time_features,
+            device,
+        };
+        Ok(Self {
+            predictor,
+            schedule: VeSchedule::new(config),
+            frame,
+            step_scale: config.step_scale,
+        })
     }
 }
 
 impl<S: ScorePredictor> DagDiffPrior<S> {
     /// A prior from any score predictor (e.g. an analytic stand-in).
-    pub fn with_predictor(predictor: S, config: &DagDiffConfig, frame: ObjectFrame) -> Result<Self, PriorError> {
+    pub fn with_predictor(
+        predictor: S,
+        config: &DagDiffConfig,
+        frame: ObjectFrame,
+    ) -> Result<Self, PriorError> {
         config.validate()?;
-        Ok(Self { predictor, schedule: VeSchedule::new(config), frame, step_scale: config.step_scale })
+        Ok(Self {
+            predictor,
+            schedule: VeSchedule::new(config),
+            frame,
+            step_scale: config.step_scale,
+        })
     }
 
     /// The noise levels.
@@ -254,7 +307,11 @@ impl<S: ScorePredictor> Prior for DagDiffPrior<S> {
             .map(|_| {
                 std::array::from_fn(|_| {
                     let s = Vector3::from_fn(|_, _| {
-                        sigma_max * <StandardNormal as Distribution<f64>>::sample(&StandardNormal, &mut *rng)
+                        sigma_max
+                            * <StandardNormal as Distribution<f64>>::sample(
+                                &StandardNormal,
+                                &mut *rng,
+                            )
                     });
                     let rotation = SO3::random_uniform(&mut *rng);
                     SE3::new(rotation, self.frame.unscale_translation(&s))
@@ -269,13 +326,21 @@ impl<S: ScorePredictor> Prior for DagDiffPrior<S> {
         }
         let sigma = self.schedule.sigma(t);
         let eta = self.step_scale * sigma * sigma;
-        let noise = if self.schedule.is_noisy(t) { (2.0 * eta).sqrt() } else { 0.0 };
+        let noise = if self.schedule.is_noisy(t) {
+            (2.0 * eta).sqrt()
+        } else {
+            0.0
+        };
         let mut scores = Vec::with_capacity(states.len());
         self.predictor.predict_score(t, sigma, states, &mut scores);
         for (pair, s) in states.iter_mut().zip(&scores) {
             for (a, arm) in pair.iter_mut().enumerate() {
                 let v: [f64; 6] = std::array::from_fn(|d| {
-                    let z: f64 = if noise > 0.0 { StandardNormal.sample(&mut *rng) } else { 0.0 };
+                    let z: f64 = if noise > 0.0 {
+                        StandardNormal.sample(&mut *rng)
+                    } else {
+                        0.0
+                    };
                     eta * s[6 * a + d] + noise * z
                 });
                 *arm = retract_arm(&self.frame, arm, &v);

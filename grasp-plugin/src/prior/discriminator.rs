@@ -19,7 +19,7 @@ use super::config::DiscriminatorConfig;
 use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::graspgen::read_rows;
-use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear};
+use super::layers::{Mlp, cloud_input, matrix, repeat_rows, seeded_linear};
 use super::local::{LocalGeometry, pose_input_width, push_pose_input};
 use super::pointnet::PointNet;
 
@@ -36,15 +36,28 @@ pub struct Discriminator {
 
 impl Discriminator {
     /// A freshly initialised discriminator; the same `seed` gives the same weights.
-    pub fn new(config: &DiscriminatorConfig, seed: u64, device: &Device) -> Result<Self, PriorError> {
+    pub fn new(
+        config: &DiscriminatorConfig,
+        seed: u64,
+        device: &Device,
+    ) -> Result<Self, PriorError> {
         config.validate()?;
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
-        let pose_embed = seeded_linear(pose_input_width(config.local.as_ref()), config.pose_dim, &mut rng, device);
+        let pose_embed = seeded_linear(
+            pose_input_width(config.local.as_ref()),
+            config.pose_dim,
+            &mut rng,
+            device,
+        );
         let mut widths = vec![config.pointnet.embedding_dim() + config.pose_dim];
         widths.extend_from_slice(&config.head);
         widths.push(1);
-        Ok(Self { encoder, pose_embed, head: Mlp::new(&widths, &mut rng, device) })
+        Ok(Self {
+            encoder,
+            pose_embed,
+            head: Mlp::new(&widths, &mut rng, device),
+        })
     }
 
     /// Logits `[n, 1]` for object embeddings `[n, E]` (or `[1, E]`, broadcast) and pose inputs
@@ -53,22 +66,40 @@ impl Discriminator {
         let [n, _] = poses.dims();
         let [_, e] = object.dims();
         let pose = silu(self.pose_embed.forward(poses));
-        self.head.forward(Tensor::cat(vec![object.expand([n, e]), pose], 1))
+        self.head
+            .forward(Tensor::cat(vec![object.expand([n, e]), pose], 1))
     }
 
     /// Mean binary cross-entropy of the batch's labelled grasps, written with `log σ` for
     /// numerical stability: `−[y log σ(z) + (1 − y) log σ(−z)]`.
-    pub fn loss(&self, batch: &GraspBatch, config: &DiscriminatorConfig, device: &Device) -> Tensor<1> {
+    pub fn loss(
+        &self,
+        batch: &GraspBatch,
+        config: &DiscriminatorConfig,
+        device: &Device,
+    ) -> Tensor<1> {
         let n = batch.grasps.len();
         let width = pose_input_width(config.local.as_ref());
         let locals = LocalGeometry::for_batch(batch, config.local.as_ref());
         let mut feats = Vec::with_capacity(n * width);
         for (i, pose) in batch.grasps.iter().enumerate() {
             let object = i / batch.grasps_per_object;
-            push_pose_input(&batch.frames[object], locals[object].as_ref(), pose, &mut feats);
+            push_pose_input(
+                &batch.frames[object],
+                locals[object].as_ref(),
+                pose,
+                &mut feats,
+            );
         }
-        let y: Vec<f32> = batch.labels.iter().map(|&l| if l { 1.0 } else { 0.0 }).collect();
-        let object = repeat_rows(self.encoder.forward(batch.cloud_tensor(device)), batch.grasps_per_object);
+        let y: Vec<f32> = batch
+            .labels
+            .iter()
+            .map(|&l| if l { 1.0 } else { 0.0 })
+            .collect();
+        let object = repeat_rows(
+            self.encoder.forward(batch.cloud_tensor(device)),
+            batch.grasps_per_object,
+        );
         let z = self.forward(object, matrix(feats, n, width, device));
         let y = matrix(y, n, 1, device);
         let ll = y.clone() * log_sigmoid(z.clone()) + (y.neg() + 1.0) * log_sigmoid(z.neg());
@@ -89,7 +120,11 @@ impl Discriminator {
         let device = super::inference_device();
         let net = self.valid().no_grad();
         let object = net.encoder.forward(cloud_input(&frame, cloud, &device));
-        let local = config.local.as_ref().map(|l| LocalGeometry::new(cloud, l)).transpose()?;
+        let local = config
+            .local
+            .as_ref()
+            .map(|l| LocalGeometry::new(cloud, l))
+            .transpose()?;
         let width = pose_input_width(config.local.as_ref());
         let mut feats = Vec::with_capacity(grasps.len() * width);
         for g in grasps {

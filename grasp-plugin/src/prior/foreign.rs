@@ -30,8 +30,9 @@ use burn::prelude::*;
 use burn::tensor::DType;
 use burn_store::burn_pack::Tensor as PackTensor;
 use burn_store::{
-    ApplyError, FloatCastAdapter, IdentityAdapter, KeyRemapper, ModuleAdapter, ModuleContext, ModuleSnapshot,
-    ModuleStore, PyTorchToBurnAdapter, PytorchStore, SafetensorsStore, bridge, map_indices_contiguous,
+    ApplyError, FloatCastAdapter, IdentityAdapter, KeyRemapper, ModuleAdapter, ModuleContext,
+    ModuleSnapshot, ModuleStore, PyTorchToBurnAdapter, PytorchStore, SafetensorsStore, bridge,
+    map_indices_contiguous,
 };
 use serde::{Deserialize, Serialize};
 
@@ -86,7 +87,10 @@ pub struct Remap {
 impl Remap {
     /// A rename of `from` (a regex) to `to`.
     pub fn new(from: impl Into<String>, to: impl Into<String>) -> Self {
-        Self { from: from.into(), to: to.into() }
+        Self {
+            from: from.into(),
+            to: to.into(),
+        }
     }
 }
 
@@ -147,13 +151,20 @@ impl ForeignOptions {
     fn remapper(&self) -> Result<KeyRemapper, PriorError> {
         let mut remapper = KeyRemapper::new();
         for remap in &self.remaps {
-            remapper = remapper.add_pattern(&remap.from, remap.to.clone()).map_err(|e| {
-                PriorError::InvalidConfig(format!("foreign weights: remap pattern `{}` is not a regex: {e}", remap.from))
-            })?;
+            remapper = remapper
+                .add_pattern(&remap.from, remap.to.clone())
+                .map_err(|e| {
+                    PriorError::InvalidConfig(format!(
+                        "foreign weights: remap pattern `{}` is not a regex: {e}",
+                        remap.from
+                    ))
+                })?;
         }
         if self.pytorch_names {
             for &(from, to) in PYTORCH_CONVENTIONS {
-                remapper = remapper.add_pattern(from, to).expect("built-in patterns are valid regexes");
+                remapper = remapper
+                    .add_pattern(from, to)
+                    .expect("built-in patterns are valid regexes");
             }
         }
         Ok(remapper)
@@ -186,15 +197,20 @@ pub fn load_foreign_on<M: LearnedModel>(
         mismatch("not a foreign checkpoint: expected a .pth, .pt or .safetensors file".into())
     })?;
     if !path.is_file() {
-        return Err(PriorError::Io { path: path.to_path_buf(), message: "no such weight file".into() });
+        return Err(PriorError::Io {
+            path: path.to_path_buf(),
+            message: "no such weight file".into(),
+        });
     }
     let remapper = options.remapper()?;
     let raw = read_tensors(path, format, options.top_level_key.as_deref()).map_err(mismatch)?;
     if raw.is_empty() {
         return Err(mismatch("the file holds no tensors".into()));
     }
-    let original_shapes: HashMap<String, Vec<usize>> =
-        raw.iter().map(|t| (t.name.clone(), t.shape.to_vec())).collect();
+    let original_shapes: HashMap<String, Vec<usize>> = raw
+        .iter()
+        .map(|t| (t.name.clone(), t.shape.to_vec()))
+        .collect();
 
     // Track each mapped name back to the file's own name: errors should show both, since the
     // user knows the file's names and the model knows only its own.
@@ -212,7 +228,12 @@ pub fn load_foreign_on<M: LearnedModel>(
     } else {
         tensors
     };
-    let origin_of = |name: &str| origin.get(name).cloned().unwrap_or_else(|| name.to_string());
+    let origin_of = |name: &str| {
+        origin
+            .get(name)
+            .cloned()
+            .unwrap_or_else(|| name.to_string())
+    };
 
     let mut seen: BTreeMap<&str, String> = BTreeMap::new();
     for t in &tensors {
@@ -228,7 +249,11 @@ pub fn load_foreign_on<M: LearnedModel>(
     // Seed 0: every parameter is overwritten (or, with `allow_missing`, knowingly left fresh).
     let mut model = M::build(config, 0, device)?;
     let adapter: Box<dyn ModuleAdapter> = if options.pytorch_layout {
-        Box::new(KernelOneConv.chain(PyTorchToBurnAdapter).chain(FloatCastAdapter::to(DType::F32)))
+        Box::new(
+            KernelOneConv
+                .chain(PyTorchToBurnAdapter)
+                .chain(FloatCastAdapter::to(DType::F32)),
+        )
     } else {
         Box::new(IdentityAdapter.chain(FloatCastAdapter::to(DType::F32)))
     };
@@ -241,22 +266,46 @@ pub fn load_foreign_on<M: LearnedModel>(
             n => format!(" (and {} more)", n - 1),
         };
         let message = match error {
-            ApplyError::ShapeMismatch { path: param, expected, .. } => {
+            ApplyError::ShapeMismatch {
+                path: param,
+                expected,
+                ..
+            } => {
                 let source = origin_of(param);
-                let found = original_shapes.get(&source).map_or_else(|| "?".into(), |s| format!("{s:?}"));
-                let layout = if options.pytorch_layout { "PyTorch [out, in]" } else { "burn [in, out]" };
+                let found = original_shapes
+                    .get(&source)
+                    .map_or_else(|| "?".into(), |s| format!("{s:?}"));
+                let layout = if options.pytorch_layout {
+                    "PyTorch [out, in]"
+                } else {
+                    "burn [in, out]"
+                };
                 format!(
                     "parameter `{param}` has shape {:?} (burn layout) but tensor `{source}` holds {found} \
                      (read as {layout} layout){more}",
                     expected.to_vec()
                 )
             }
-            ApplyError::DTypeMismatch { path: param, expected, found } => format!(
+            ApplyError::DTypeMismatch {
+                path: param,
+                expected,
+                found,
+            } => format!(
                 "parameter `{param}` takes {expected:?} but tensor `{}` is {found:?}{more}",
                 origin_of(param)
             ),
-            ApplyError::AdapterError { path: param, message } | ApplyError::LoadError { path: param, message } => {
-                format!("parameter `{param}` (tensor `{}`): {message}{more}", origin_of(param))
+            ApplyError::AdapterError {
+                path: param,
+                message,
+            }
+            | ApplyError::LoadError {
+                path: param,
+                message,
+            } => {
+                format!(
+                    "parameter `{param}` (tensor `{}`): {message}{more}",
+                    origin_of(param)
+                )
             }
         };
         return Err(mismatch(message));
@@ -266,7 +315,10 @@ pub fn load_foreign_on<M: LearnedModel>(
         let unused = if result.unused.is_empty() {
             String::new()
         } else {
-            format!("; tensors left over after the name map: {}", list(&result.unused, &origin_of))
+            format!(
+                "; tensors left over after the name map: {}",
+                list(&result.unused, &origin_of)
+            )
         };
         return Err(mismatch(format!(
             "no tensor for parameter{} {}{unused}",
@@ -310,7 +362,11 @@ pub fn load_foreign_described<M: LearnedModel>(
 
 /// The tensors of `path` under their names in the file (after `top_level_key`), still lazy:
 /// bytes are read when the model takes them.
-fn read_tensors(path: &Path, format: ForeignFormat, top_level_key: Option<&str>) -> Result<Vec<PackTensor>, String> {
+fn read_tensors(
+    path: &Path,
+    format: ForeignFormat,
+    top_level_key: Option<&str>,
+) -> Result<Vec<PackTensor>, String> {
     match format {
         ForeignFormat::Pytorch => {
             // Renumbering is done by us after our own renames, not by the store before them.
@@ -318,14 +374,20 @@ fn read_tensors(path: &Path, format: ForeignFormat, top_level_key: Option<&str>)
             if let Some(key) = top_level_key {
                 store = store.with_top_level_key(key);
             }
-            let tensors = store.get_all_tensors().map_err(|e| format!("not a readable PyTorch checkpoint: {e}"))?;
+            let tensors = store
+                .get_all_tensors()
+                .map_err(|e| format!("not a readable PyTorch checkpoint: {e}"))?;
             Ok(tensors.values().cloned().collect())
         }
         ForeignFormat::Safetensors => {
             let mut store = SafetensorsStore::from_file(PathBuf::from(path));
-            let tensors = store.get_all_tensors().map_err(|e| format!("not a readable safetensors file: {e}"))?;
+            let tensors = store
+                .get_all_tensors()
+                .map_err(|e| format!("not a readable safetensors file: {e}"))?;
             let tensors: Vec<PackTensor> = tensors.values().cloned().collect();
-            let Some(key) = top_level_key else { return Ok(tensors) };
+            let Some(key) = top_level_key else {
+                return Ok(tensors);
+            };
             let prefix = format!("{key}.");
             let selected: Vec<PackTensor> = tensors
                 .iter()
@@ -337,9 +399,15 @@ fn read_tensors(path: &Path, format: ForeignFormat, top_level_key: Option<&str>)
                 })
                 .collect();
             if selected.is_empty() {
-                let mut firsts: Vec<&str> = tensors.iter().filter_map(|t| t.name.split('.').next()).collect();
+                let mut firsts: Vec<&str> = tensors
+                    .iter()
+                    .filter_map(|t| t.name.split('.').next())
+                    .collect();
                 firsts.dedup();
-                return Err(format!("no tensor is named `{prefix}…` (top-level names: {})", quoted(&firsts)));
+                return Err(format!(
+                    "no tensor is named `{prefix}…` (top-level names: {})",
+                    quoted(&firsts)
+                ));
             }
             Ok(selected)
         }
@@ -354,7 +422,8 @@ struct KernelOneConv;
 
 impl ModuleAdapter for KernelOneConv {
     fn adapt(&self, tensor: PackTensor, ctx: ModuleContext<'_>) -> PackTensor {
-        let is_linear_weight = ctx.module_type() == Some("Struct:Linear") && tensor.name.ends_with(".weight");
+        let is_linear_weight =
+            ctx.module_type() == Some("Struct:Linear") && tensor.name.ends_with(".weight");
         let dims = tensor.shape.to_vec();
         if !is_linear_weight || dims.len() != 3 || dims[2] != 1 {
             return tensor;
@@ -362,9 +431,13 @@ impl ModuleAdapter for KernelOneConv {
         let (name, dtype) = (tensor.name.clone(), tensor.dtype);
         let shape = [dims[0], dims[1]];
         // Dropping a trailing unit axis leaves the row-major bytes as they are.
-        bridge::map_data(tensor, name, dtype, Shape::from(shape.to_vec()), move |data| {
-            TensorData::from_bytes_vec(data.as_bytes().to_vec(), shape, data.dtype())
-        })
+        bridge::map_data(
+            tensor,
+            name,
+            dtype,
+            Shape::from(shape.to_vec()),
+            move |data| TensorData::from_bytes_vec(data.as_bytes().to_vec(), shape, data.dtype()),
+        )
     }
 
     fn clone_box(&self) -> Box<dyn ModuleAdapter> {
@@ -388,7 +461,11 @@ fn list(mapped: &[String], origin_of: &dyn Fn(&str) -> String) -> String {
         .iter()
         .map(|m| {
             let source = origin_of(m);
-            if source == *m { source } else { format!("{source} (→ {m})") }
+            if source == *m {
+                source
+            } else {
+                format!("{source} (→ {m})")
+            }
         })
         .collect();
     let refs: Vec<&str> = shown.iter().map(String::as_str).collect();
@@ -410,7 +487,9 @@ mod tests {
 
     fn tiny_graspgen() -> GraspGenConfig {
         GraspGenConfig {
-            pointnet: PointNetConfig { widths: vec![8, 16] },
+            pointnet: PointNetConfig {
+                widths: vec![8, 16],
+            },
             time_features: 8,
             time_dim: 8,
             sample_dim: 8,
@@ -420,7 +499,15 @@ mod tests {
     }
 
     fn tiny_discriminator() -> DiscriminatorConfig {
-        DiscriminatorConfig { pointnet: PointNetConfig { widths: vec![8, 16] }, pose_dim: 8, head: vec![16], kappa: 5.0, local: None }
+        DiscriminatorConfig {
+            pointnet: PointNetConfig {
+                widths: vec![8, 16],
+            },
+            pose_dim: 8,
+            head: vec![16],
+            kappa: 5.0,
+            local: None,
+        }
     }
 
     /// The model's parameters in PyTorch layout (`[out, in]` linear weights), under our names.
@@ -429,7 +516,11 @@ mod tests {
             .into_iter()
             .map(|t| {
                 let data = bridge::to_data(&t).unwrap();
-                (t.name.clone(), t.shape.to_vec(), data.try_to_vec::<f32>().unwrap())
+                (
+                    t.name.clone(),
+                    t.shape.to_vec(),
+                    data.try_to_vec::<f32>().unwrap(),
+                )
             })
             .collect()
     }
@@ -440,7 +531,9 @@ mod tests {
     fn pytorch_name(ours: &str) -> String {
         let parts: Vec<&str> = ours.split('.').collect();
         let theirs = match parts.as_slice() {
-            [list @ ("encoder" | "head"), "layers", i, p] => format!("{list}.{}.{p}", 2 * i.parse::<usize>().unwrap()),
+            [list @ ("encoder" | "head"), "layers", i, p] => {
+                format!("{list}.{}.{p}", 2 * i.parse::<usize>().unwrap())
+            }
             [emb, p] => format!("{emb}.0.{p}"),
             _ => panic!("unexpected parameter path {ours}"),
         };
@@ -452,7 +545,10 @@ mod tests {
         let mut offset = 0usize;
         for (name, shape, values) in entries {
             let end = offset + 4 * values.len();
-            header.insert(name.clone(), serde_json::json!({"dtype": "F32", "shape": shape, "data_offsets": [offset, end]}));
+            header.insert(
+                name.clone(),
+                serde_json::json!({"dtype": "F32", "shape": shape, "data_offsets": [offset, end]}),
+            );
             offset = end;
         }
         let mut header = serde_json::to_vec(&header).unwrap();
@@ -461,7 +557,8 @@ mod tests {
             header.push(b' ');
         }
         let mut file = std::fs::File::create(path).unwrap();
-        file.write_all(&(header.len() as u64).to_le_bytes()).unwrap();
+        file.write_all(&(header.len() as u64).to_le_bytes())
+            .unwrap();
         file.write_all(&header).unwrap();
         for (_, _, values) in entries {
             for v in values {
@@ -511,7 +608,9 @@ mod tests {
             int(&mut p, 0);
             ints(&mut p, shape);
             // Row-major (contiguous) strides.
-            let strides: Vec<usize> = (0..shape.len()).map(|d| shape[d + 1..].iter().product()).collect();
+            let strides: Vec<usize> = (0..shape.len())
+                .map(|d| shape[d + 1..].iter().product())
+                .collect();
             ints(&mut p, &strides);
             p.push(0x89); // requires_grad = False
             empty_ordered_dict(&mut p); // backward hooks
@@ -528,8 +627,8 @@ mod tests {
     /// A PyTorch 1.6+ zip checkpoint: `archive/data.pkl` plus one raw storage per tensor.
     fn write_pth(path: &Path, entries: &[Entry], key: Option<&str>) {
         let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-        let stored =
-            zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+        let stored = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
         zip.start_file("archive/data.pkl", stored).unwrap();
         zip.write_all(&state_dict_pickle(entries, key)).unwrap();
         zip.start_file("archive/byteorder", stored).unwrap();
@@ -546,7 +645,9 @@ mod tests {
     }
 
     fn cloud(device: &Device) -> Tensor<3> {
-        let pts: Vec<f32> = (0..3 * 24).map(|i| ((i * 37 % 23) as f32 / 11.0) - 1.0).collect();
+        let pts: Vec<f32> = (0..3 * 24)
+            .map(|i| ((i * 37 % 23) as f32 / 11.0) - 1.0)
+            .collect();
         Tensor::from_data(TensorData::new(pts, [1, 24, 3]), device)
     }
 
@@ -555,18 +656,32 @@ mod tests {
         let object = net.encoder.forward(cloud(&device));
         let time = crate::prior::layers::sinusoidal_rows(&[1.0, 4.0, 9.0], 8, &device);
         let x: Vec<f32> = (0..18).map(|i| (i as f32 * 0.37).sin()).collect();
-        net.forward(object, time, Tensor::from_data(TensorData::new(x, [3, 6]), &device)).into_data().try_to_vec().unwrap()
+        net.forward(
+            object,
+            time,
+            Tensor::from_data(TensorData::new(x, [3, 6]), &device),
+        )
+        .into_data()
+        .try_to_vec()
+        .unwrap()
     }
 
     fn disc_output(net: &Discriminator) -> Vec<f32> {
         let device = crate::prior::inference_device();
         let object = net.encoder.forward(cloud(&device));
         let poses: Vec<f32> = (0..24).map(|i| (i as f32 * 0.61).cos()).collect();
-        net.forward(object, Tensor::from_data(TensorData::new(poses, [2, 12]), &device)).into_data().try_to_vec().unwrap()
+        net.forward(
+            object,
+            Tensor::from_data(TensorData::new(poses, [2, 12]), &device),
+        )
+        .into_data()
+        .try_to_vec()
+        .unwrap()
     }
 
     fn temp_dir(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("steer2grasp-foreign-{}-{name}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("steer2grasp-foreign-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir
     }
@@ -575,7 +690,10 @@ mod tests {
     fn eps_and_pytorch_entries() -> (EpsNet, Vec<Entry>) {
         let device = crate::prior::inference_device();
         let net = EpsNet::new(&tiny_graspgen(), 7, &device).unwrap();
-        let entries = pytorch_entries(&net).into_iter().map(|(n, s, v)| (pytorch_name(&n), s, v)).collect();
+        let entries = pytorch_entries(&net)
+            .into_iter()
+            .map(|(n, s, v)| (pytorch_name(&n), s, v))
+            .collect();
         (net, entries)
     }
 
@@ -583,12 +701,16 @@ mod tests {
     fn safetensors_in_pytorch_naming_and_layout_reproduce_the_model() {
         let (net, entries) = eps_and_pytorch_entries();
         // The file must really be in PyTorch layout: a [out, in] weight for the 6 → 8 embedding.
-        let sample = entries.iter().find(|e| e.0 == "module.sample_embed.0.weight").unwrap();
+        let sample = entries
+            .iter()
+            .find(|e| e.0 == "module.sample_embed.0.weight")
+            .unwrap();
         assert_eq!(sample.1, vec![8, 6]);
         let path = temp_dir("st").join("eps.safetensors");
         write_safetensors(&path, &entries);
 
-        let loaded: EpsNet = load_foreign(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap();
+        let loaded: EpsNet =
+            load_foreign(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap();
         assert_eq!(eps_output(&loaded), eps_output(&net));
         // And a freshly initialised network differs, so the comparison above can fail.
         let other = EpsNet::new(&tiny_graspgen(), 8, &crate::prior::inference_device()).unwrap();
@@ -635,8 +757,13 @@ mod tests {
         let path = temp_dir("key").join("eps.pth");
         write_pth(&path, &entries, Some("state_dict"));
         let options = ForeignOptions::default().with_top_level_key("model");
-        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &options).unwrap_err().to_string();
-        assert!(err.contains("eps.pth") && err.contains("'model'") && err.contains("state_dict"), "{err}");
+        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &options)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("eps.pth") && err.contains("'model'") && err.contains("state_dict"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -645,24 +772,46 @@ mod tests {
         entries.retain(|e| e.0 != "module.head.2.bias");
         let path = temp_dir("missing").join("eps.safetensors");
         write_safetensors(&path, &entries);
-        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap_err().to_string();
-        assert!(err.contains("head.layers.1.bias") && err.contains("eps.safetensors"), "{err}");
+        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("head.layers.1.bias") && err.contains("eps.safetensors"),
+            "{err}"
+        );
 
-        let lenient = ForeignOptions { allow_missing: true, ..ForeignOptions::default() };
+        let lenient = ForeignOptions {
+            allow_missing: true,
+            ..ForeignOptions::default()
+        };
         load_foreign::<EpsNet>(&path, &tiny_graspgen(), &lenient).unwrap();
     }
 
     #[test]
     fn another_architecture_is_refused_naming_the_parameter_and_both_shapes() {
         let device = crate::prior::inference_device();
-        let wider = GraspGenConfig { head: vec![32, 16], ..tiny_graspgen() };
+        let wider = GraspGenConfig {
+            head: vec![32, 16],
+            ..tiny_graspgen()
+        };
         let net = EpsNet::new(&wider, 1, &device).unwrap();
-        let entries: Vec<Entry> = pytorch_entries(&net).into_iter().map(|(n, s, v)| (pytorch_name(&n), s, v)).collect();
+        let entries: Vec<Entry> = pytorch_entries(&net)
+            .into_iter()
+            .map(|(n, s, v)| (pytorch_name(&n), s, v))
+            .collect();
         let path = temp_dir("arch").join("wide.safetensors");
         write_safetensors(&path, &entries);
-        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap_err().to_string();
-        assert!(err.contains("head.layers.0.weight") && err.contains("module.head.0.weight"), "{err}");
-        assert!(err.contains("[32, 32]") && err.contains("wide.safetensors"), "{err}");
+        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("head.layers.0.weight") && err.contains("module.head.0.weight"),
+            "{err}"
+        );
+        assert!(
+            err.contains("[32, 32]") && err.contains("wide.safetensors"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -671,9 +820,17 @@ mod tests {
         entries.push(("module.ema_decay".into(), vec![1], vec![0.999]));
         let path = temp_dir("unused").join("eps.safetensors");
         write_safetensors(&path, &entries);
-        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap_err().to_string();
-        assert!(err.contains("module.ema_decay") && err.contains("eps.safetensors"), "{err}");
-        let lenient = ForeignOptions { allow_unused: true, ..ForeignOptions::default() };
+        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &ForeignOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("module.ema_decay") && err.contains("eps.safetensors"),
+            "{err}"
+        );
+        let lenient = ForeignOptions {
+            allow_unused: true,
+            ..ForeignOptions::default()
+        };
         load_foreign::<EpsNet>(&path, &tiny_graspgen(), &lenient).unwrap();
     }
 
@@ -683,12 +840,21 @@ mod tests {
         let path = temp_dir("bad").join("eps.safetensors");
         write_safetensors(&path, &entries);
         let options = ForeignOptions::default().with_remap("enc(oder", "x");
-        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &options).unwrap_err().to_string();
-        assert!(err.contains("enc(oder"), "{err}");
-        let err = load_foreign::<EpsNet>(path.with_extension("onnx"), &tiny_graspgen(), &ForeignOptions::default())
+        let err = load_foreign::<EpsNet>(&path, &tiny_graspgen(), &options)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("eps.onnx") && err.contains(".safetensors"), "{err}");
+        assert!(err.contains("enc(oder"), "{err}");
+        let err = load_foreign::<EpsNet>(
+            path.with_extension("onnx"),
+            &tiny_graspgen(),
+            &ForeignOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("eps.onnx") && err.contains(".safetensors"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -697,18 +863,34 @@ mod tests {
         let dir = temp_dir("weights");
         let path = dir.join("eps.safetensors");
         // Under a prefix, so the description's "foreign" options must be honoured to load it.
-        let prefixed: Vec<Entry> = entries.into_iter().map(|(n, s, v)| (format!("model.{n}"), s, v)).collect();
+        let prefixed: Vec<Entry> = entries
+            .into_iter()
+            .map(|(n, s, v)| (format!("model.{n}"), s, v))
+            .collect();
         write_safetensors(&path, &prefixed);
         let meta = serde_json::json!({"kind": "grasp_gen", "config": tiny_graspgen(), "foreign": {"top_level_key": "model"}});
         std::fs::write(dir.join("eps.json"), meta.to_string()).unwrap();
 
         let weights = Weights::from_option(Some(path.as_path()));
-        assert_eq!(weights, Weights::Foreign { path: path.clone(), meta: dir.join("eps.json") });
+        assert_eq!(
+            weights,
+            Weights::Foreign {
+                path: path.clone(),
+                meta: dir.join("eps.json")
+            }
+        );
         let (loaded, config) = weights.load::<EpsNet>().unwrap();
         assert_eq!(config, tiny_graspgen());
         assert_eq!(eps_output(&loaded), eps_output(&net));
         // The other prior's kind in the description is refused before the weights are read.
-        assert!(Weights::from_option(Some(path.as_path())).load::<Discriminator>().is_err());
-        assert_eq!(Weights::from_option(Some(Path::new("run/eps"))), Weights::File("run/eps".into()));
+        assert!(
+            Weights::from_option(Some(path.as_path()))
+                .load::<Discriminator>()
+                .is_err()
+        );
+        assert_eq!(
+            Weights::from_option(Some(Path::new("run/eps"))),
+            Weights::File("run/eps".into())
+        );
     }
 }

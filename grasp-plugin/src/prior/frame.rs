@@ -20,7 +20,9 @@ impl ObjectFrame {
     /// The frame of a cloud: its mean, with the given κ. Refuses empty or non-finite clouds.
     pub fn of_cloud(cloud: &[[f32; 3]], kappa: f64) -> Result<Self, PriorError> {
         if cloud.is_empty() {
-            return Err(PriorError::InvalidCloud("the object cloud has no points".into()));
+            return Err(PriorError::InvalidCloud(
+                "the object cloud has no points".into(),
+            ));
         }
         let mut sum = Vector3::zeros();
         for p in cloud {
@@ -29,7 +31,10 @@ impl ObjectFrame {
             }
             sum += Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
         }
-        Ok(Self { centroid: sum / cloud.len() as f64, kappa })
+        Ok(Self {
+            centroid: sum / cloud.len() as f64,
+            kappa,
+        })
     }
 
     /// The cloud centred and scaled by κ, flattened row-major (`f32`, network input).

@@ -29,7 +29,9 @@ use super::batch::GraspBatch;
 use super::config::{FineHeadConfig, GraspGenConfig, Head};
 use super::error::PriorError;
 use super::frame::ObjectFrame;
-use super::layers::{cloud_input, Mlp, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows};
+use super::layers::{
+    Mlp, cloud_input, matrix, repeat_rows, seeded_linear, sinusoidal_row, sinusoidal_rows,
+};
 use super::local::{LocalFeatureConfig, LocalGeometry};
 use super::oracle::EmpiricalNoise;
 use super::pointnet::PointNet;
@@ -79,15 +81,31 @@ impl EpsNet {
         let mut rng = StdRng::seed_from_u64(seed);
         let encoder = PointNet::new(&config.pointnet, &mut rng, device);
         let time_embed = seeded_linear(config.time_features, config.time_dim, &mut rng, device);
-        let sample_embed = seeded_linear(sample_width(config, Head::Main), config.sample_dim, &mut rng, device);
+        let sample_embed = seeded_linear(
+            sample_width(config, Head::Main),
+            config.sample_dim,
+            &mut rng,
+            device,
+        );
         let widths = head_widths(config);
         let head = Mlp::new(&widths, &mut rng, device);
         // Drawn after the main head, so a configuration without one keeps its weights.
         let fine = config.fine_head.as_ref().map(|_| FineHead {
-            sample_embed: seeded_linear(sample_width(config, Head::Fine), config.sample_dim, &mut rng, device),
+            sample_embed: seeded_linear(
+                sample_width(config, Head::Fine),
+                config.sample_dim,
+                &mut rng,
+                device,
+            ),
             head: Mlp::new(&widths, &mut rng, device),
         });
-        Ok(Self { encoder, time_embed, sample_embed, head, fine })
+        Ok(Self {
+            encoder,
+            time_embed,
+            sample_embed,
+            head,
+            fine,
+        })
     }
 
     /// This network with the fine head `config` describes, started as a copy of the main one
@@ -108,14 +126,26 @@ impl EpsNet {
         if extra > 0 {
             rows = Tensor::cat(vec![rows, Tensor::zeros([extra, sd], &device)], 0);
         }
-        let sample_embed = Linear { weight: Param::from_tensor(rows.detach()), bias: main.bias.as_ref().map(fresh_param) };
+        let sample_embed = Linear {
+            weight: Param::from_tensor(rows.detach()),
+            bias: main.bias.as_ref().map(fresh_param),
+        };
         let layers = self
             .head
             .layers
             .iter()
-            .map(|l| Linear { weight: fresh_param(&l.weight), bias: l.bias.as_ref().map(fresh_param) })
+            .map(|l| Linear {
+                weight: fresh_param(&l.weight),
+                bias: l.bias.as_ref().map(fresh_param),
+            })
             .collect();
-        Self { fine: Some(FineHead { sample_embed, head: Mlp { layers } }), ..self }
+        Self {
+            fine: Some(FineHead {
+                sample_embed,
+                head: Mlp { layers },
+            }),
+            ..self
+        }
     }
 
     /// The head MLP of `head` (the main one when the network has no fine head).
@@ -142,7 +172,13 @@ impl EpsNet {
     }
 
     /// [`EpsNet::forward`] through `head`, with `x` that head's sample input.
-    pub fn forward_head(&self, head: Head, object: Tensor<2>, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
+    pub fn forward_head(
+        &self,
+        head: Head,
+        object: Tensor<2>,
+        time: Tensor<2>,
+        x: Tensor<2>,
+    ) -> Tensor<2> {
         let [n, _] = x.dims();
         let sample = silu(self.sample_embedding(head).forward(x));
         let time = silu(self.time_embed.forward(time));
@@ -150,7 +186,8 @@ impl EpsNet {
         let [_, e] = object.dims();
         let time = time.expand([n, td]);
         let object = object.expand([n, e]);
-        self.mlp(head).forward(Tensor::cat(vec![object, time, sample], 1))
+        self.mlp(head)
+            .forward(Tensor::cat(vec![object, time, sample], 1))
     }
 
     /// The first layer of `head` split by the parts of its input in [`EpsNet::forward`]'s
@@ -178,13 +215,20 @@ impl EpsNet {
     /// [`EpsNet::forward_head`] for the object and head `split` was made for, at one level
     /// (`time` is `[1, F]`): the same outputs up to float rounding, without the object part of
     /// the first layer.
-    pub fn forward_split(&self, split: &SplitFirstLayer, time: Tensor<2>, x: Tensor<2>) -> Tensor<2> {
+    pub fn forward_split(
+        &self,
+        split: &SplitFirstLayer,
+        time: Tensor<2>,
+        x: Tensor<2>,
+    ) -> Tensor<2> {
         let [n, _] = x.dims();
         let time = silu(self.time_embed.forward(time));
         let shared = split.object_part.clone() + time.matmul(split.time_weight.clone());
         let [_, hidden] = shared.dims();
         let sample = silu(self.sample_embedding(split.head).forward(x));
-        self.mlp(split.head).forward_after_first(sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]))
+        self.mlp(split.head).forward_after_first(
+            sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]),
+        )
     }
 
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
@@ -217,7 +261,9 @@ impl EpsNet {
             let out = &mut rows[head];
             let exact = denoisers.get(object).and_then(Option::as_ref);
             let noisy = match (&config.sampler_states, exact) {
-                (Some(states), Some(exact)) if t <= states.levels && rng.random_bool(states.fraction) => {
+                (Some(states), Some(exact))
+                    if t <= states.levels && rng.random_bool(states.fraction) =>
+                {
                     let (state, target) = sampler_state(&x0, t, exact, schedule, rng);
                     out.eps.extend(target.iter().map(|&e| e as f32));
                     state
@@ -241,7 +287,11 @@ impl EpsNet {
             // One head: the rows are in batch order, each object's grasps in a run.
             let object = repeat_rows(object, batch.grasps_per_object);
             let time = sinusoidal_rows(&main.levels, config.time_features, device);
-            let pred = self.forward(object, time, matrix(main.xt, n, sample_width(config, Head::Main), device));
+            let pred = self.forward(
+                object,
+                time,
+                matrix(main.xt, n, sample_width(config, Head::Main), device),
+            );
             let diff = pred - matrix(main.eps, n, 6, device);
             return (diff.clone() * diff).mean();
         }
@@ -252,7 +302,10 @@ impl EpsNet {
                 continue;
             }
             let objects: Vec<i64> = rows.objects.iter().map(|&o| o as i64).collect();
-            let object = object.clone().select(0, Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device));
+            let object = object.clone().select(
+                0,
+                Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device),
+            );
             let time = sinusoidal_rows(&rows.levels, config.time_features, device);
             let x = matrix(rows.xt, m, sample_width(config, head), device);
             let diff = self.forward_head(head, object, time, x) - matrix(rows.eps, m, 6, device);
@@ -305,7 +358,12 @@ pub fn sample_width(config: &GraspGenConfig, head: Head) -> usize {
 
 /// Appends the network input of one noisy chart vector `x`: `x` itself, then (with `local`) the
 /// local surface features of the pose `x` decodes to.
-pub fn push_sample_input(frame: &ObjectFrame, local: Option<&LocalGeometry>, x: &Vector6<f64>, out: &mut Vec<f32>) {
+pub fn push_sample_input(
+    frame: &ObjectFrame,
+    local: Option<&LocalGeometry>,
+    x: &Vector6<f64>,
+    out: &mut Vec<f32>,
+) {
     out.extend(x.iter().map(|&v| v as f32));
     if let Some(local) = local {
         local.push_features(&frame.decode(x), out);
@@ -368,7 +426,10 @@ impl ConditionedEpsNet {
         let condition = |head: Head| -> Result<ConditionedHead, PriorError> {
             Ok(ConditionedHead {
                 split: net.split_first_layer(head, embedding.clone()),
-                local: config.local_of(head).map(|l| LocalGeometry::new(cloud, l)).transpose()?,
+                local: config
+                    .local_of(head)
+                    .map(|l| LocalGeometry::new(cloud, l))
+                    .transpose()?,
                 width: sample_width(config, head),
             })
         };
@@ -377,7 +438,14 @@ impl ConditionedEpsNet {
             (Some(_), Some(fine)) => Some((condition(Head::Fine)?, fine.clone())),
             _ => None,
         };
-        Ok(Self { net, main, fine, frame, time_features: config.time_features, device: device.clone() })
+        Ok(Self {
+            net,
+            main,
+            fine,
+            frame,
+            time_features: config.time_features,
+            device: device.clone(),
+        })
     }
 
     /// The head that serves level `t`.
@@ -406,7 +474,9 @@ impl NoisePredictor for ConditionedEpsNet {
         }
         let head = self.head_at(t);
         let time = sinusoidal_row(t as f64, self.time_features, &self.device);
-        let eps = self.net.forward_split(&head.split, time, self.input(head, xs));
+        let eps = self
+            .net
+            .forward_split(&head.split, time, self.input(head, xs));
         out.extend(read_rows::<6>(eps).into_iter().map(Vector6::from));
     }
 }
@@ -416,7 +486,9 @@ impl NoisePredictor for ConditionedEpsNet {
 /// Read-back from the CPU backend of an `f32` tensor the crate itself built cannot fail short of
 /// a backend bug, so failure is an internal invariant violation rather than a user error.
 pub(crate) fn read_rows<const W: usize>(t: Tensor<2>) -> Vec<[f64; W]> {
-    let data = t.try_into_vec_as::<f32>().expect("reading an f32 tensor back from the CPU backend");
+    let data = t
+        .try_into_vec_as::<f32>()
+        .expect("reading an f32 tensor back from the CPU backend");
     data.chunks_exact(W)
         .map(|c| {
             let mut row = [0.0; W];
@@ -454,13 +526,22 @@ pub struct GraspGenPrior<P: NoisePredictor = ConditionedEpsNet> {
 impl GraspGenPrior<ConditionedEpsNet> {
     /// Conditions a trained network on an object cloud (world frame, metres). The network is
     /// switched to inference mode; the encoder runs here, once.
-    pub fn new(net: &EpsNet, config: &GraspGenConfig, cloud: &[[f32; 3]]) -> Result<Self, PriorError> {
+    pub fn new(
+        net: &EpsNet,
+        config: &GraspGenConfig,
+        cloud: &[[f32; 3]],
+    ) -> Result<Self, PriorError> {
         config.validate()?;
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
         let device = super::inference_device();
         let net = net.valid().no_grad();
         let predictor = ConditionedEpsNet::new(net, config, frame, cloud, &device)?;
-        Ok(Self { predictor, schedule: DdpmSchedule::new(&config.schedule), frame, fit_steps: config.fit_steps })
+        Ok(Self {
+            predictor,
+            schedule: DdpmSchedule::new(&config.schedule),
+            frame,
+            fit_steps: config.fit_steps,
+        })
     }
 }
 
@@ -468,7 +549,12 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
     /// A prior from any noise predictor (e.g. an analytic stand-in), sampled by plain DDPM (no
     /// fit steps; see [`with_fit_steps`](Self::with_fit_steps)).
     pub fn with_predictor(predictor: P, schedule: DdpmSchedule, frame: ObjectFrame) -> Self {
-        Self { predictor, schedule, frame, fit_steps: 0 }
+        Self {
+            predictor,
+            schedule,
+            frame,
+            fit_steps: 0,
+        }
     }
 
     /// The same prior with `fit_steps` noise-free fit steps after the last DDPM step
@@ -494,7 +580,10 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
 
     /// A state from a chart vector (decodes the pose).
     pub fn state(&self, chart: Vector6<f64>) -> GraspGenState {
-        GraspGenState { chart, pose: self.frame.decode(&chart) }
+        GraspGenState {
+            chart,
+            pose: self.frame.decode(&chart),
+        }
     }
 
     /// A state from a world pose (encodes the chart).
@@ -522,7 +611,9 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
         xs.iter()
             .zip(eps)
             .map(|(x, e)| {
-                Vector6::from_fn(|d, _| ((x[d] - (1.0 - ab[d]).sqrt() * e[d]) / ab[d].sqrt()).clamp(-CLIP, CLIP))
+                Vector6::from_fn(|d, _| {
+                    ((x[d] - (1.0 - ab[d]).sqrt() * e[d]) / ab[d].sqrt()).clamp(-CLIP, CLIP)
+                })
             })
             .collect()
     }
@@ -537,8 +628,10 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
         let root_ab = self.schedule.alpha_bar(1).map(f64::sqrt);
         let mut eps = Vec::with_capacity(xs.len());
         for _ in 0..self.fit_steps {
-            let at_level_1: Vec<Vector6<f64>> =
-                xs.iter().map(|x| Vector6::from_fn(|d, _| root_ab[d] * x[d])).collect();
+            let at_level_1: Vec<Vector6<f64>> = xs
+                .iter()
+                .map(|x| Vector6::from_fn(|d, _| root_ab[d] * x[d]))
+                .collect();
             self.predictor.predict_noise(1, &at_level_1, &mut eps);
             xs = self.predict_x0(1, &at_level_1, &eps);
         }
@@ -554,7 +647,9 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
     }
 
     fn init(&self, n: usize, rng: &mut dyn Rng) -> Vec<GraspGenState> {
-        (0..n).map(|_| self.state(Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng)))).collect()
+        (0..n)
+            .map(|_| self.state(Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng))))
+            .collect()
     }
 
     fn step(&self, t: usize, states: &mut [GraspGenState], rng: &mut dyn Rng) {
@@ -572,7 +667,11 @@ impl<P: NoisePredictor> Prior for GraspGenPrior<P> {
             .zip(&x0)
             .map(|(x, x0)| {
                 Vector6::from_fn(|d, _| {
-                    let z: f64 = if t > 1 { StandardNormal.sample(&mut *rng) } else { 0.0 };
+                    let z: f64 = if t > 1 {
+                        StandardNormal.sample(&mut *rng)
+                    } else {
+                        0.0
+                    };
                     c0[d] * x0[d] + ct[d] * x[d] + std[d] * z
                 })
             })
@@ -622,7 +721,10 @@ impl Manifold for GraspChartSpace {
 
     fn retract(&self, x: &GraspGenState, v: &[f64]) -> GraspGenState {
         let chart = Vector6::from_fn(|d, _| x.chart[d] + v.get(d).copied().unwrap_or(0.0));
-        GraspGenState { chart, pose: self.frame.decode(&chart) }
+        GraspGenState {
+            chart,
+            pose: self.frame.decode(&chart),
+        }
     }
 
     fn local(&self, x: &GraspGenState, y: &GraspGenState, out: &mut [f64]) {
@@ -635,10 +737,10 @@ impl Manifold for GraspChartSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::prior::batch::{BatchContent, BatchShape};
     use crate::prior::inference_device;
     use crate::prior::local::LocalFeatureConfig;
     use crate::prior::synthetic::box_dataset;
-    use crate::prior::batch::{BatchContent, BatchShape};
 
     /// The conditioned predictor splits the head's first layer; it must agree with the plain
     /// forward pass over the concatenated embeddings.
@@ -649,8 +751,9 @@ mod tests {
         let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
         let cond = ConditionedEpsNet::new(net.clone(), config, frame, &cloud, &device).unwrap();
         let mut rng = StdRng::seed_from_u64(5);
-        let xs: Vec<Vector6<f64>> =
-            (0..9).map(|_| Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng))).collect();
+        let xs: Vec<Vector6<f64>> = (0..9)
+            .map(|_| Vector6::from_fn(|_, _| StandardNormal.sample(&mut rng)))
+            .collect();
         for t in [1, 4, config.schedule.num_steps] {
             let mut split = Vec::new();
             cond.predict_noise(t, &xs, &mut split);
@@ -662,7 +765,12 @@ mod tests {
             );
             for (a, b) in split.iter().zip(read_rows::<6>(whole)) {
                 for d in 0..6 {
-                    assert!((a[d] - b[d]).abs() < 1e-4, "level {t}, dim {d}: split {} vs forward {}", a[d], b[d]);
+                    assert!(
+                        (a[d] - b[d]).abs() < 1e-4,
+                        "level {t}, dim {d}: split {} vs forward {}",
+                        a[d],
+                        b[d]
+                    );
                 }
             }
         }
@@ -685,8 +793,15 @@ mod tests {
 
     #[test]
     fn conditioned_predictor_matches_with_a_fine_head() {
-        let fine_head = Some(FineHeadConfig { levels: 2, local: Some(LocalFeatureConfig::franka_hand(0.03)) });
-        let config = GraspGenConfig { head: vec![32, 32], fine_head, ..GraspGenConfig::default() };
+        let fine_head = Some(FineHeadConfig {
+            levels: 2,
+            local: Some(LocalFeatureConfig::franka_hand(0.03)),
+        });
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            fine_head,
+            ..GraspGenConfig::default()
+        };
         split_first_layer_matches_forward(&config);
     }
 
@@ -696,13 +811,24 @@ mod tests {
     #[test]
     fn levels_reach_their_own_head() {
         let device = inference_device();
-        let fine_head = Some(FineHeadConfig { levels: 2, local: None });
-        let config = GraspGenConfig { head: vec![32, 32], fine_head, ..GraspGenConfig::default() };
+        let fine_head = Some(FineHeadConfig {
+            levels: 2,
+            local: None,
+        });
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            fine_head,
+            ..GraspGenConfig::default()
+        };
         let net = EpsNet::new(&config, 3, &device).unwrap();
         let cloud = box_dataset(1, 256, 4, 0).objects[0].cloud.clone();
         let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
-        let with_fine = ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
-        let main_only = GraspGenConfig { fine_head: None, ..config.clone() };
+        let with_fine =
+            ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
+        let main_only = GraspGenConfig {
+            fine_head: None,
+            ..config.clone()
+        };
         let without = ConditionedEpsNet::new(net, &main_only, frame, &cloud, &device).unwrap();
         let xs = vec![Vector6::from_fn(|d, _| 0.1 * d as f64 - 0.2); 3];
         let (mut a, mut b) = (Vec::new(), Vec::new());
@@ -724,21 +850,51 @@ mod tests {
     #[test]
     fn a_copied_fine_head_leaves_the_loss_unchanged() {
         let device = inference_device();
-        let config = GraspGenConfig { head: vec![32, 32], ..GraspGenConfig::default() };
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            ..GraspGenConfig::default()
+        };
         let net = EpsNet::new(&config, 3, &device).unwrap();
-        let fine_head = Some(FineHeadConfig { levels: 3, local: Some(LocalFeatureConfig::franka_hand(0.03)) });
-        let fine_config = GraspGenConfig { fine_head, ..config.clone() };
+        let fine_head = Some(FineHeadConfig {
+            levels: 3,
+            local: Some(LocalFeatureConfig::franka_hand(0.03)),
+        });
+        let fine_config = GraspGenConfig {
+            fine_head,
+            ..config.clone()
+        };
         let fine = net.clone().with_fine_head(&fine_config);
         let data = box_dataset(3, 128, 20, 1);
-        let shape = BatchShape { objects: 3, points: 64, grasps_per_object: 16, yaw_augmentation: false };
-        let batch =
-            GraspBatch::sample(&data, BatchContent::Positives, shape, config.kappa, &mut StdRng::seed_from_u64(2)).unwrap();
+        let shape = BatchShape {
+            objects: 3,
+            points: 64,
+            grasps_per_object: 16,
+            yaw_augmentation: false,
+        };
+        let batch = GraspBatch::sample(
+            &data,
+            BatchContent::Positives,
+            shape,
+            config.kappa,
+            &mut StdRng::seed_from_u64(2),
+        )
+        .unwrap();
         let schedule = DdpmSchedule::new(&config.schedule);
         let loss = |net: &EpsNet, config: &GraspGenConfig| {
-            net.loss(&batch, config, &schedule, &mut StdRng::seed_from_u64(9), &device).into_scalar::<f32>()
+            net.loss(
+                &batch,
+                config,
+                &schedule,
+                &mut StdRng::seed_from_u64(9),
+                &device,
+            )
+            .into_scalar::<f32>()
         };
         let (one, two) = (loss(&net, &config), loss(&fine, &fine_config));
-        assert!((one - two).abs() < 1e-5 * one.abs().max(1.0), "one head {one}, copied fine head {two}");
+        assert!(
+            (one - two).abs() < 1e-5 * one.abs().max(1.0),
+            "one head {one}, copied fine head {two}"
+        );
         // The copy's parameters are its own (the optimiser keys its updates by parameter id).
         let copied = fine.fine.as_ref().unwrap();
         for (a, b) in fine.head.layers.iter().zip(&copied.head.layers) {
@@ -749,6 +905,9 @@ mod tests {
         // A fine head of its own changes the loss: the split is not a no-op.
         let own = EpsNet::new(&fine_config, 3, &device).unwrap();
         let other = loss(&own, &fine_config);
-        assert!((one - other).abs() > 1e-4, "an independent fine head gave the same loss {other}");
+        assert!(
+            (one - other).abs() > 1e-4,
+            "an independent fine head gave the same loss {other}"
+        );
     }
 }

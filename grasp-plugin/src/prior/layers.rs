@@ -18,10 +18,17 @@ use super::frame::ObjectFrame;
 /// `U(−1/√d_in, 1/√d_in)` for weights and bias, drawn from `rng`.
 pub fn seeded_linear(d_in: usize, d_out: usize, rng: &mut StdRng, device: &Device) -> Linear {
     let bound = 1.0 / (d_in.max(1) as f32).sqrt();
-    let mut draw = |n: usize| -> Vec<f32> { (0..n).map(|_| (rng.random::<f32>() * 2.0 - 1.0) * bound).collect() };
+    let mut draw = |n: usize| -> Vec<f32> {
+        (0..n)
+            .map(|_| (rng.random::<f32>() * 2.0 - 1.0) * bound)
+            .collect()
+    };
     let weight = Tensor::<2>::from_data(TensorData::new(draw(d_in * d_out), [d_in, d_out]), device);
     let bias = Tensor::<1>::from_data(TensorData::new(draw(d_out), [d_out]), device);
-    Linear { weight: Param::from_tensor(weight), bias: Some(Param::from_tensor(bias)) }
+    Linear {
+        weight: Param::from_tensor(weight),
+        bias: Some(Param::from_tensor(bias)),
+    }
 }
 
 /// A multi-layer perceptron with SiLU between layers and a linear output.
@@ -34,7 +41,10 @@ pub struct Mlp {
 impl Mlp {
     /// An MLP through the given widths (`widths[0]` is the input width).
     pub fn new(widths: &[usize], rng: &mut StdRng, device: &Device) -> Self {
-        let layers = widths.windows(2).map(|w| seeded_linear(w[0], w[1], rng, device)).collect();
+        let layers = widths
+            .windows(2)
+            .map(|w| seeded_linear(w[0], w[1], rng, device))
+            .collect();
         Self { layers }
     }
 
@@ -51,10 +61,14 @@ impl Mlp {
     pub fn forward_after_first<const D: usize>(&self, first: Tensor<D>) -> Tensor<D> {
         let last = self.layers.len().saturating_sub(1);
         let h = if last > 0 { silu(first) } else { first };
-        self.layers.iter().enumerate().skip(1).fold(h, |h, (i, layer)| {
-            let h = layer.forward(h);
-            if i < last { silu(h) } else { h }
-        })
+        self.layers
+            .iter()
+            .enumerate()
+            .skip(1)
+            .fold(h, |h, (i, layer)| {
+                let h = layer.forward(h);
+                if i < last { silu(h) } else { h }
+            })
     }
 }
 
@@ -94,12 +108,17 @@ pub fn matrix(data: Vec<f32>, n: usize, w: usize, device: &Device) -> Tensor<2> 
 /// Uploads one object cloud (world frame, metres), normalised by `frame`, as the encoder's
 /// `[1, P, 3]` input.
 pub fn cloud_input(frame: &ObjectFrame, cloud: &[[f32; 3]], device: &Device) -> Tensor<3> {
-    Tensor::from_data(TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]), device)
+    Tensor::from_data(
+        TensorData::new(frame.normalize_cloud(cloud), [1, cloud.len(), 3]),
+        device,
+    )
 }
 
 /// Repeats each of the `[b, e]` rows `g` times, giving `[b·g, e]`: every grasp of an object sees
 /// that object's embedding without recomputing the encoder.
 pub fn repeat_rows(x: Tensor<2>, g: usize) -> Tensor<2> {
     let [b, e] = x.dims();
-    x.unsqueeze_dim::<3>(1).expand([b, g, e]).reshape([b * g, e])
+    x.unsqueeze_dim::<3>(1)
+        .expand([b, g, e])
+        .reshape([b * g, e])
 }

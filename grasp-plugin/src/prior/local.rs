@@ -68,13 +68,20 @@ impl LocalFeatureConfig {
     /// Checks the radius and that there is a control point.
     pub fn validate(&self) -> Result<(), PriorError> {
         if self.control_points.is_empty() {
-            return Err(PriorError::InvalidConfig("local features need at least one control point".into()));
+            return Err(PriorError::InvalidConfig(
+                "local features need at least one control point".into(),
+            ));
         }
         if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return Err(PriorError::InvalidConfig(format!("local feature radius must be positive, got {}", self.radius)));
+            return Err(PriorError::InvalidConfig(format!(
+                "local feature radius must be positive, got {}",
+                self.radius
+            )));
         }
         if self.control_points.iter().flatten().any(|v| !v.is_finite()) {
-            return Err(PriorError::InvalidConfig("local feature control points must be finite".into()));
+            return Err(PriorError::InvalidConfig(
+                "local feature control points must be finite".into(),
+            ));
         }
         Ok(())
     }
@@ -95,18 +102,31 @@ impl LocalGeometry {
     /// Indexes `cloud` for the queries of `config` (validated first).
     pub fn new(cloud: &[[f32; 3]], config: &LocalFeatureConfig) -> Result<Self, PriorError> {
         config.validate()?;
-        let points: Vec<Vector3<f64>> =
-            cloud.iter().map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)).collect();
+        let points: Vec<Vector3<f64>> = cloud
+            .iter()
+            .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+            .collect();
         if points.iter().any(|p| !p.iter().all(|v| v.is_finite())) {
-            return Err(PriorError::InvalidCloud("the object cloud has a non-finite point".into()));
+            return Err(PriorError::InvalidCloud(
+                "the object cloud has a non-finite point".into(),
+            ));
         }
         let radius = config.radius;
         let mut cells: HashMap<Cell, Vec<u32>> = HashMap::new();
         for (i, p) in points.iter().enumerate() {
             cells.entry(cell_of(p, radius)).or_default().push(i as u32);
         }
-        let control_points = config.control_points.iter().map(|c| Vector3::new(c[0], c[1], c[2])).collect();
-        Ok(Self { points, cells, radius, control_points })
+        let control_points = config
+            .control_points
+            .iter()
+            .map(|c| Vector3::new(c[0], c[1], c[2]))
+            .collect();
+        Ok(Self {
+            points,
+            cells,
+            radius,
+            control_points,
+        })
     }
 
     /// Features per pose.
@@ -144,7 +164,9 @@ impl LocalGeometry {
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
-                        let Some(ids) = self.cells.get(&(cx + dx, cy + dy, cz + dz)) else { continue };
+                        let Some(ids) = self.cells.get(&(cx + dx, cy + dy, cz + dz)) else {
+                            continue;
+                        };
                         for &i in ids {
                             let d = self.points[i as usize] - q;
                             let d2 = d.norm_squared();
@@ -158,14 +180,24 @@ impl LocalGeometry {
                 }
             }
             let offset = to_gripper.act(&(sum / weight.max(1.0))) / self.radius;
-            out.extend([offset.x as f32, offset.y as f32, offset.z as f32, (weight / 4.0).tanh() as f32]);
+            out.extend([
+                offset.x as f32,
+                offset.y as f32,
+                offset.z as f32,
+                (weight / 4.0).tanh() as f32,
+            ]);
         }
     }
 }
 
 /// The network input of one grasp: its pose features ([`ObjectFrame::pose_features`]) followed
 /// by its local surface features when `local` is given.
-pub fn push_pose_input(frame: &ObjectFrame, local: Option<&LocalGeometry>, pose: &SE3, out: &mut Vec<f32>) {
+pub fn push_pose_input(
+    frame: &ObjectFrame,
+    local: Option<&LocalGeometry>,
+    pose: &SE3,
+    out: &mut Vec<f32>,
+) {
     out.extend(frame.pose_features(pose));
     if let Some(local) = local {
         local.push_features(pose, out);
@@ -178,7 +210,11 @@ pub fn pose_input_width(local: Option<&LocalFeatureConfig>) -> usize {
 }
 
 fn cell_of(p: &Vector3<f64>, side: f64) -> Cell {
-    ((p.x / side).floor() as i64, (p.y / side).floor() as i64, (p.z / side).floor() as i64)
+    (
+        (p.x / side).floor() as i64,
+        (p.y / side).floor() as i64,
+        (p.z / side).floor() as i64,
+    )
 }
 
 #[cfg(test)]
@@ -187,7 +223,10 @@ mod tests {
     use manifolds::SO3;
 
     fn config() -> LocalFeatureConfig {
-        LocalFeatureConfig { control_points: vec![[0.0, 0.0, 0.1]], radius: 0.03 }
+        LocalFeatureConfig {
+            control_points: vec![[0.0, 0.0, 0.1]],
+            radius: 0.03,
+        }
     }
 
     /// A dense patch of the plane z = 0 around the origin.
@@ -237,7 +276,10 @@ mod tests {
         let geo = LocalGeometry::new(&plane(), &config()).unwrap();
         let at = |h: f64| {
             let mut f = Vec::new();
-            geo.push_features(&SE3::new(SO3::identity(), Vector3::new(0.0, 0.0, h - 0.1)), &mut f);
+            geo.push_features(
+                &SE3::new(SO3::identity(), Vector3::new(0.0, 0.0, h - 0.1)),
+                &mut f,
+            );
             f
         };
         assert!(at(0.2).iter().all(|v| *v == 0.0));
@@ -249,9 +291,18 @@ mod tests {
 
     #[test]
     fn bad_configs_and_clouds_are_refused() {
-        let bad = LocalFeatureConfig { radius: 0.0, ..config() };
-        assert!(matches!(LocalGeometry::new(&plane(), &bad), Err(PriorError::InvalidConfig(_))));
-        let none = LocalFeatureConfig { control_points: vec![], ..config() };
+        let bad = LocalFeatureConfig {
+            radius: 0.0,
+            ..config()
+        };
+        assert!(matches!(
+            LocalGeometry::new(&plane(), &bad),
+            Err(PriorError::InvalidConfig(_))
+        ));
+        let none = LocalFeatureConfig {
+            control_points: vec![],
+            ..config()
+        };
         assert!(none.validate().is_err());
         assert!(LocalGeometry::new(&[[f32::NAN, 0.0, 0.0]], &config()).is_err());
     }

@@ -37,7 +37,10 @@ pub mod train;
 
 pub use batch::{GraspDataset, InMemoryDataset, ObjectGrasps};
 pub use checkpoint::{Checkpoint, ModelKind};
-pub use config::{DagDiffConfig, DiscriminatorConfig, FineHeadConfig, GraspGenConfig, Head, PointNetConfig, SamplerStateConfig};
+pub use config::{
+    DagDiffConfig, DiscriminatorConfig, FineHeadConfig, GraspGenConfig, Head, PointNetConfig,
+    SamplerStateConfig,
+};
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
 pub use discriminator::Discriminator;
 pub use error::PriorError;
@@ -48,7 +51,9 @@ pub use local::{LocalFeatureConfig, LocalGeometry};
 pub use oracle::{EmpiricalNoise, EmpiricalScore, LevelSwitch};
 pub use schedule::{DdpmSchedule, VeSchedule};
 pub use shipped::{Shipped, Weights};
-pub use train::{TrainConfig, TrainReport, ValidationLoss, train, train_validated, train_warm_started};
+pub use train::{
+    TrainConfig, TrainReport, ValidationLoss, train, train_validated, train_warm_started,
+};
 
 use burn::prelude::Device;
 

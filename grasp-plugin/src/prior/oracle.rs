@@ -59,7 +59,12 @@ impl EmpiricalNoise {
         let logw: Vec<f64> = self
             .data
             .iter()
-            .map(|x0| -(0..6).map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2)).sum::<f64>() / 2.0)
+            .map(|x0| {
+                -(0..6)
+                    .map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2))
+                    .sum::<f64>()
+                    / 2.0
+            })
             .collect();
         let w = softmax(&logw);
         self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum()
@@ -81,7 +86,10 @@ impl EmpiricalNoise {
 impl NoisePredictor for EmpiricalNoise {
     fn predict_noise(&self, t: usize, xs: &[Vector6<f64>], out: &mut Vec<Vector6<f64>>) {
         out.clear();
-        out.extend(xs.iter().map(|x| self.noise_towards(t, x, &self.posterior_mean(t, x))));
+        out.extend(
+            xs.iter()
+                .map(|x| self.noise_towards(t, x, &self.posterior_mean(t, x))),
+        );
     }
 }
 
@@ -120,7 +128,10 @@ impl EmpiricalScore {
         if pairs.is_empty() {
             return None;
         }
-        let pairs = pairs.iter().flat_map(|[a, b]| [[*a, *b], [*b, *a]]).collect();
+        let pairs = pairs
+            .iter()
+            .flat_map(|[a, b]| [[*a, *b], [*b, *a]])
+            .collect();
         Some(Self { pairs, frame })
     }
 
@@ -145,7 +156,10 @@ impl ScorePredictor for EmpiricalScore {
                     std::array::from_fn(|d| if d < 6 { a[d] } else { b[d - 6] })
                 })
                 .collect();
-            let logw: Vec<f64> = deltas.iter().map(|d| -d.iter().map(|v| v * v).sum::<f64>() / (2.0 * var)).collect();
+            let logw: Vec<f64> = deltas
+                .iter()
+                .map(|d| -d.iter().map(|v| v * v).sum::<f64>() / (2.0 * var))
+                .collect();
             let w = softmax(&logw);
             let mut s = [0.0; 12];
             for (d, w) in deltas.iter().zip(&w) {
@@ -173,7 +187,10 @@ mod tests {
     }
 
     fn grasp(x: f64, yaw: f64) -> SE3 {
-        SE3::new(SO3::exp(&Vector3::new(0.0, 0.0, yaw)), Vector3::new(x, 0.02, 0.1))
+        SE3::new(
+            SO3::exp(&Vector3::new(0.0, 0.0, yaw)),
+            Vector3::new(x, 0.02, 0.1),
+        )
     }
 
     fn error(a: &SE3, b: &SE3) -> f64 {
@@ -192,7 +209,10 @@ mod tests {
         let mut hits = [0usize; 2];
         for s in &samples {
             let (e0, e1) = (error(s, &data[0]), error(s, &data[1]));
-            assert!(e0.min(e1) < 1e-3, "sample {s:?} is {e0} / {e1} from the data");
+            assert!(
+                e0.min(e1) < 1e-3,
+                "sample {s:?} is {e0} / {e1} from the data"
+            );
             hits[usize::from(e1 < e0)] += 1;
         }
         // Each mode has prior mass 1/2: below 50 of 200 would be a > 7 σ binomial deviation.
@@ -204,7 +224,10 @@ mod tests {
     #[test]
     fn langevin_with_the_empirical_score_lands_on_the_pair() {
         let pair = [grasp(-0.3, 0.2), grasp(0.3, 2.5)];
-        let config = DagDiffConfig { kappa: 5.0, ..DagDiffConfig::default() };
+        let config = DagDiffConfig {
+            kappa: 5.0,
+            ..DagDiffConfig::default()
+        };
         let oracle = EmpiricalScore::new(&[pair], frame()).unwrap();
         let prior = DagDiffPrior::with_predictor(oracle, &config, frame()).unwrap();
         for s in prior.sample(20, &mut StdRng::seed_from_u64(2)) {
@@ -226,13 +249,20 @@ mod tests {
 
     #[test]
     fn the_level_switch_hands_the_low_levels_to_the_low_predictor() {
-        let switch = LevelSwitch { high: Constant(1.0), low: Constant(-1.0), level: 2 };
+        let switch = LevelSwitch {
+            high: Constant(1.0),
+            low: Constant(-1.0),
+            level: 2,
+        };
         let mut out = Vec::new();
         for t in 1..=10 {
             switch.predict_noise(t, &[Vector6::zeros(); 3], &mut out);
             assert_eq!(out.len(), 3);
             let expected = if t <= 2 { -1.0 } else { 1.0 };
-            assert!(out.iter().all(|e| *e == Vector6::repeat(expected)), "level {t}");
+            assert!(
+                out.iter().all(|e| *e == Vector6::repeat(expected)),
+                "level {t}"
+            );
         }
     }
 

@@ -34,7 +34,10 @@ impl PointNet {
 
     /// Embeds a batch of clouds `[B, P, 3]` (already centred and scaled) into `[B, E]`.
     pub fn forward(&self, points: Tensor<3>) -> Tensor<2> {
-        let h = self.layers.iter().fold(points, |h, layer| relu(layer.forward(h)));
+        let h = self
+            .layers
+            .iter()
+            .fold(points, |h, layer| relu(layer.forward(h)));
         let [b, _, e] = h.dims();
         h.max_dim(1).reshape([b, e])
     }

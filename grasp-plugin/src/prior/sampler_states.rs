@@ -80,13 +80,18 @@ mod tests {
         let mut rng = StdRng::seed_from_u64(3);
         for t in [1, 2, 5] {
             let n = 4000;
-            let targets: Vec<Vector6<f64>> =
-                (0..n).map(|_| sampler_state(&x0, t, &one, &schedule(), &mut rng).1).collect();
+            let targets: Vec<Vector6<f64>> = (0..n)
+                .map(|_| sampler_state(&x0, t, &one, &schedule(), &mut rng).1)
+                .collect();
             for d in 0..6 {
                 let mean = targets.iter().map(|e| e[d]).sum::<f64>() / n as f64;
-                let var = targets.iter().map(|e| (e[d] - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+                let var =
+                    targets.iter().map(|e| (e[d] - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
                 assert!(mean.abs() < 0.08, "level {t}, dim {d}: mean {mean}");
-                assert!((var - 1.0).abs() < 0.11, "level {t}, dim {d}: variance {var}");
+                assert!(
+                    (var - 1.0).abs() < 0.11,
+                    "level {t}, dim {d}: variance {var}"
+                );
             }
         }
     }
@@ -105,17 +110,24 @@ mod tests {
         let mut far_from_data = 0;
         for _ in 0..500 {
             let (x1, eps) = sampler_state(&a, 1, &two, &s, &mut rng);
-            let x0 = Vector6::from_fn(|d, _| (x1[d] - (1.0 - ab[d]).sqrt() * eps[d]) / ab[d].sqrt());
+            let x0 =
+                Vector6::from_fn(|d, _| (x1[d] - (1.0 - ab[d]).sqrt() * eps[d]) / ab[d].sqrt());
             // Off the midpoint by more than one noise width of level 1 (0.01), the nearer grasp
             // outweighs the other by e^10: the target is that grasp to 1e-4.
             if (x1[0] - 0.05).abs() > 0.01 {
                 let nearer = if x1[0] < 0.05 { a } else { b };
-                assert!((x0 - nearer).norm() < 1e-4, "state {x1:?}: target {x0:?} is not {nearer:?}");
+                assert!(
+                    (x0 - nearer).norm() < 1e-4,
+                    "state {x1:?}: target {x0:?} is not {nearer:?}"
+                );
             }
             // More than 0.03 (6 mm) from both grasps along x: three noise widths of level 1,
             // which plain noising there reaches with probability 0.3 %.
             far_from_data += usize::from((x1[0] - a[0]).abs().min((x1[0] - b[0]).abs()) > 0.03);
         }
-        assert!(far_from_data > 50, "only {far_from_data} of 500 states start between the grasps");
+        assert!(
+            far_from_data > 50,
+            "only {far_from_data} of 500 states start between the grasps"
+        );
     }
 }

@@ -29,7 +29,11 @@ impl DdpmSchedule {
         };
         for t in 1..=t_max {
             // Scaled-linear: linear in √β from β_start at t = 1 to β_end at t = T.
-            let frac = if t_max == 1 { 0.0 } else { (t - 1) as f64 / (t_max - 1) as f64 };
+            let frac = if t_max == 1 {
+                0.0
+            } else {
+                (t - 1) as f64 / (t_max - 1) as f64
+            };
             let b_trans = (s0 + frac * (s1 - s0)).powi(2);
             // Squared-cosine: β_t = 1 − f(t)/f(t−1), capped so that ᾱ_T stays positive.
             let b_rot = (1.0 - cosine(t) / cosine(t - 1)).min(config.max_beta);

@@ -41,9 +41,10 @@ impl Weights {
     pub fn from_option(path: Option<&Path>) -> Self {
         match path {
             None => Weights::Shipped,
-            Some(p) if ForeignFormat::of_path(p).is_some() => {
-                Weights::Foreign { path: p.to_path_buf(), meta: p.with_extension("json") }
-            }
+            Some(p) if ForeignFormat::of_path(p).is_some() => Weights::Foreign {
+                path: p.to_path_buf(),
+                meta: p.with_extension("json"),
+            },
             Some(p) => Weights::File(p.to_path_buf()),
         }
     }
@@ -53,9 +54,12 @@ impl Weights {
     pub fn load<M: Shipped>(&self) -> Result<(M, M::Config), PriorError> {
         let device = super::inference_device();
         match self {
-            Weights::Shipped => {
-                load_from_memory::<M>(M::SHIPPED_META, M::SHIPPED_WEIGHTS, Path::new(M::SHIPPED_NAME), &device)
-            }
+            Weights::Shipped => load_from_memory::<M>(
+                M::SHIPPED_META,
+                M::SHIPPED_WEIGHTS,
+                Path::new(M::SHIPPED_NAME),
+                &device,
+            ),
             Weights::File(path) => Checkpoint::at(path).load::<M>(&device),
             Weights::Foreign { path, meta } => load_foreign_described::<M>(path, meta, &device),
         }
@@ -114,12 +118,18 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(err.contains("dagdiff.bpk") && err.contains("DAGDiff"), "{err}");
+        assert!(
+            err.contains("dagdiff.bpk") && err.contains("DAGDiff"),
+            "{err}"
+        );
     }
 
     #[test]
     fn a_missing_user_file_is_named() {
-        let err = Weights::File("/no/such/weights".into()).load::<EpsNet>().unwrap_err().to_string();
+        let err = Weights::File("/no/such/weights".into())
+            .load::<EpsNet>()
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("/no/such/weights.json"), "{err}");
         let _ = GraspGenConfig::default();
     }

@@ -131,7 +131,12 @@ impl TrainReport {
         let epochs = self.history.iter().map(|s| s.epoch + 1).max().unwrap_or(0);
         (0..epochs)
             .map(|e| {
-                let v: Vec<f64> = self.history.iter().filter(|s| s.epoch == e).map(|s| s.loss as f64).collect();
+                let v: Vec<f64> = self
+                    .history
+                    .iter()
+                    .filter(|s| s.epoch == e)
+                    .map(|s| s.loss as f64)
+                    .collect();
                 v.iter().sum::<f64>() / v.len().max(1) as f64
             })
             .collect()
@@ -214,7 +219,8 @@ fn run<M: LearnedModel>(
     dir: &Path,
     init: Option<&Checkpoint>,
 ) -> Result<(M, TrainReport), PriorError> {
-    if train.steps_per_epoch == 0 || !(train.learning_rate > 0.0 && train.learning_rate.is_finite()) {
+    if train.steps_per_epoch == 0 || !(train.learning_rate > 0.0 && train.learning_rate.is_finite())
+    {
         return Err(PriorError::InvalidConfig(
             "steps_per_epoch must be positive and the learning rate positive".into(),
         ));
@@ -226,7 +232,8 @@ fn run<M: LearnedModel>(
 
     let (mut model, mut state) = if files.state.is_file() {
         let text = fs::read_to_string(&files.state).map_err(|e| io_error(&files.state, e))?;
-        let state: TrainState = serde_json::from_str(&text).map_err(|e| io_error(&files.state, e))?;
+        let state: TrainState =
+            serde_json::from_str(&text).map_err(|e| io_error(&files.state, e))?;
         let (model, stored): (M, M::Config) = files.model.load(&device)?;
         if !M::resumable(&stored, config) {
             return Err(PriorError::InvalidConfig(format!(
@@ -234,21 +241,39 @@ fn run<M: LearnedModel>(
                 dir.display()
             )));
         }
-        optim = optim.load(&files.optimizer).map_err(|e| io_error(&files.optimizer, e))?;
-        (model, TrainState { train: train.clone(), ..state })
+        optim = optim
+            .load(&files.optimizer)
+            .map_err(|e| io_error(&files.optimizer, e))?;
+        (
+            model,
+            TrainState {
+                train: train.clone(),
+                ..state
+            },
+        )
     } else {
         let model = match init {
             Some(init) => {
                 M::validate(config)?;
                 let (model, stored): (M, M::Config) = init.load(&device)?;
                 M::warm_start(model, &stored, config).map_err(|e| match e {
-                    PriorError::InvalidConfig(why) => PriorError::InvalidConfig(format!("{}: {why}", init.meta.display())),
+                    PriorError::InvalidConfig(why) => {
+                        PriorError::InvalidConfig(format!("{}: {why}", init.meta.display()))
+                    }
                     other => other,
                 })?
             }
             None => M::build(config, train.seed, &device)?,
         };
-        (model, TrainState { epochs_done: 0, train: train.clone(), history: Vec::new(), validation: Vec::new() })
+        (
+            model,
+            TrainState {
+                epochs_done: 0,
+                train: train.clone(),
+                history: Vec::new(),
+                validation: Vec::new(),
+            },
+        )
     };
 
     let shape = BatchShape {
@@ -279,7 +304,11 @@ fn run<M: LearnedModel>(
             let lr = learning_rate(train, epoch * train.steps_per_epoch + step, total_steps);
             model = optim.step(lr, model, grads);
             step_ms.push(started.elapsed().as_secs_f64() * 1e3);
-            state.history.push(StepLoss { epoch, step, loss: value });
+            state.history.push(StepLoss {
+                epoch,
+                step,
+                loss: value,
+            });
             bar.set_message(format!("epoch {epoch} loss {value:.4}"));
             bar.inc(1);
         }
@@ -288,7 +317,9 @@ fn run<M: LearnedModel>(
             state.validation.push(ValidationLoss { epoch, loss });
         }
         state.epochs_done = epoch + 1;
-        if state.epochs_done % train.checkpoint_every.max(1) == 0 || state.epochs_done == train.epochs {
+        if state.epochs_done % train.checkpoint_every.max(1) == 0
+            || state.epochs_done == train.epochs
+        {
             save_run(&files, &model, config, &optim, &state)?;
         }
     }
@@ -314,7 +345,8 @@ fn learning_rate(train: &TrainConfig, k: usize, total: usize) -> f64 {
     }
     let progress = k as f64 / total as f64;
     let floor = 0.05;
-    train.learning_rate * (floor + (1.0 - floor) * 0.5 * (1.0 + (std::f64::consts::PI * progress).cos()))
+    train.learning_rate
+        * (floor + (1.0 - floor) * 0.5 * (1.0 + (std::f64::consts::PI * progress).cos()))
 }
 
 /// Mean loss over fixed held-out batches: the RNG is re-seeded from the training seed alone, so
@@ -328,11 +360,16 @@ fn validation_loss<M: LearnedModel>(
     device: &burn::prelude::Device,
 ) -> Result<f32, PriorError> {
     let mut rng = epoch_rng(train.seed ^ 0x5EED_0F_DA7A, usize::MAX);
-    let shape = BatchShape { yaw_augmentation: false, ..shape };
+    let shape = BatchShape {
+        yaw_augmentation: false,
+        ..shape
+    };
     let mut sum = 0.0;
     for _ in 0..train.validation_batches {
         let batch = GraspBatch::sample(held_out, M::CONTENT, shape, M::kappa(config), &mut rng)?;
-        sum += model.batch_loss(&batch, config, &mut rng, device).into_scalar::<f32>();
+        sum += model
+            .batch_loss(&batch, config, &mut rng, device)
+            .into_scalar::<f32>();
     }
     Ok(sum / train.validation_batches as f32)
 }
@@ -345,7 +382,9 @@ fn save_run<M: LearnedModel>(
     state: &TrainState,
 ) -> Result<(), PriorError> {
     files.model.save(model, config)?;
-    optim.save(&files.optimizer).map_err(|e| io_error(&files.optimizer, e))?;
+    optim
+        .save(&files.optimizer)
+        .map_err(|e| io_error(&files.optimizer, e))?;
     let mut csv = String::from("epoch,step,loss\n");
     for s in &state.history {
         csv.push_str(&format!("{},{},{}\n", s.epoch, s.step, s.loss));
@@ -363,7 +402,10 @@ fn save_run<M: LearnedModel>(
 /// The RNG of one epoch, a pure function of `(seed, epoch)` (SplitMix64 mixing keeps nearby
 /// seeds and epochs far apart).
 pub fn epoch_rng(seed: u64, epoch: usize) -> StdRng {
-    let mut z = seed ^ (epoch as u64).wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    let mut z = seed
+        ^ (epoch as u64)
+            .wrapping_add(1)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     StdRng::seed_from_u64(z ^ (z >> 31))
@@ -374,7 +416,9 @@ fn progress_bar(visible: bool, total: u64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(total);
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} [{elapsed_precise}<{eta_precise}] {msg}") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} [{elapsed_precise}<{eta_precise}] {msg}")
+    {
         bar.set_style(style);
     }
     bar

@@ -199,15 +199,37 @@ impl<'a> SceneRender<'a> {
     }
 
     /// Adds a gripper at a given opening width (clamped to the gripper's range; `None` = open).
-    pub fn grasp_with_width(mut self, pose: Isometry3<f64>, gripper: &Gripper, width: Option<f64>, verdict: Verdict) -> Self {
-        self.grasps.push(GraspItem { pose, gripper: gripper.clone(), width, verdict });
+    pub fn grasp_with_width(
+        mut self,
+        pose: Isometry3<f64>,
+        gripper: &Gripper,
+        width: Option<f64>,
+        verdict: Verdict,
+    ) -> Self {
+        self.grasps.push(GraspItem {
+            pose,
+            gripper: gripper.clone(),
+            width,
+            verdict,
+        });
         self
     }
 
     /// Adds an arm at joint configuration `q` on `base`, drawn as its collision spheres (the
     /// robot's gripper spheres included, fully open) in `colour`.
-    pub fn arm(mut self, robot: &'a Robot, base: &Isometry3<f64>, q: &[f64], colour: RGBColor) -> Self {
-        self.arms.push(ArmItem { robot, base: *base, q: q.to_vec(), colour });
+    pub fn arm(
+        mut self,
+        robot: &'a Robot,
+        base: &Isometry3<f64>,
+        q: &[f64],
+        colour: RGBColor,
+    ) -> Self {
+        self.arms.push(ArmItem {
+            robot,
+            base: *base,
+            q: q.to_vec(),
+            colour,
+        });
         self
     }
 
@@ -220,7 +242,11 @@ impl<'a> SceneRender<'a> {
                 chosen.push(*v);
             }
         }
-        self.views = if chosen.is_empty() { View::ALL.to_vec() } else { chosen };
+        self.views = if chosen.is_empty() {
+            View::ALL.to_vec()
+        } else {
+            chosen
+        };
         self
     }
 
@@ -239,27 +265,51 @@ impl<'a> SceneRender<'a> {
         }
         let object = self.scene.object();
         prims.extend(object_prims(&object.pose, &object.geometry, OBJECT_COLOUR));
-        let scene_points = self.scene.point_cloud().filter(|_| self.scene_cloud).map(|c| c.points()).unwrap_or(&[]);
+        let scene_points = self
+            .scene
+            .point_cloud()
+            .filter(|_| self.scene_cloud)
+            .map(|c| c.points())
+            .unwrap_or(&[]);
         for p in scene_points.iter().chain(&self.cloud) {
             if p.iter().all(|c| c.is_finite()) {
-                prims.push(Prim::Dot { at: *p, colour: CLOUD_COLOUR });
+                prims.push(Prim::Dot {
+                    at: *p,
+                    colour: CLOUD_COLOUR,
+                });
             } else {
                 report.skipped_points += 1;
             }
         }
         for (i, g) in self.grasps.iter().enumerate() {
-            let finite = g.pose.translation.vector.iter().chain(g.pose.rotation.coords.iter()).all(|v| v.is_finite());
+            let finite = g
+                .pose
+                .translation
+                .vector
+                .iter()
+                .chain(g.pose.rotation.coords.iter())
+                .all(|v| v.is_finite());
             if !finite || g.width.is_some_and(|w| !w.is_finite()) {
                 report.skipped_grasps += 1;
-                report.warnings.push(format!("grasp {i}: non-finite pose or width, not drawn"));
+                report
+                    .warnings
+                    .push(format!("grasp {i}: non-finite pose or width, not drawn"));
                 continue;
             }
             let gr = &g.gripper;
-            let width = g.width.unwrap_or(gr.max_opening).clamp(gr.min_opening, gr.max_opening);
+            let width = g
+                .width
+                .unwrap_or(gr.max_opening)
+                .clamp(gr.min_opening, gr.max_opening);
             match gr.solids(width) {
                 Ok(solids) => {
                     let palm_bottom = gr.palm.center.z - gr.palm.half_extents.z;
-                    prims.extend(gripper_prims(&g.pose, &solids, palm_bottom, g.verdict.colour()));
+                    prims.extend(gripper_prims(
+                        &g.pose,
+                        &solids,
+                        palm_bottom,
+                        g.verdict.colour(),
+                    ));
                 }
                 Err(e) => {
                     report.skipped_grasps += 1;
@@ -269,30 +319,53 @@ impl<'a> SceneRender<'a> {
         }
         for (i, a) in self.arms.iter().enumerate() {
             let opening = a.robot.gripper().map(|g| g.max_opening).unwrap_or(0.0);
-            let base_ok = a.base.translation.vector.iter().chain(a.base.rotation.coords.iter()).all(|v| v.is_finite());
+            let base_ok = a
+                .base
+                .translation
+                .vector
+                .iter()
+                .chain(a.base.rotation.coords.iter())
+                .all(|v| v.is_finite());
             let centres = if base_ok {
-                a.robot.sphere_centres(&a.base, &a.q, opening).map_err(|e| e.to_string())
+                a.robot
+                    .sphere_centres(&a.base, &a.q, opening)
+                    .map_err(|e| e.to_string())
             } else {
                 Err("non-finite base pose".to_string())
             };
             match centres {
                 Ok(centres) => {
                     for (c, r) in centres.into_iter().zip(a.robot.sphere_radii()) {
-                        prims.push(Prim::Ball { centre: c, radius: r, colour: a.colour });
+                        prims.push(Prim::Ball {
+                            centre: c,
+                            radius: r,
+                            colour: a.colour,
+                        });
                     }
                 }
                 Err(e) => {
                     report.skipped_arms += 1;
-                    report.warnings.push(format!("arm {i} ({}): {e}, not drawn", a.robot.name()));
+                    report
+                        .warnings
+                        .push(format!("arm {i} ({}): {e}, not drawn", a.robot.name()));
                 }
             }
         }
         // Planes last: their grids cover the bounded content.
-        let cover: Vec<Point3<f64>> = prims.iter().flat_map(|p| p.extent()).map(|(p, _)| p).collect();
+        let cover: Vec<Point3<f64>> = prims
+            .iter()
+            .flat_map(|p| p.extent())
+            .map(|(p, _)| p)
+            .collect();
         for o in self.scene.obstacles() {
             if let ObstacleGeometry::HalfSpace { normal } = o.geometry() {
                 let n = Unit::new_normalize(o.pose().rotation * normal.into_inner());
-                prims.extend(plane_grid(&(o.pose() * Point3::origin()), &n, &cover, GRID_COLOUR));
+                prims.extend(plane_grid(
+                    &(o.pose() * Point3::origin()),
+                    &n,
+                    &cover,
+                    GRID_COLOUR,
+                ));
             }
         }
         (prims, report)
@@ -306,12 +379,24 @@ impl<'a> SceneRender<'a> {
         self.layout_of(&prims, size)
     }
 
-    fn layout_of(&self, prims: &[Prim], (w, h): (u32, u32)) -> Result<Vec<Projection>, RenderError> {
+    fn layout_of(
+        &self,
+        prims: &[Prim],
+        (w, h): (u32, u32),
+    ) -> Result<Vec<Projection>, RenderError> {
         if w < MIN_SIDE || h < MIN_SIDE {
-            return Err(RenderError::Size { width: w, height: h, min: MIN_SIDE });
+            return Err(RenderError::Size {
+                width: w,
+                height: h,
+                min: MIN_SIDE,
+            });
         }
         let s = text_scale((w, h));
-        let top = if self.title.is_empty() { 0 } else { text_size(&self.title, s + 1).1 as i32 + 8 * s as i32 };
+        let top = if self.title.is_empty() {
+            0
+        } else {
+            text_size(&self.title, s + 1).1 as i32 + 8 * s as i32
+        };
         let bottom = legend_height(s);
         let n = self.views.len().max(1) as i32;
         let cols = if n == 1 { 1 } else { 2 };
@@ -330,32 +415,55 @@ impl<'a> SceneRender<'a> {
     }
 
     /// Draws the picture onto `area` (whose full size is used).
-    pub fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<RenderReport, RenderError> {
+    pub fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<RenderReport, RenderError> {
         let size = area.dim_in_pixel();
         let (prims, report) = self.primitives();
         let layout = self.layout_of(&prims, size)?;
         let s = text_scale(size);
-        area.fill(&WHITE).map_err(|e| PlotError::Draw(e.to_string()))?;
+        area.fill(&WHITE)
+            .map_err(|e| PlotError::Draw(e.to_string()))?;
         for proj in &layout {
             view::draw_panel(area, proj, &prims, s)?;
         }
         if !self.title.is_empty() {
-            draw_text(area, &self.title, (size.0 as i32 / 2, 4 * s as i32), &TextStyle::new(s + 1).anchor(Anchor::TopCentre))?;
+            draw_text(
+                area,
+                &self.title,
+                (size.0 as i32 / 2, 4 * s as i32),
+                &TextStyle::new(s + 1).anchor(Anchor::TopCentre),
+            )?;
         }
         self.draw_legend(area, size, s)?;
         Ok(report)
     }
 
     /// The colour key along the bottom edge: verdicts, then object, cloud and obstacles.
-    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, size: (u32, u32), s: u32) -> Result<(), PlotError> {
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        size: (u32, u32),
+        s: u32,
+    ) -> Result<(), PlotError> {
         let si = s as i32;
         let y = size.1 as i32 - legend_height(s) + 4 * si;
         let mut x = 6 * si;
-        let mut entries: Vec<(&str, RGBColor)> = Verdict::ALL.iter().map(|v| (v.label(), v.colour())).collect();
-        entries.extend([("object", OBJECT_COLOUR), ("cloud", CLOUD_COLOUR), ("obstacle", OBSTACLE_COLOUR)]);
+        let mut entries: Vec<(&str, RGBColor)> = Verdict::ALL
+            .iter()
+            .map(|v| (v.label(), v.colour()))
+            .collect();
+        entries.extend([
+            ("object", OBJECT_COLOUR),
+            ("cloud", CLOUD_COLOUR),
+            ("obstacle", OBSTACLE_COLOUR),
+        ]);
         let mut arm_colours: Vec<RGBColor> = Vec::new();
         for a in &self.arms {
-            if !arm_colours.contains(&a.colour) && !Verdict::ALL.iter().any(|v| v.colour() == a.colour) {
+            if !arm_colours.contains(&a.colour)
+                && !Verdict::ALL.iter().any(|v| v.colour() == a.colour)
+            {
                 arm_colours.push(a.colour);
             }
         }
@@ -363,12 +471,25 @@ impl<'a> SceneRender<'a> {
             entries.push(("arm", *c));
         }
         // One line: at a smaller text scale if the labels would run off the right edge.
-        let width = |s: u32| entries.iter().map(|(l, _)| text_size("A", s).1 as i32 + 13 * s as i32 + text_size(l, s).0 as i32).sum::<i32>();
-        let s = if s > 1 && x + width(s) > size.0 as i32 { s - 1 } else { s };
+        let width = |s: u32| {
+            entries
+                .iter()
+                .map(|(l, _)| text_size("A", s).1 as i32 + 13 * s as i32 + text_size(l, s).0 as i32)
+                .sum::<i32>()
+        };
+        let s = if s > 1 && x + width(s) > size.0 as i32 {
+            s - 1
+        } else {
+            s
+        };
         let si = s as i32;
         let box_h = text_size("A", s).1 as i32;
         for (label, colour) in entries {
-            area.draw(&Rectangle::new([(x, y), (x + box_h, y + box_h - 2 * si)], colour.filled())).map_err(|e| PlotError::Draw(e.to_string()))?;
+            area.draw(&Rectangle::new(
+                [(x, y), (x + box_h, y + box_h - 2 * si)],
+                colour.filled(),
+            ))
+            .map_err(|e| PlotError::Draw(e.to_string()))?;
             x += box_h + 3 * si;
             draw_text(area, label, (x, y), &TextStyle::new(s))?;
             x += text_size(label, s).0 as i32 + 10 * si;
@@ -379,7 +500,11 @@ impl<'a> SceneRender<'a> {
     /// Renders into a row-major RGB buffer of `size` (`3 * w * h` bytes).
     pub fn render_rgb(&self, size: (u32, u32)) -> Result<(Vec<u8>, RenderReport), RenderError> {
         if size.0 < MIN_SIDE || size.1 < MIN_SIDE {
-            return Err(RenderError::Size { width: size.0, height: size.1, min: MIN_SIDE });
+            return Err(RenderError::Size {
+                width: size.0,
+                height: size.1,
+                min: MIN_SIDE,
+            });
         }
         let mut buf = vec![255u8; 3 * size.0 as usize * size.1 as usize];
         let report = {
@@ -413,12 +538,18 @@ fn legend_height(s: u32) -> i32 {
 /// A grasp pose from a position, an approach direction (the gripper's +Z) and a closing
 /// direction (its +X, made perpendicular to the approach); `None` if either is zero or they
 /// are parallel.
-pub fn grasp_pose(position: Point3<f64>, approach: Vector3<f64>, closing: Vector3<f64>) -> Option<Isometry3<f64>> {
+pub fn grasp_pose(
+    position: Point3<f64>,
+    approach: Vector3<f64>,
+    closing: Vector3<f64>,
+) -> Option<Isometry3<f64>> {
     let z = approach.try_normalize(1e-12)?;
     let x = (closing - z * closing.dot(&z)).try_normalize(1e-12)?;
     let y = z.cross(&x);
     let m = nalgebra::Matrix3::from_columns(&[x, y, z]);
-    let rot = nalgebra::UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(m));
+    let rot = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(m),
+    );
     Some(Isometry3::from_parts(position.coords.into(), rot))
 }
 

@@ -52,7 +52,9 @@ pub enum RunRenderError {
         message: String,
     },
     /// The record is of another schema (or has none).
-    #[error("{path}: field `schema` is {found}, expected \"{expected}\" (a record written by `steer2grasp generate`)")]
+    #[error(
+        "{path}: field `schema` is {found}, expected \"{expected}\" (a record written by `steer2grasp generate`)"
+    )]
     Schema {
         /// The record file.
         path: PathBuf,
@@ -72,7 +74,9 @@ pub enum RunRenderError {
         message: String,
     },
     /// The scene could not be loaded.
-    #[error("{path}: scene {name:?} (field `scene.name`) cannot be loaded: {message}; pass the scene file with --scene")]
+    #[error(
+        "{path}: scene {name:?} (field `scene.name`) cannot be loaded: {message}; pass the scene file with --scene"
+    )]
     Scene {
         /// The record file.
         path: PathBuf,
@@ -113,7 +117,13 @@ pub struct RunRenderOptions {
 impl Default for RunRenderOptions {
     /// 1000 × 800 pixels, all four views, the best grasp's arm(s), with the cloud.
     fn default() -> Self {
-        RunRenderOptions { size: (1000, 800), views: View::ALL.to_vec(), arms: 1, cloud: true, title: None }
+        RunRenderOptions {
+            size: (1000, 800),
+            views: View::ALL.to_vec(),
+            arms: 1,
+            cloud: true,
+            title: None,
+        }
     }
 }
 
@@ -163,7 +173,10 @@ pub fn verdict_of(v: &VerdictRecord) -> Verdict {
     if v.feasible {
         return Verdict::Feasible;
     }
-    let collision_free = v.collision_free_env && v.collision_free_self && v.collision_free_object && v.collision_free_inter.unwrap_or(true);
+    let collision_free = v.collision_free_env
+        && v.collision_free_self
+        && v.collision_free_object
+        && v.collision_free_inter.unwrap_or(true);
     // Infeasible but every listed check passed cannot happen in a record written by this
     // crate; colour it as colliding rather than claim it feasible.
     match Verdict::from_checks(v.reachable, collision_free) {
@@ -174,21 +187,36 @@ pub fn verdict_of(v: &VerdictRecord) -> Verdict {
 
 /// Reads a run record, checking its schema before its fields.
 pub fn load_run(path: &Path) -> Result<RunOutput, RunRenderError> {
-    let text = std::fs::read_to_string(path).map_err(|e| RunRenderError::Read { path: path.to_path_buf(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| RunRenderError::Read {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
     parse_run(&text, path)
 }
 
 /// Parses the text of a run record; `path` is only used in messages.
 pub fn parse_run(text: &str, path: &Path) -> Result<RunOutput, RunRenderError> {
-    let parse = |e: serde_json::Error| RunRenderError::Parse { path: path.to_path_buf(), message: e.to_string() };
+    let parse = |e: serde_json::Error| RunRenderError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     let value: serde_json::Value = serde_json::from_str(text).map_err(parse)?;
     let schema = value.as_object().map(|o| o.get("schema"));
     match schema {
-        None => return Err(RunRenderError::Parse { path: path.to_path_buf(), message: "the top level is not a JSON object".into() }),
+        None => {
+            return Err(RunRenderError::Parse {
+                path: path.to_path_buf(),
+                message: "the top level is not a JSON object".into(),
+            });
+        }
         Some(Some(serde_json::Value::String(s))) if s == SCHEMA => {}
         Some(found) => {
             let found = found.map_or_else(|| "missing".to_string(), |v| v.to_string());
-            return Err(RunRenderError::Schema { path: path.to_path_buf(), found, expected: SCHEMA });
+            return Err(RunRenderError::Schema {
+                path: path.to_path_buf(),
+                found,
+                expected: SCHEMA,
+            });
         }
     }
     // Parsing the text again (rather than the value) keeps line and column in messages.
@@ -207,9 +235,17 @@ impl RunPicture {
         let run = load_run(path)?;
         let name = scene.unwrap_or(&run.scene.name).to_string();
         if scene.is_none() && path_like(&name) && !Path::new(&name).is_file() {
-            return Err(RunRenderError::Scene { path: path.to_path_buf(), name, message: "no such scene file".into() });
+            return Err(RunRenderError::Scene {
+                path: path.to_path_buf(),
+                name,
+                message: "no such scene file".into(),
+            });
         }
-        let loaded = load_scene(&name).map_err(|e| RunRenderError::Scene { path: path.to_path_buf(), name: name.clone(), message: e.to_string() })?;
+        let loaded = load_scene(&name).map_err(|e| RunRenderError::Scene {
+            path: path.to_path_buf(),
+            name: name.clone(),
+            message: e.to_string(),
+        })?;
         Self::new(run, loaded, path)
     }
 
@@ -218,7 +254,11 @@ impl RunPicture {
     /// Checks every grasp's poses (rigid transforms, one per arm of the record); grasps whose
     /// joint configurations do not fit their robot are still drawn, without arms.
     pub fn new(run: RunOutput, scene: Scene, path: &Path) -> Result<Self, RunRenderError> {
-        let field = |field: String, message: String| RunRenderError::Field { path: path.to_path_buf(), field, message };
+        let field = |field: String, message: String| RunRenderError::Field {
+            path: path.to_path_buf(),
+            field,
+            message,
+        };
         let mut warnings = Vec::new();
         if run.scene.robots.is_empty() {
             return Err(field("scene.robots".into(), "no robot listed".into()));
@@ -226,7 +266,9 @@ impl RunPicture {
         let mut robots = Vec::new();
         let mut bases = Vec::new();
         for (k, r) in run.scene.robots.iter().enumerate() {
-            bases.push(rows_to_pose(&r.base).map_err(|e| field(format!("scene.robots[{k}].base"), e))?);
+            bases.push(
+                rows_to_pose(&r.base).map_err(|e| field(format!("scene.robots[{k}].base"), e))?,
+            );
             let robot = builtin::by_name(&r.model);
             if robot.is_none() {
                 warnings.push(format!("scene.robots[{k}].model: {:?} is not a built-in robot (panda, ur5e); its arm is not drawn", r.model));
@@ -238,12 +280,22 @@ impl RunPicture {
         for (i, g) in run.grasps.iter().enumerate() {
             grasps.push(Self::grasp(i, g, arms).map_err(|(f, m)| field(f, m))?);
         }
-        Ok(RunPicture { run, scene, robots, bases, grasps, warnings })
+        Ok(RunPicture {
+            run,
+            scene,
+            robots,
+            bases,
+            grasps,
+            warnings,
+        })
     }
 
     fn grasp(i: usize, g: &GraspRecord, arms: usize) -> Result<DrawnGrasp, (String, String)> {
         if g.poses.len() != arms {
-            return Err((format!("grasps[{i}].poses"), format!("{} poses for {arms} arm(s)", g.poses.len())));
+            return Err((
+                format!("grasps[{i}].poses"),
+                format!("{} poses for {arms} arm(s)", g.poses.len()),
+            ));
         }
         let poses = g
             .poses
@@ -251,7 +303,12 @@ impl RunPicture {
             .enumerate()
             .map(|(k, p)| rows_to_pose(p).map_err(|e| (format!("grasps[{i}].poses[{k}]"), e)))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(DrawnGrasp { rank: g.rank, poses, joints: g.joints.clone(), verdict: verdict_of(&g.verdicts) })
+        Ok(DrawnGrasp {
+            rank: g.rank,
+            poses,
+            joints: g.joints.clone(),
+            verdict: verdict_of(&g.verdicts),
+        })
     }
 
     /// The record.
@@ -267,7 +324,13 @@ impl RunPicture {
     /// The default title: scene, method, grasp count and feasible fraction.
     pub fn default_title(&self) -> String {
         let s = &self.run.summary;
-        format!("{} - {} - {} grasps, {:.0}% feasible", self.run.scene.name, self.run.method, s.count, 100.0 * s.feasible)
+        format!(
+            "{} - {} - {} grasps, {:.0}% feasible",
+            self.run.scene.name,
+            self.run.method,
+            s.count,
+            100.0 * s.feasible
+        )
     }
 
     /// The cloud to draw: the scene's own (drawn by the renderer) or, if it has none, the
@@ -276,7 +339,9 @@ impl RunPicture {
         if self.scene.point_cloud().is_some() {
             return Vec::new();
         }
-        let source = CloudSource::SceneOrSampled { points: self.run.config.cloud_points };
+        let source = CloudSource::SceneOrSampled {
+            points: self.run.config.cloud_points,
+        };
         match source.resolve(&self.scene, self.run.config.seed) {
             Ok(c) => c.points().to_vec(),
             Err(e) => {
@@ -288,31 +353,59 @@ impl RunPicture {
 
     /// The picture as a [`SceneRender`], with the warnings about what is left out.
     pub fn scene_render(&self, options: &RunRenderOptions) -> (SceneRender<'_>, RunRenderSummary) {
-        let mut summary = RunRenderSummary { warnings: self.warnings.clone(), ..RunRenderSummary::default() };
-        let title = options.title.clone().unwrap_or_else(|| self.default_title());
-        let mut render = SceneRender::new(&self.scene).views(&options.views).title(&title).scene_cloud(options.cloud);
+        let mut summary = RunRenderSummary {
+            warnings: self.warnings.clone(),
+            ..RunRenderSummary::default()
+        };
+        let title = options
+            .title
+            .clone()
+            .unwrap_or_else(|| self.default_title());
+        let mut render = SceneRender::new(&self.scene)
+            .views(&options.views)
+            .title(&title)
+            .scene_cloud(options.cloud);
         if options.cloud {
             let cloud = self.extra_cloud(&mut summary.warnings);
-            summary.cloud_points = cloud.len() + self.scene.point_cloud().map_or(0, |c| c.points().len());
+            summary.cloud_points =
+                cloud.len() + self.scene.point_cloud().map_or(0, |c| c.points().len());
             render = render.cloud(&cloud);
         }
         // Worst first, so feasible grippers are painted last where they tie in depth.
         let mut order: Vec<&DrawnGrasp> = self.grasps.iter().collect();
-        order.sort_by_key(|g| (std::cmp::Reverse(Verdict::ALL.iter().position(|v| *v == g.verdict)), std::cmp::Reverse(g.rank)));
+        order.sort_by_key(|g| {
+            (
+                std::cmp::Reverse(Verdict::ALL.iter().position(|v| *v == g.verdict)),
+                std::cmp::Reverse(g.rank),
+            )
+        });
         for g in order {
             for (k, pose) in g.poses.iter().enumerate() {
-                let gripper = self.robots[k].as_ref().and_then(|r| r.gripper().cloned()).unwrap_or_else(Gripper::franka_hand);
+                let gripper = self.robots[k]
+                    .as_ref()
+                    .and_then(|r| r.gripper().cloned())
+                    .unwrap_or_else(Gripper::franka_hand);
                 render = render.grasp(*pose, &gripper, g.verdict);
             }
-            summary.grasps[Verdict::ALL.iter().position(|v| *v == g.verdict).unwrap_or(0)] += 1;
+            summary.grasps[Verdict::ALL
+                .iter()
+                .position(|v| *v == g.verdict)
+                .unwrap_or(0)] += 1;
         }
         // Arms of the best grasps that have configurations: feasible ones first, then
         // colliding, then unreachable, each by rank.
-        let mut ranked: Vec<&DrawnGrasp> = self.grasps.iter().filter(|g| !g.joints.is_empty()).collect();
+        let mut ranked: Vec<&DrawnGrasp> = self
+            .grasps
+            .iter()
+            .filter(|g| !g.joints.is_empty())
+            .collect();
         ranked.sort_by_key(|g| (Verdict::ALL.iter().position(|v| *v == g.verdict), g.rank));
         for g in ranked.into_iter().take(options.arms) {
             for (k, q) in g.joints.iter().enumerate() {
-                match (self.robots.get(k).and_then(|r| r.as_ref()), self.bases.get(k)) {
+                match (
+                    self.robots.get(k).and_then(|r| r.as_ref()),
+                    self.bases.get(k),
+                ) {
                     (Some(robot), Some(base)) if q.len() == robot.dof() => {
                         render = render.arm(robot, base, q, ARM_COLOUR);
                         summary.arms += 1;
@@ -332,7 +425,10 @@ impl RunPicture {
     }
 
     /// Renders into a row-major RGB buffer (`3 * w * h` bytes).
-    pub fn render_rgb(&self, options: &RunRenderOptions) -> Result<(Vec<u8>, RunRenderSummary), RunRenderError> {
+    pub fn render_rgb(
+        &self,
+        options: &RunRenderOptions,
+    ) -> Result<(Vec<u8>, RunRenderSummary), RunRenderError> {
         let (render, mut summary) = self.scene_render(options);
         let (rgb, report) = render.render_rgb(options.size)?;
         summary.warnings.extend(report.warnings.iter().cloned());
@@ -342,13 +438,28 @@ impl RunPicture {
 
     /// Renders and writes a PNG atomically: into a temporary file beside `out`, then renamed
     /// over it, so a failed or interrupted render never leaves a partial picture.
-    pub fn save(&self, out: &Path, options: &RunRenderOptions) -> Result<RunRenderSummary, RunRenderError> {
+    pub fn save(
+        &self,
+        out: &Path,
+        options: &RunRenderOptions,
+    ) -> Result<RunRenderSummary, RunRenderError> {
         let (rgb, summary) = self.render_rgb(options)?;
-        let write = |message: String| RunRenderError::Write { path: out.to_path_buf(), message };
-        let name = out.file_name().ok_or_else(|| write("not a file path".into()))?;
+        let write = |message: String| RunRenderError::Write {
+            path: out.to_path_buf(),
+            message,
+        };
+        let name = out
+            .file_name()
+            .ok_or_else(|| write("not a file path".into()))?;
         // Keep the .png extension: the PNG encoder picks the format from it.
-        let tmp = out.with_file_name(format!(".{}.tmp{}.png", name.to_string_lossy(), std::process::id()));
-        let result = write_rgb_png(&tmp, options.size, &rgb).map_err(|e| e.to_string()).and_then(|()| std::fs::rename(&tmp, out).map_err(|e| e.to_string()));
+        let tmp = out.with_file_name(format!(
+            ".{}.tmp{}.png",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        let result = write_rgb_png(&tmp, options.size, &rgb)
+            .map_err(|e| e.to_string())
+            .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| e.to_string()));
         if let Err(e) = result {
             let _ = std::fs::remove_file(&tmp);
             return Err(write(e));
@@ -365,15 +476,28 @@ mod tests {
     fn schema_and_json_errors_name_the_file_and_field() {
         let p = Path::new("runs/a.json");
         let e = parse_run("{ not json", p).unwrap_err();
-        assert!(matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("runs/a.json"), "{e}");
+        assert!(
+            matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("runs/a.json"),
+            "{e}"
+        );
         let e = parse_run("[1, 2]", p).unwrap_err();
         assert!(e.to_string().contains("not a JSON object"), "{e}");
         let e = parse_run(r#"{"schema": "steer2grasp/eval-v1"}"#, p).unwrap_err();
-        assert!(matches!(e, RunRenderError::Schema { .. }) && e.to_string().contains("eval-v1"), "{e}");
+        assert!(
+            matches!(e, RunRenderError::Schema { .. }) && e.to_string().contains("eval-v1"),
+            "{e}"
+        );
         let e = parse_run(r#"{"grasps": []}"#, p).unwrap_err();
         assert!(e.to_string().contains("`schema` is missing"), "{e}");
-        let e = parse_run(&format!(r#"{{"schema": "{SCHEMA}", "scene": {{"name": "x"}}}}"#), p).unwrap_err();
-        assert!(matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("robots"), "{e}");
+        let e = parse_run(
+            &format!(r#"{{"schema": "{SCHEMA}", "scene": {{"name": "x"}}}}"#),
+            p,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, RunRenderError::Parse { .. }) && e.to_string().contains("robots"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -388,9 +512,30 @@ mod tests {
             arms: Vec::new(),
         };
         assert_eq!(verdict_of(&v), Verdict::Colliding);
-        assert_eq!(verdict_of(&VerdictRecord { reachable: false, ..v.clone() }), Verdict::Unreachable);
-        assert_eq!(verdict_of(&VerdictRecord { collision_free_object: true, feasible: true, ..v.clone() }), Verdict::Feasible);
-        assert_eq!(verdict_of(&VerdictRecord { collision_free_object: true, ..v }), Verdict::Colliding);
-        assert!(path_like("scenes/a.toml") && path_like("x.json") && !path_like("single_shelf_top"));
+        assert_eq!(
+            verdict_of(&VerdictRecord {
+                reachable: false,
+                ..v.clone()
+            }),
+            Verdict::Unreachable
+        );
+        assert_eq!(
+            verdict_of(&VerdictRecord {
+                collision_free_object: true,
+                feasible: true,
+                ..v.clone()
+            }),
+            Verdict::Feasible
+        );
+        assert_eq!(
+            verdict_of(&VerdictRecord {
+                collision_free_object: true,
+                ..v
+            }),
+            Verdict::Colliding
+        );
+        assert!(
+            path_like("scenes/a.toml") && path_like("x.json") && !path_like("single_shelf_top")
+        );
     }
 }

@@ -16,7 +16,12 @@ fn is_green(px: &[u8]) -> bool {
     g > r + 40 && g > b + 40
 }
 
-fn count_where(rgb: &[u8], size: (u32, u32), rect: (i32, i32, i32, i32), pred: impl Fn(&[u8]) -> bool) -> usize {
+fn count_where(
+    rgb: &[u8],
+    size: (u32, u32),
+    rect: (i32, i32, i32, i32),
+    pred: impl Fn(&[u8]) -> bool,
+) -> usize {
     let (x0, y0, x1, y1) = rect;
     let mut n = 0;
     for y in y0.max(0)..y1.min(size.1 as i32) {
@@ -51,14 +56,23 @@ fn shelf_scene_with_a_panda_writes_a_png() {
 /// scene object's centre, as it stands in the scene file.
 fn front_grasp(scene: &Scene, gripper: &Gripper) -> Isometry3<f64> {
     let centre = scene.object().pose * object_centre_offset(scene);
-    grasp_pose(centre - Vector3::x() * (gripper.tcp_depth - 0.01), Vector3::x(), Vector3::y()).unwrap()
+    grasp_pose(
+        centre - Vector3::x() * (gripper.tcp_depth - 0.01),
+        Vector3::x(),
+        Vector3::y(),
+    )
+    .unwrap()
 }
 
 /// The object's geometric centre in its own frame (procedural objects stand on their origin).
 fn object_centre_offset(scene: &Scene) -> Point3<f64> {
     match &scene.object().geometry {
-        crate::scene::ObjectGeometry::Procedural { mesh, .. } | crate::scene::ObjectGeometry::Mesh { mesh, .. } => {
-            let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+        crate::scene::ObjectGeometry::Procedural { mesh, .. }
+        | crate::scene::ObjectGeometry::Mesh { mesh, .. } => {
+            let (mut lo, mut hi) = (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            );
             for v in &mesh.vertices {
                 lo = lo.inf(&v.coords);
                 hi = hi.sup(&v.coords);
@@ -78,8 +92,17 @@ fn a_green_gripper_appears_where_the_grasp_is_in_the_top_view() {
     let render = SceneRender::new(&scene).grasp(pose, &gripper, Verdict::Feasible);
     let (rgb, _) = render.render_rgb(size).unwrap();
     let (bare, _) = SceneRender::new(&scene).render_rgb(size).unwrap();
-    let top = render.layout(size).unwrap().into_iter().find(|p| p.view == View::Top).unwrap();
-    assert_eq!(top, SceneRender::new(&scene).layout(size).unwrap()[1], "the small gripper must not change the fit");
+    let top = render
+        .layout(size)
+        .unwrap()
+        .into_iter()
+        .find(|p| p.view == View::Top)
+        .unwrap();
+    assert_eq!(
+        top,
+        SceneRender::new(&scene).layout(size).unwrap()[1],
+        "the small gripper must not change the fit"
+    );
     // The palm centre, from the gripper's own palm box. The shelf's upper board and roof are
     // over it in the top view, each see-through (α = OBSTACLE_ALPHA), so the pixel is a muted
     // green: compare against the same pixel of the render without the grasp.
@@ -91,7 +114,12 @@ fn a_green_gripper_appears_where_the_grasp_is_in_the_top_view() {
     // The bare scene has no green of its own in any panel (the legend's swatch is below them).
     for p in render.layout(size).unwrap() {
         let (l, t, w, h) = p.panel;
-        assert_eq!(count_where(&bare, size, (l, t, l + w, t + h), is_green), 0, "{:?}", p.view);
+        assert_eq!(
+            count_where(&bare, size, (l, t, l + w, t + h), is_green),
+            0,
+            "{:?}",
+            p.view
+        );
     }
     // And nowhere far from the grasp in that panel: the gripper is 20 cm across its closing
     // axis (70 px at this scale), 10 cm along its approach.
@@ -127,13 +155,23 @@ fn near_things_cover_far_things() {
     let size = (600, 500);
     let down = |z: f64| grasp_pose(Point3::new(0.2, -0.6, z), -Vector3::z(), Vector3::x()).unwrap();
     let g = Gripper::franka_hand();
-    let render = SceneRender::new(&scene).grasp(down(0.5), &g, Verdict::Unreachable).grasp(down(0.3), &g, Verdict::Feasible);
+    let render = SceneRender::new(&scene)
+        .grasp(down(0.5), &g, Verdict::Unreachable)
+        .grasp(down(0.3), &g, Verdict::Feasible);
     let (rgb, _) = render.render_rgb(size).unwrap();
-    let top = render.layout(size).unwrap().into_iter().find(|p| p.view == View::Top).unwrap();
+    let top = render
+        .layout(size)
+        .unwrap()
+        .into_iter()
+        .find(|p| p.view == View::Top)
+        .unwrap();
     let (x, y) = top.to_pixel(&(down(0.5) * Point3::new(0.0, 0.0, 0.06)));
     let red = |p: &[u8]| p[0] as i32 > p[1] as i32 + 80 && p[0] as i32 > p[2] as i32 + 80;
     assert!(count_where(&rgb, size, (x - 3, y - 3, x + 4, y + 4), red) > 10);
-    assert_eq!(count_where(&rgb, size, (x - 3, y - 3, x + 4, y + 4), is_green), 0);
+    assert_eq!(
+        count_where(&rgb, size, (x - 3, y - 3, x + 4, y + 4), is_green),
+        0
+    );
 }
 
 #[test]
@@ -146,14 +184,36 @@ fn bad_inputs_are_skipped_with_warnings() {
         .grasp(nan_pose, &Gripper::franka_hand(), Verdict::Colliding)
         .grasp(can_grasp(), &Gripper::franka_hand(), Verdict::Feasible)
         .arm(&panda, &Isometry3::identity(), &[0.0; 3], ARM_COLOUR)
-        .arm(&panda, &Isometry3::identity(), &vec![f64::INFINITY; panda.dof()], ARM_COLOUR)
+        .arm(
+            &panda,
+            &Isometry3::identity(),
+            &vec![f64::INFINITY; panda.dof()],
+            ARM_COLOUR,
+        )
         .cloud(&[Point3::new(0.7, 0.0, 0.8), Point3::new(f64::NAN, 0.0, 0.0)]);
     let (_, report) = render.render_rgb((300, 300)).unwrap();
-    assert_eq!((report.skipped_grasps, report.skipped_arms, report.skipped_points), (1, 2, 1));
+    assert_eq!(
+        (
+            report.skipped_grasps,
+            report.skipped_arms,
+            report.skipped_points
+        ),
+        (1, 2, 1)
+    );
     assert_eq!(report.warnings.len(), 3);
-    assert!(report.warnings[0].starts_with("grasp 0"), "{:?}", report.warnings);
-    assert!(report.warnings[1].contains("panda"), "{:?}", report.warnings);
-    let err = render.save(&temp_png("render_small"), (100, 400)).unwrap_err();
+    assert!(
+        report.warnings[0].starts_with("grasp 0"),
+        "{:?}",
+        report.warnings
+    );
+    assert!(
+        report.warnings[1].contains("panda"),
+        "{:?}",
+        report.warnings
+    );
+    let err = render
+        .save(&temp_png("render_small"), (100, 400))
+        .unwrap_err();
     assert!(matches!(err, RenderError::Size { width: 100, .. }), "{err}");
 }
 
@@ -184,6 +244,10 @@ fn arms_draw_their_spheres() {
     let purple = |p: &[u8]| p[0] > 100 && p[2] > 100 && p[1] < 60;
     for proj in render.layout(size).unwrap() {
         let (l, t, w, h) = proj.panel;
-        assert!(count_where(&rgb, size, (l, t, l + w, t + h), purple) > 50, "{:?}", proj.view);
+        assert!(
+            count_where(&rgb, size, (l, t, l + w, t + h), purple) > 50,
+            "{:?}",
+            proj.view
+        );
     }
 }

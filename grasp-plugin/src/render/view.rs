@@ -37,7 +37,11 @@ impl View {
         };
         // Screen right is horizontal (world Z stays vertical on screen), except for the top
         // view, which looks straight down and keeps x to the right.
-        let right = if self == View::Top { Vector3::x() } else { Vector3::z().cross(&toward).normalize() };
+        let right = if self == View::Top {
+            Vector3::x()
+        } else {
+            Vector3::z().cross(&toward).normalize()
+        };
         let up = toward.cross(&right);
         (right, up, toward)
     }
@@ -57,8 +61,15 @@ impl View {
         if text.trim() == "all" {
             return Ok(View::ALL.to_vec());
         }
-        let views = text.split(',').map(|t| t.trim().parse::<View>()).collect::<Result<Vec<_>, _>>()?;
-        if views.is_empty() { Err("no view given".into()) } else { Ok(views) }
+        let views = text
+            .split(',')
+            .map(|t| t.trim().parse::<View>())
+            .collect::<Result<Vec<_>, _>>()?;
+        if views.is_empty() {
+            Err("no view given".into())
+        } else {
+            Ok(views)
+        }
     }
 
     /// The panel caption.
@@ -77,7 +88,10 @@ impl std::str::FromStr for View {
 
     /// A view from its [`View::name`].
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        View::ALL.into_iter().find(|v| v.name() == s).ok_or_else(|| format!("unknown view {s:?} (expected iso, top, front or side)"))
+        View::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| format!("unknown view {s:?} (expected iso, top, front or side)"))
     }
 }
 
@@ -112,9 +126,16 @@ impl Projection {
     }
 
     /// Fits the given world extents (points with radii) into `panel` with a margin.
-    pub(crate) fn fit(view: View, panel: (i32, i32, i32, i32), extent: &[(Point3<f64>, f64)]) -> Projection {
+    pub(crate) fn fit(
+        view: View,
+        panel: (i32, i32, i32, i32),
+        extent: &[(Point3<f64>, f64)],
+    ) -> Projection {
         let (right, up, _) = view.axes();
-        let (mut lo, mut hi) = ((f64::INFINITY, f64::INFINITY), (f64::NEG_INFINITY, f64::NEG_INFINITY));
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
         for (p, r) in extent {
             let (a, b) = (p.coords.dot(&right), p.coords.dot(&up));
             lo = (lo.0.min(a - r), lo.1.min(b - r));
@@ -129,7 +150,12 @@ impl Projection {
         // The centre in world coordinates: the middle of the screen box along right and up,
         // and any depth (orthographic views ignore it).
         let centre = Point3::from(right * (0.5 * (lo.0 + hi.0)) + up * (0.5 * (lo.1 + hi.1)));
-        Projection { view, panel, scale, centre }
+        Projection {
+            view,
+            panel,
+            scale,
+            centre,
+        }
     }
 }
 
@@ -163,14 +189,24 @@ fn err<E: std::fmt::Display>(e: E) -> PlotError {
 
 /// Draws `prims` into the panel of `proj`, far to near, clipped to the panel, with a frame and
 /// caption.
-pub(crate) fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, proj: &Projection, prims: &[Prim], text_scale: u32) -> Result<(), PlotError> {
+pub(crate) fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    proj: &Projection,
+    prims: &[Prim],
+    text_scale: u32,
+) -> Result<(), PlotError> {
     let (l, t, w, h) = proj.panel;
-    let panel = area.clone().shrink((l as u32, t as u32), (w as u32, h as u32));
+    let panel = area
+        .clone()
+        .shrink((l as u32, t as u32), (w as u32, h as u32));
     let (_, _, toward) = proj.view.axes();
     // Local pixel coordinates inside the clipped panel.
     let local = |p: &Point3<f64>| -> ((i32, i32), f64) {
         let ((x, y), d) = proj.project(p);
-        (((x - l as f64).round() as i32, (y - t as f64).round() as i32), d)
+        (
+            ((x - l as f64).round() as i32, (y - t as f64).round() as i32),
+            d,
+        )
     };
     // Painter's order: background first, then by depth, far to near. Faces use their centroid,
     // which is exact for non-intersecting convex pieces of similar size and good enough for
@@ -180,16 +216,24 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, proj
         .enumerate()
         .filter_map(|(i, p)| {
             let (bg, depth) = match p {
-                Prim::Face { corners, normal, facing, .. } => {
+                Prim::Face {
+                    corners,
+                    normal,
+                    facing,
+                    ..
+                } => {
                     if *facing == Facing::Cull && normal.dot(&toward) <= 1e-9 {
                         return None;
                     }
-                    let c = corners.iter().fold(Vector3::zeros(), |a, c| a + c.coords) / corners.len() as f64;
+                    let c = corners.iter().fold(Vector3::zeros(), |a, c| a + c.coords)
+                        / corners.len() as f64;
                     (false, c.dot(&toward))
                 }
                 Prim::Ball { centre, .. } => (false, centre.coords.dot(&toward)),
                 Prim::Dot { at, .. } => (false, at.coords.dot(&toward)),
-                Prim::Line { a, b, background, .. } => (*background, 0.5 * (a.coords + b.coords).dot(&toward)),
+                Prim::Line {
+                    a, b, background, ..
+                } => (*background, 0.5 * (a.coords + b.coords).dot(&toward)),
             };
             Some((!bg, depth, i))
         })
@@ -197,44 +241,100 @@ pub(crate) fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, proj
     order.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
     for (_, _, i) in order {
         match &prims[i] {
-            Prim::Face { corners, normal, colour, alpha, .. } => {
+            Prim::Face {
+                corners,
+                normal,
+                colour,
+                alpha,
+                ..
+            } => {
                 let pts: Vec<(i32, i32)> = corners.iter().map(|c| local(c).0).collect();
                 let fill = shade(*colour, normal);
-                panel.draw(&Polygon::new(pts.clone(), fill.mix(*alpha).filled())).map_err(err)?;
+                panel
+                    .draw(&Polygon::new(pts.clone(), fill.mix(*alpha).filled()))
+                    .map_err(err)?;
                 let mut ring = pts;
                 ring.push(ring[0]);
-                panel.draw(&PathElement::new(ring, darken(fill, 0.6).mix(alpha.max(0.5)))).map_err(err)?;
+                panel
+                    .draw(&PathElement::new(
+                        ring,
+                        darken(fill, 0.6).mix(alpha.max(0.5)),
+                    ))
+                    .map_err(err)?;
             }
-            Prim::Ball { centre, radius, colour } => {
+            Prim::Ball {
+                centre,
+                radius,
+                colour,
+            } => {
                 let (c, _) = local(centre);
                 let r = (radius * proj.scale).round().max(1.0) as i32;
-                panel.draw(&Circle::new(c, r, darken(*colour, 0.8).filled())).map_err(err)?;
+                panel
+                    .draw(&Circle::new(c, r, darken(*colour, 0.8).filled()))
+                    .map_err(err)?;
                 // A lighter cap towards the light gives the disc some roundness.
                 if r >= 3 {
                     let (right, up, _) = proj.view.axes();
                     let (lx, ly) = (light().dot(&right), -light().dot(&up));
                     let off = (0.3 * r as f64 * lx, 0.3 * r as f64 * ly);
                     let c2 = (c.0 + off.0.round() as i32, c.1 + off.1.round() as i32);
-                    panel.draw(&Circle::new(c2, (0.6 * r as f64) as i32, lighten(*colour, 0.1).filled())).map_err(err)?;
+                    panel
+                        .draw(&Circle::new(
+                            c2,
+                            (0.6 * r as f64) as i32,
+                            lighten(*colour, 0.1).filled(),
+                        ))
+                        .map_err(err)?;
                 }
-                panel.draw(&Circle::new(c, r, darken(*colour, 0.55))).map_err(err)?;
+                panel
+                    .draw(&Circle::new(c, r, darken(*colour, 0.55)))
+                    .map_err(err)?;
             }
             Prim::Dot { at, colour } => {
                 let (c, _) = local(at);
                 // 2 × 2 pixels, exactly (a filled `Rectangle` would be 1 × 1 on the bitmap backend).
                 fill_block(&panel, (c.0 - 1, c.1 - 1), (2, 2), *colour)?;
             }
-            Prim::Line { a, b, colour, width, .. } => {
-                panel.draw(&PathElement::new(vec![local(a).0, local(b).0], colour.stroke_width(*width))).map_err(err)?;
+            Prim::Line {
+                a,
+                b,
+                colour,
+                width,
+                ..
+            } => {
+                panel
+                    .draw(&PathElement::new(
+                        vec![local(a).0, local(b).0],
+                        colour.stroke_width(*width),
+                    ))
+                    .map_err(err)?;
             }
         }
     }
-    panel.draw(&Rectangle::new([(0, 0), (w - 1, h - 1)], RGBColor(160, 160, 160))).map_err(err)?;
+    panel
+        .draw(&Rectangle::new(
+            [(0, 0), (w - 1, h - 1)],
+            RGBColor(160, 160, 160),
+        ))
+        .map_err(err)?;
     let style = TextStyle::new(text_scale).colour(RGBColor(40, 40, 40));
     let pad = 4 * text_scale as i32;
     let (tw, th) = text_size(proj.view.caption(), text_scale);
-    panel.draw(&Rectangle::new([(pad - 2, pad - 2), (pad + tw as i32 + 1, pad + th as i32 + 1)], WHITE.mix(0.8).filled())).map_err(err)?;
-    draw_text(&panel, proj.view.caption(), (pad, pad), &style.anchor(Anchor::TopLeft))
+    panel
+        .draw(&Rectangle::new(
+            [
+                (pad - 2, pad - 2),
+                (pad + tw as i32 + 1, pad + th as i32 + 1),
+            ],
+            WHITE.mix(0.8).filled(),
+        ))
+        .map_err(err)?;
+    draw_text(
+        &panel,
+        proj.view.caption(),
+        (pad, pad),
+        &style.anchor(Anchor::TopLeft),
+    )
 }
 
 #[cfg(test)]
@@ -250,7 +350,12 @@ mod tests {
             assert!((r.cross(&u) - t).norm() < 1e-12, "{v:?}");
         }
         // Top view: +x right, +y up on screen.
-        let p = Projection { view: View::Top, panel: (0, 0, 100, 100), scale: 10.0, centre: Point3::origin() };
+        let p = Projection {
+            view: View::Top,
+            panel: (0, 0, 100, 100),
+            scale: 10.0,
+            centre: Point3::origin(),
+        };
         assert_eq!(p.to_pixel(&Point3::new(1.0, 2.0, 5.0)), (60, 30));
     }
 }

@@ -466,8 +466,10 @@ fn check_object_clear(
     // (triangle mesh) versus half-space contact reports depths of the order of the object's
     // height for a mesh resting on a floor far below it. For half-spaces and convex obstacles the
     // deepest point of a mesh is one of its vertices, so this test is exact there.
-    let mesh_vertices: Option<Vec<Point3<f64>>> =
-        object.geometry.mesh().map(|m| m.vertices.iter().map(|v| object.pose * v).collect());
+    let mesh_vertices: Option<Vec<Point3<f64>>> = object
+        .geometry
+        .mesh()
+        .map(|m| m.vertices.iter().map(|v| object.pose * v).collect());
     for (index, o) in obstacles.iter().enumerate() {
         let inside = |detail: String| SceneError::ObjectInsideObstacle {
             file: file.to_string(),
@@ -483,7 +485,10 @@ fn check_object_clear(
             )));
         }
         if let Some(vertices) = &mesh_vertices {
-            let depth = vertices.iter().map(|v| -o.signed_distance(v)).fold(f64::NEG_INFINITY, f64::max);
+            let depth = vertices
+                .iter()
+                .map(|v| -o.signed_distance(v))
+                .fold(f64::NEG_INFINITY, f64::max);
             if depth > OBJECT_PENETRATION_TOLERANCE {
                 return Err(inside(format!("the object penetrates it by {depth:.4} m")));
             }

@@ -31,8 +31,14 @@ pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
 /// outward if it was wound inward, with the pseudo-normals (`TriMeshFlags::ORIENTED`) that make
 /// inside tests correct for points whose closest feature is an edge or a vertex.
 pub(crate) fn solid_trimesh(mesh: &TriangleMesh) -> Result<TriMesh, ObstacleError> {
-    if mesh.vertices.iter().any(|v| !v.iter().all(|c| c.is_finite())) {
-        return Err(ObstacleError::InvalidGeometry("mesh has non-finite vertices".into()));
+    if mesh
+        .vertices
+        .iter()
+        .any(|v| !v.iter().all(|c| c.is_finite()))
+    {
+        return Err(ObstacleError::InvalidGeometry(
+            "mesh has non-finite vertices".into(),
+        ));
     }
     let mut m = mesh.welded();
     if let Some(d) = m.watertight_defect() {
@@ -40,7 +46,9 @@ pub(crate) fn solid_trimesh(mesh: &TriangleMesh) -> Result<TriMesh, ObstacleErro
     }
     let volume = m.signed_volume();
     if volume.abs() < 1e-18 {
-        return Err(ObstacleError::InvalidGeometry("mesh encloses no volume".into()));
+        return Err(ObstacleError::InvalidGeometry(
+            "mesh encloses no volume".into(),
+        ));
     }
     if volume < 0.0 {
         m.flip_orientation();

@@ -20,7 +20,8 @@ use super::{dual, single};
 use crate::data::dataset::pose_to_rows;
 use crate::prior::{DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights};
 use crate::reward::{
-    ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions, SingleArmEvaluator, resolve_cloud,
+    ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions,
+    SingleArmEvaluator, resolve_cloud,
 };
 use crate::robot::Gripper;
 use crate::scene::{PointCloud, RobotSource, Scene, builtin};
@@ -54,14 +55,21 @@ impl Steer2Grasp {
     /// A dual-arm run in `scene` (exactly two robot placements), with the dual-arm defaults and
     /// FK steering.
     pub fn dual(scene: Scene) -> DualArm {
-        DualArm { common: Common::new(scene, SteerConfig::dual_arm()), extra: Vec::new() }
+        DualArm {
+            common: Common::new(scene, SteerConfig::dual_arm()),
+            extra: Vec::new(),
+        }
     }
 }
 
 /// A scene given by file path, or by built-in name when no such file exists.
 pub fn load_scene(spec: &str) -> Result<Scene, SteerError> {
     let path = Path::new(spec);
-    if path.is_file() { Ok(Scene::load(path)?) } else { Ok(builtin::load(spec)?) }
+    if path.is_file() {
+        Ok(Scene::load(path)?)
+    } else {
+        Ok(builtin::load(spec)?)
+    }
 }
 
 /// Settings shared by both arms.
@@ -77,7 +85,14 @@ struct Common {
 
 impl Common {
     fn new(scene: Scene, config: SteerConfig) -> Self {
-        Common { scene, prior: Weights::Shipped, method: Method::Fk, config, cloud: None, hook: None }
+        Common {
+            scene,
+            prior: Weights::Shipped,
+            method: Method::Fk,
+            config,
+            cloud: None,
+            hook: None,
+        }
     }
 
     /// Evaluator options, with the object cloud checked.
@@ -90,20 +105,43 @@ impl Common {
                     }
                 }
                 if points.len() < MIN_CLOUD_POINTS {
-                    return Err(SteerError::CloudTooSmall { points: points.len(), min: MIN_CLOUD_POINTS });
+                    return Err(SteerError::CloudTooSmall {
+                        points: points.len(),
+                        min: MIN_CLOUD_POINTS,
+                    });
                 }
-                let pts = points.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect();
-                CloudSource::Given(PointCloud::new(pts, None).map_err(|e| SteerError::config("cloud", "a usable point cloud", e))?)
+                let pts = points
+                    .iter()
+                    .map(|p| Point3::new(p[0], p[1], p[2]))
+                    .collect();
+                CloudSource::Given(
+                    PointCloud::new(pts, None)
+                        .map_err(|e| SteerError::config("cloud", "a usable point cloud", e))?,
+                )
             }
-            None => CloudSource::SceneOrSampled { points: config.cloud_points },
+            None => CloudSource::SceneOrSampled {
+                points: config.cloud_points,
+            },
         };
-        Ok(EvaluatorOptions { reward: config.reward, seed: config.seed, cloud, ..EvaluatorOptions::default() })
+        Ok(EvaluatorOptions {
+            reward: config.reward,
+            seed: config.seed,
+            cloud,
+            ..EvaluatorOptions::default()
+        })
     }
 
     /// The run's configuration (seeded) and evaluator options, after the checks every run
     /// makes first: at least one particle, well-formed user terms, a usable cloud.
-    fn prepare<G>(&self, seed: u64, extra: &[super::extra::ExtraTerm<G>]) -> Result<(SteerConfig, EvaluatorOptions), SteerError> {
-        let config = SteerConfig { seed, ..self.config.clone() };
+    fn prepare<G>(
+        &self,
+        seed: u64,
+        extra: &[super::extra::ExtraTerm<G>],
+    ) -> Result<(SteerConfig, EvaluatorOptions), SteerError> {
+        let config = SteerConfig {
+            seed,
+            ..self.config.clone()
+        };
         if config.n == 0 {
             return Err(SteerError::config("n", "at least 1", 0));
         }
@@ -116,9 +154,16 @@ impl Common {
     fn network_cloud(&self, options: &EvaluatorOptions) -> Result<Vec<[f32; 3]>, SteerError> {
         let cloud = resolve_cloud(&self.scene, options)?;
         if cloud.len() < MIN_CLOUD_POINTS {
-            return Err(SteerError::CloudTooSmall { points: cloud.len(), min: MIN_CLOUD_POINTS });
+            return Err(SteerError::CloudTooSmall {
+                points: cloud.len(),
+                min: MIN_CLOUD_POINTS,
+            });
         }
-        Ok(cloud.points().iter().map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect())
+        Ok(cloud
+            .points()
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+            .collect())
     }
 
     fn robot_info(&self, indices: &[usize]) -> Vec<RobotInfo> {
@@ -148,13 +193,32 @@ impl Common {
         mut timing: Timing,
         start: Instant,
     ) -> RunOutput {
-        let Generated { candidates, diagnostics, sampled, bad_extra, .. } = generated;
+        let Generated {
+            candidates,
+            diagnostics,
+            sampled,
+            bad_extra,
+            ..
+        } = generated;
         let grasps = ranked(candidates, quality);
-        warnings.extend(population_warnings(self.method, &grasps, sampled, bad_extra));
+        warnings.extend(population_warnings(
+            self.method,
+            &grasps,
+            sampled,
+            bad_extra,
+        ));
         timing.total_ms = ms(start);
         RunOutput {
             schema: SCHEMA.to_string(),
-            scene: SceneInfo { name: self.scene.spec().name.clone().unwrap_or_else(|| "unnamed".into()), robots },
+            scene: SceneInfo {
+                name: self
+                    .scene
+                    .spec()
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| "unnamed".into()),
+                robots,
+            },
             arm,
             method: self.method,
             prior: match &self.prior {
@@ -252,26 +316,57 @@ impl SingleArm {
         let start = Instant::now();
         let c = &self.common;
         let (config, options) = c.prepare(seed, &self.extra)?;
-        let evaluator = std::sync::Arc::new(SingleArmEvaluator::from_scene(&c.scene, self.placement, &options)?);
+        let evaluator = std::sync::Arc::new(SingleArmEvaluator::from_scene(
+            &c.scene,
+            self.placement,
+            &options,
+        )?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<EpsNet>()?;
         let prior = GraspGenPrior::new(&net, &net_config, &cloud)?;
         config.validate(smc_core::Prior::num_steps(&prior))?;
-        let mut timing = Timing { setup_ms: ms(start), ..Timing::default() };
+        let mut timing = Timing {
+            setup_ms: ms(start),
+            ..Timing::default()
+        };
 
         let t = Instant::now();
-        let generated = single::generate(&prior, &evaluator, &self.extra, c.method, &config, c.hook.as_ref())?;
+        let generated = single::generate(
+            &prior,
+            &evaluator,
+            &self.extra,
+            c.method,
+            &config,
+            c.hook.as_ref(),
+        )?;
         timing.evaluation_ms = generated.evaluation_ms;
         timing.sampling_ms = (ms(t) - generated.evaluation_ms).max(0.0);
 
         let t = Instant::now();
         let (disc, disc_config) = self.discriminator.load::<Discriminator>()?;
-        let poses: Vec<SE3> = generated.candidates.iter().map(|g| SE3::from_isometry(&g.poses[0])).collect();
-        let quality = disc.confidence(&disc_config, &cloud, &poses)?.into_iter().map(Some).collect();
+        let poses: Vec<SE3> = generated
+            .candidates
+            .iter()
+            .map(|g| SE3::from_isometry(&g.poses[0]))
+            .collect();
+        let quality = disc
+            .confidence(&disc_config, &cloud, &poses)?
+            .into_iter()
+            .map(Some)
+            .collect();
         timing.quality_ms = ms(t);
 
         let robots = c.robot_info(&evaluator.placement().into_iter().collect::<Vec<_>>());
-        Ok(c.finish(Arm::Single, config, robots, generated, quality, Vec::new(), timing, start))
+        Ok(c.finish(
+            Arm::Single,
+            config,
+            robots,
+            generated,
+            quality,
+            Vec::new(),
+            timing,
+            start,
+        ))
     }
 }
 
@@ -301,24 +396,46 @@ impl DualArm {
         let start = Instant::now();
         let c = &self.common;
         let (config, options) = c.prepare(seed, &self.extra)?;
-        let evaluator = std::sync::Arc::new(DualArmEvaluator::from_scene(&c.scene, DualPlacement::Scene, &options)?);
+        let evaluator = std::sync::Arc::new(DualArmEvaluator::from_scene(
+            &c.scene,
+            DualPlacement::Scene,
+            &options,
+        )?);
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<ScoreNet>()?;
         let prior = DagDiffPrior::new(&net, &net_config, &cloud)?;
         config.validate(smc_core::Prior::num_steps(&prior))?;
-        let mut timing = Timing { setup_ms: ms(start), ..Timing::default() };
+        let mut timing = Timing {
+            setup_ms: ms(start),
+            ..Timing::default()
+        };
 
         let t = Instant::now();
-        let generated = dual::generate(&prior, &evaluator, &self.extra, c.method, &config, c.hook.as_ref())?;
+        let generated = dual::generate(
+            &prior,
+            &evaluator,
+            &self.extra,
+            c.method,
+            &config,
+            c.hook.as_ref(),
+        )?;
         timing.evaluation_ms = generated.evaluation_ms;
         timing.sampling_ms = (ms(t) - generated.evaluation_ms).max(0.0);
 
         let t = Instant::now();
         let mut warnings = Vec::new();
-        let gripper = evaluator.robot(0).gripper().cloned().unwrap_or_else(Gripper::franka_hand);
+        let gripper = evaluator
+            .robot(0)
+            .gripper()
+            .cloned()
+            .unwrap_or_else(Gripper::franka_hand);
         let quality = match DualQuality::for_scene(&c.scene, gripper) {
             Ok(q) => {
-                let pairs: Vec<_> = generated.candidates.iter().map(|g| [g.poses[0], g.poses[1]]).collect();
+                let pairs: Vec<_> = generated
+                    .candidates
+                    .iter()
+                    .map(|g| [g.poses[0], g.poses[1]])
+                    .collect();
                 q.scores(&pairs).into_iter().map(Some).collect()
             }
             Err(e) => {
@@ -329,7 +446,16 @@ impl DualArm {
         timing.quality_ms = ms(t);
 
         let robots = c.robot_info(&[0, 1]);
-        Ok(c.finish(Arm::Dual, config, robots, generated, quality, warnings, timing, start))
+        Ok(c.finish(
+            Arm::Dual,
+            config,
+            robots,
+            generated,
+            quality,
+            warnings,
+            timing,
+            start,
+        ))
     }
 }
 
@@ -342,12 +468,17 @@ mod tests {
     }
 
     fn small(n: usize) -> SteerConfig {
-        SteerConfig { n, ..SteerConfig::single_arm() }
+        SteerConfig {
+            n,
+            ..SteerConfig::single_arm()
+        }
     }
 
     #[test]
     fn same_seed_same_bytes_and_shapes() {
-        let run = Steer2Grasp::single(shelf()).method(Method::Fk).config(small(10));
+        let run = Steer2Grasp::single(shelf())
+            .method(Method::Fk)
+            .config(small(10));
         let a = run.run(3).unwrap();
         let b = run.run(3).unwrap();
         assert_eq!(a.to_json(false), b.to_json(false));
@@ -356,7 +487,10 @@ mod tests {
         assert_eq!(a.diagnostics.steps.len(), 10);
         for (i, g) in a.grasps.iter().enumerate() {
             assert_eq!(g.rank, i + 1);
-            assert_eq!((g.poses.len(), g.joints.len(), g.reward.arms.len()), (1, 1, 1));
+            assert_eq!(
+                (g.poses.len(), g.joints.len(), g.reward.arms.len()),
+                (1, 1, 1)
+            );
             assert_eq!(g.joints[0].len(), 7, "a Panda configuration");
             let q = g.quality.unwrap();
             assert!((0.0..=1.0).contains(&q));
@@ -366,31 +500,59 @@ mod tests {
         assert_eq!(back.grasps, a.grasps);
         // Every stage is timed, and the stages fit inside the total.
         let t = a.timing.as_ref().unwrap();
-        assert!(t.setup_ms > 0.0 && t.sampling_ms > 0.0 && t.evaluation_ms > 0.0 && t.quality_ms > 0.0, "{t:?}");
-        assert!(t.setup_ms + t.sampling_ms + t.evaluation_ms + t.quality_ms <= t.total_ms + 1e-6, "{t:?}");
+        assert!(
+            t.setup_ms > 0.0 && t.sampling_ms > 0.0 && t.evaluation_ms > 0.0 && t.quality_ms > 0.0,
+            "{t:?}"
+        );
+        assert!(
+            t.setup_ms + t.sampling_ms + t.evaluation_ms + t.quality_ms <= t.total_ms + 1e-6,
+            "{t:?}"
+        );
     }
 
     #[test]
     fn zero_particles_is_an_error_naming_n() {
-        let e = Steer2Grasp::single(shelf()).config(small(0)).run(0).unwrap_err().to_string();
+        let e = Steer2Grasp::single(shelf())
+            .config(small(0))
+            .run(0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("n must be at least 1"), "{e}");
     }
 
     #[test]
     fn bad_clouds_are_refused_by_index_and_count() {
-        let mut pts: Vec<[f64; 3]> = (0..64).map(|i| [0.7, 0.05, 0.7 + 0.001 * i as f64]).collect();
+        let mut pts: Vec<[f64; 3]> = (0..64)
+            .map(|i| [0.7, 0.05, 0.7 + 0.001 * i as f64])
+            .collect();
         pts[5][1] = f64::NAN;
-        let e = Steer2Grasp::single(shelf()).config(small(4)).cloud(pts).run(0).unwrap_err().to_string();
+        let e = Steer2Grasp::single(shelf())
+            .config(small(4))
+            .cloud(pts)
+            .run(0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("point 5"), "{e}");
         let few = vec![[0.7, 0.05, 0.77]; 3];
-        let e = Steer2Grasp::single(shelf()).config(small(4)).cloud(few).run(0).unwrap_err().to_string();
-        assert!(e.contains("3 point(s)") && e.contains(&MIN_CLOUD_POINTS.to_string()), "{e}");
+        let e = Steer2Grasp::single(shelf())
+            .config(small(4))
+            .cloud(few)
+            .run(0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("3 point(s)") && e.contains(&MIN_CLOUD_POINTS.to_string()),
+            "{e}"
+        );
     }
 
     #[test]
     fn unknown_builtin_lists_the_known_ones() {
         let e = load_scene("no_such_scene").unwrap_err().to_string();
-        assert!(e.contains("no_such_scene") && e.contains("single_arm_shelf"), "{e}");
+        assert!(
+            e.contains("no_such_scene") && e.contains("single_arm_shelf"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -414,32 +576,60 @@ mod tests {
     fn an_unreachable_scene_still_gives_n_honest_grasps_and_a_warning() {
         // The robot stands 20 m away from the shelf.
         let far = ArmPlacement::Base(nalgebra::Isometry3::translation(20.0, 0.0, 0.0));
-        let mut run = Steer2Grasp::single(shelf()).method(Method::Fk).config(small(8));
+        let mut run = Steer2Grasp::single(shelf())
+            .method(Method::Fk)
+            .config(small(8));
         run = run.placement(far);
         // An explicit base names no robot model for `from_scene`: that is a clear error too.
         let e = run.run(0).unwrap_err().to_string();
         assert!(e.contains("explicit base"), "{e}");
         let original = builtin::source("single_arm_shelf").unwrap();
-        let text = original.replace("base = { xyz = [0.0, 0.0, 0.0] }", "base = { xyz = [20.0, 0.0, 0.0] }");
+        let text = original.replace(
+            "base = { xyz = [0.0, 0.0, 0.0] }",
+            "base = { xyz = [20.0, 0.0, 0.0] }",
+        );
         assert_ne!(text, original, "the test must move the robot's base");
         let scene = Scene::from_toml_str(&text, "far", None).unwrap();
-        let out = Steer2Grasp::single(scene).method(Method::Fk).config(small(8)).run(0).unwrap();
+        let out = Steer2Grasp::single(scene)
+            .method(Method::Fk)
+            .config(small(8))
+            .run(0)
+            .unwrap();
         assert_eq!(out.grasps.len(), 8);
-        assert!(out.grasps.iter().all(|g| !g.verdicts.reachable && !g.verdicts.feasible));
-        assert!(out.warnings.iter().any(|w| w.contains("reachable")), "{:?}", out.warnings);
+        assert!(
+            out.grasps
+                .iter()
+                .all(|g| !g.verdicts.reachable && !g.verdicts.feasible)
+        );
+        assert!(
+            out.warnings.iter().any(|w| w.contains("reachable")),
+            "{:?}",
+            out.warnings
+        );
     }
 
     #[test]
     fn rejection_keeps_at_most_n_feasible_grasps() {
-        let out = Steer2Grasp::single(shelf()).method(Method::Rejection).config(small(12)).run(1).unwrap();
+        let out = Steer2Grasp::single(shelf())
+            .method(Method::Rejection)
+            .config(small(12))
+            .run(1)
+            .unwrap();
         assert!(out.grasps.len() <= 12 && out.sampled == 12);
         assert!(out.grasps.iter().all(|g| g.verdicts.feasible));
     }
 
     #[test]
     fn dual_runs_have_two_poses_two_configurations_and_a_quality() {
-        let config = SteerConfig { n: 6, oversample_m: 6, ..SteerConfig::dual_arm() };
-        let out = Steer2Grasp::dual(builtin::load("dual_arm_box").unwrap()).config(config).run(0).unwrap();
+        let config = SteerConfig {
+            n: 6,
+            oversample_m: 6,
+            ..SteerConfig::dual_arm()
+        };
+        let out = Steer2Grasp::dual(builtin::load("dual_arm_box").unwrap())
+            .config(config)
+            .run(0)
+            .unwrap();
         assert_eq!(out.grasps.len(), 6);
         assert_eq!(out.scene.robots.len(), 2);
         for g in &out.grasps {

@@ -124,7 +124,11 @@ impl SteerConfig {
             return Err(SteerError::config("tau", "positive and finite", self.tau));
         }
         if !(self.gamma.is_finite() && self.gamma >= 0.0) {
-            return Err(SteerError::config("gamma", "finite and non-negative", self.gamma));
+            return Err(SteerError::config(
+                "gamma",
+                "finite and non-negative",
+                self.gamma,
+            ));
         }
         if let Some(t) = self.ess_threshold
             && !(t > 0.0 && t <= 1.0)
@@ -132,20 +136,38 @@ impl SteerConfig {
             return Err(SteerError::config("ess_threshold", "in (0, 1]", t));
         }
         if let Some(&bad) = self.steps.iter().find(|&&l| l >= num_steps) {
-            return Err(SteerError::config("steps", format!("levels below T = {num_steps}"), bad));
+            return Err(SteerError::config(
+                "steps",
+                format!("levels below T = {num_steps}"),
+                bad,
+            ));
         }
         if self.steps.is_empty() && self.ess_threshold.is_none() {
-            return Err(SteerError::config("steps", "non-empty unless ess_threshold is set", "[]"));
+            return Err(SteerError::config(
+                "steps",
+                "non-empty unless ess_threshold is set",
+                "[]",
+            ));
         }
         if self.oversample_m < self.n {
-            return Err(SteerError::config("oversample_m", format!("at least n = {}", self.n), self.oversample_m));
+            return Err(SteerError::config(
+                "oversample_m",
+                format!("at least n = {}", self.n),
+                self.oversample_m,
+            ));
         }
         if self.cloud_points < MIN_CLOUD_POINTS {
-            return Err(SteerError::config("cloud_points", format!("at least {MIN_CLOUD_POINTS}"), self.cloud_points));
+            return Err(SteerError::config(
+                "cloud_points",
+                format!("at least {MIN_CLOUD_POINTS}"),
+                self.cloud_points,
+            ));
         }
         self.refine.validate()?;
         self.guidance.validate()?;
-        self.reward.validate().map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
+        self.reward
+            .validate()
+            .map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
     }
 
     /// The engine schedule: `steps` alone, the ESS trigger alone, or both.
@@ -160,19 +182,28 @@ impl SteerConfig {
     /// Parses a (partial) TOML config over `base`: keys in the text replace those of `base`,
     /// nested tables (`[reward.weights]`) key by key; unknown keys are errors.
     pub fn from_toml_str(text: &str, base: &SteerConfig, path: &Path) -> Result<Self, SteerError> {
-        let syntax = |message: String| SteerError::ConfigSyntax { path: path.to_path_buf(), message };
+        let syntax = |message: String| SteerError::ConfigSyntax {
+            path: path.to_path_buf(),
+            message,
+        };
         let overlay: toml::Table = toml::from_str(text).map_err(|e| syntax(e.to_string()))?;
-        let toml::Value::Table(mut merged) = toml::Value::try_from(base).map_err(|e| syntax(e.to_string()))? else {
+        let toml::Value::Table(mut merged) =
+            toml::Value::try_from(base).map_err(|e| syntax(e.to_string()))?
+        else {
             return Err(syntax("the base configuration is not a table".into()));
         };
         merge(&mut merged, overlay);
-        toml::Value::Table(merged).try_into().map_err(|e: toml::de::Error| syntax(e.to_string()))
+        toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e: toml::de::Error| syntax(e.to_string()))
     }
 
     /// Reads a (partial) TOML config file over `base`.
     pub fn load(path: &Path, base: &SteerConfig) -> Result<Self, SteerError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SteerError::Io { path: path.to_path_buf(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SteerError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         Self::from_toml_str(&text, base, path)
     }
 }
@@ -210,10 +241,15 @@ mod tests {
 
     #[test]
     fn both_defaults_are_valid_for_their_priors() {
-        SteerConfig::single_arm().validate(SINGLE_ARM_STEPS).unwrap();
+        SteerConfig::single_arm()
+            .validate(SINGLE_ARM_STEPS)
+            .unwrap();
         SteerConfig::dual_arm().validate(DUAL_ARM_STEPS).unwrap();
         // The dual levels do not exist in the single-arm prior.
-        let e = SteerConfig::dual_arm().validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+        let e = SteerConfig::dual_arm()
+            .validate(SINGLE_ARM_STEPS)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("steps") && e.contains("200"), "{e}");
     }
 
@@ -238,20 +274,29 @@ mod tests {
     #[test]
     fn partial_toml_keeps_the_arms_defaults() {
         let text = "tau = 0.5\nresampling = \"ssp\"\n[reward.weights]\nik = 3.0\n";
-        let c = SteerConfig::from_toml_str(text, &SteerConfig::dual_arm(), Path::new("x.toml")).unwrap();
+        let c = SteerConfig::from_toml_str(text, &SteerConfig::dual_arm(), Path::new("x.toml"))
+            .unwrap();
         assert_eq!(c.tau, 0.5);
         assert_eq!(c.resampling, Scheme::Ssp);
         assert_eq!(c.reward.weights.ik, 3.0);
         assert_eq!(c.reward.weights.env, RewardConfig::default().weights.env);
         assert_eq!(c.n, 100);
         assert_eq!(c.steps, SteerConfig::dual_arm().steps);
-        let e = SteerConfig::from_toml_str("bogus = 1\n", &SteerConfig::single_arm(), Path::new("x.toml"))
-            .unwrap_err()
-            .to_string();
+        let e = SteerConfig::from_toml_str(
+            "bogus = 1\n",
+            &SteerConfig::single_arm(),
+            Path::new("x.toml"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("x.toml") && e.contains("bogus"), "{e}");
-        let e = SteerConfig::from_toml_str("resampling = \"nope\"\n", &SteerConfig::single_arm(), Path::new("y"))
-            .unwrap_err()
-            .to_string();
+        let e = SteerConfig::from_toml_str(
+            "resampling = \"nope\"\n",
+            &SteerConfig::single_arm(),
+            Path::new("y"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("nope"), "{e}");
     }
 
@@ -260,7 +305,10 @@ mod tests {
         let mut c = SteerConfig::single_arm();
         assert_eq!(c.schedule(), Schedule::intermittent([8, 6, 4, 2]));
         c.ess_threshold = Some(0.5);
-        assert_eq!(c.schedule(), Schedule::intermittent_and_ess([8, 6, 4, 2], 0.5));
+        assert_eq!(
+            c.schedule(),
+            Schedule::intermittent_and_ess([8, 6, 4, 2], 0.5)
+        );
         c.steps.clear();
         assert_eq!(c.schedule(), Schedule::ess_triggered(0.5));
     }

@@ -13,8 +13,8 @@ use super::config::SteerConfig;
 use super::error::SteerError;
 use super::extra::{PairTerm, extra_total};
 use super::guidance::{DualArmCost, GuidedPrior};
-use super::refine::LocalRefinement;
 use super::method::Method;
+use super::refine::LocalRefinement;
 use super::sampling::{StepHook, sample};
 use super::select::Candidate;
 use super::single::Generated;
@@ -101,23 +101,59 @@ pub(crate) fn generate<S: ScorePredictor>(
     hook: Option<&StepHook>,
 ) -> Result<Generated, SteerError> {
     let mut rng = StdRng::seed_from_u64(config.seed);
-    let reward = DualReward { evaluator: evaluator.as_ref(), extra };
+    let reward = DualReward {
+        evaluator: evaluator.as_ref(),
+        extra,
+    };
     let plain = None::<(&SteerConfig, NoRejuvenation)>;
     let (states, diagnostics) = match method {
-        Method::Plain | Method::Rejection => sample(prior, &reward, config.n, plain, hook, &mut rng)?,
+        Method::Plain | Method::Rejection => {
+            sample(prior, &reward, config.n, plain, hook, &mut rng)?
+        }
         Method::Oversample => sample(prior, &reward, config.oversample_m, plain, hook, &mut rng)?,
         Method::Fk => {
-            let move_ = TangentPerturbation { manifold: PairChartSpace { kappa: prior.frame().kappa }, gamma: config.gamma };
-            sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
+            let move_ = TangentPerturbation {
+                manifold: PairChartSpace {
+                    kappa: prior.frame().kappa,
+                },
+                gamma: config.gamma,
+            };
+            sample(
+                prior,
+                &reward,
+                config.n,
+                Some((config, move_)),
+                hook,
+                &mut rng,
+            )?
         }
         Method::Guidance => {
             let cost = DualArmCost::new(Arc::clone(evaluator), config.guidance.clone())?;
-            sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
+            sample(
+                &GuidedPrior::new(prior, cost),
+                &reward,
+                config.n,
+                plain,
+                hook,
+                &mut rng,
+            )?
         }
         Method::FkLr => {
             // As for single arm: FK steering, then refinement of the clean population.
-            let move_ = TangentPerturbation { manifold: PairChartSpace { kappa: prior.frame().kappa }, gamma: config.gamma };
-            let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
+            let move_ = TangentPerturbation {
+                manifold: PairChartSpace {
+                    kappa: prior.frame().kappa,
+                },
+                gamma: config.gamma,
+            };
+            let (mut states, mut diagnostics) = sample(
+                prior,
+                &reward,
+                config.n,
+                Some((config, move_)),
+                hook,
+                &mut rng,
+            )?;
             let refine = LocalRefinement::dual(Arc::clone(evaluator), config.refine.clone())?;
             diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
             (states, diagnostics)
@@ -126,7 +162,16 @@ pub(crate) fn generate<S: ScorePredictor>(
     let evaluation = std::time::Instant::now();
     let pairs: Vec<[Isometry3<f64>; 2]> = states.iter().map(to_isometries).collect();
     let evaluations = evaluator.evaluate(&pairs);
-    Ok(Generated::assemble(pairs, evaluations, extra, Candidate::dual, method, config.n, diagnostics, evaluation))
+    Ok(Generated::assemble(
+        pairs,
+        evaluations,
+        extra,
+        Candidate::dual,
+        method,
+        config.n,
+        diagnostics,
+        evaluation,
+    ))
 }
 
 #[cfg(test)]
@@ -138,13 +183,23 @@ mod tests {
     fn pair_chart_retract_and_local_are_inverse_and_scaled() {
         let space = PairChartSpace { kappa: 5.0 };
         let x: Pair = [
-            SE3::new(SO3::exp(&Vector3::new(0.1, -0.2, 0.3)), Vector3::new(0.5, 0.0, 0.4)),
-            SE3::new(SO3::exp(&Vector3::new(-0.4, 0.1, 0.0)), Vector3::new(0.6, 0.2, 0.5)),
+            SE3::new(
+                SO3::exp(&Vector3::new(0.1, -0.2, 0.3)),
+                Vector3::new(0.5, 0.0, 0.4),
+            ),
+            SE3::new(
+                SO3::exp(&Vector3::new(-0.4, 0.1, 0.0)),
+                Vector3::new(0.6, 0.2, 0.5),
+            ),
         ];
-        let v = [0.5, 0.0, -0.5, 0.01, 0.02, -0.03, 0.0, 1.0, 0.0, 0.1, 0.0, 0.0];
+        let v = [
+            0.5, 0.0, -0.5, 0.01, 0.02, -0.03, 0.0, 1.0, 0.0, 0.1, 0.0, 0.0,
+        ];
         let y = space.retract(&x, &v);
         // 0.5 scaled units = 0.1 m at κ = 5.
-        assert!(((y[0].translation - x[0].translation) - Vector3::new(0.1, 0.0, -0.1)).norm() < 1e-12);
+        assert!(
+            ((y[0].translation - x[0].translation) - Vector3::new(0.1, 0.0, -0.1)).norm() < 1e-12
+        );
         let mut back = [0.0; 12];
         space.local(&x, &y, &mut back);
         for (a, b) in back.iter().zip(&v) {

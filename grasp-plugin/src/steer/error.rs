@@ -78,7 +78,15 @@ pub enum SteerError {
 
 impl SteerError {
     /// A [`SteerError::Config`] for `field`.
-    pub fn config(field: impl Into<String>, expected: impl Into<String>, value: impl std::fmt::Display) -> Self {
-        SteerError::Config { field: field.into(), expected: expected.into(), value: value.to_string() }
+    pub fn config(
+        field: impl Into<String>,
+        expected: impl Into<String>,
+        value: impl std::fmt::Display,
+    ) -> Self {
+        SteerError::Config {
+            field: field.into(),
+            expected: expected.into(),
+            value: value.to_string(),
+        }
     }
 }

@@ -29,20 +29,35 @@ pub type PairTerm = ExtraTerm<[Isometry3<f64>; 2]>;
 
 impl<G> fmt::Debug for ExtraTerm<G> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("ExtraTerm").field("name", &self.name).field("weight", &self.weight).finish_non_exhaustive()
+        f.debug_struct("ExtraTerm")
+            .field("name", &self.name)
+            .field("weight", &self.weight)
+            .finish_non_exhaustive()
     }
 }
 
 impl<G> ExtraTerm<G> {
     /// A term `weight · clamp(score(g), −1, 1)`.
-    pub fn new(name: impl Into<String>, weight: f64, score: impl Fn(&G) -> f64 + Send + Sync + 'static) -> Self {
-        ExtraTerm { name: name.into(), weight, score: Arc::new(score) }
+    pub fn new(
+        name: impl Into<String>,
+        weight: f64,
+        score: impl Fn(&G) -> f64 + Send + Sync + 'static,
+    ) -> Self {
+        ExtraTerm {
+            name: name.into(),
+            weight,
+            score: Arc::new(score),
+        }
     }
 
     /// The clamped score and whether the raw value was finite.
     pub fn value(&self, g: &G) -> (f64, bool) {
         let v = (self.score)(g);
-        if v.is_finite() { (v.clamp(-1.0, 1.0), true) } else { (-1.0, false) }
+        if v.is_finite() {
+            (v.clamp(-1.0, 1.0), true)
+        } else {
+            (-1.0, false)
+        }
     }
 }
 
@@ -60,7 +75,10 @@ pub(crate) fn extra_total<G>(terms: &[ExtraTerm<G>], g: &G) -> (f64, usize) {
 
 /// Checks names (non-empty, distinct) and weights (finite, non-negative).
 /// Each term's weighted contribution by name, and how many values were not finite.
-pub(crate) fn extra_breakdown<G>(terms: &[ExtraTerm<G>], g: &G) -> (std::collections::BTreeMap<String, f64>, usize) {
+pub(crate) fn extra_breakdown<G>(
+    terms: &[ExtraTerm<G>],
+    g: &G,
+) -> (std::collections::BTreeMap<String, f64>, usize) {
     let mut bad = 0;
     let named = terms
         .iter()
@@ -76,10 +94,18 @@ pub(crate) fn extra_breakdown<G>(terms: &[ExtraTerm<G>], g: &G) -> (std::collect
 pub(crate) fn validate_terms<G>(terms: &[ExtraTerm<G>]) -> Result<(), super::SteerError> {
     for (i, t) in terms.iter().enumerate() {
         if t.name.is_empty() || terms[..i].iter().any(|o| o.name == t.name) {
-            return Err(super::SteerError::config(format!("extra[{i}].name"), "non-empty and unique", format!("{:?}", t.name)));
+            return Err(super::SteerError::config(
+                format!("extra[{i}].name"),
+                "non-empty and unique",
+                format!("{:?}", t.name),
+            ));
         }
         if !(t.weight.is_finite() && t.weight >= 0.0) {
-            return Err(super::SteerError::config(format!("extra.{}.weight", t.name), "finite and non-negative", t.weight));
+            return Err(super::SteerError::config(
+                format!("extra.{}.weight", t.name),
+                "finite and non-negative",
+                t.weight,
+            ));
         }
     }
     Ok(())
@@ -103,8 +129,18 @@ mod tests {
     #[test]
     fn duplicate_names_and_bad_weights_are_refused() {
         let a = PoseTerm::new("a", 1.0, |_: &Isometry3<f64>| 0.0);
-        assert!(validate_terms(&[a.clone(), a.clone()]).unwrap_err().to_string().contains("extra[1].name"));
+        assert!(
+            validate_terms(&[a.clone(), a.clone()])
+                .unwrap_err()
+                .to_string()
+                .contains("extra[1].name")
+        );
         let b = PoseTerm::new("b", -1.0, |_: &Isometry3<f64>| 0.0);
-        assert!(validate_terms(&[a, b]).unwrap_err().to_string().contains("extra.b.weight"));
+        assert!(
+            validate_terms(&[a, b])
+                .unwrap_err()
+                .to_string()
+                .contains("extra.b.weight")
+        );
     }
 }

@@ -121,7 +121,11 @@ impl GuidanceConfig {
     /// Checks every field, naming the first bad one.
     pub fn validate(&self) -> Result<(), GuidanceError> {
         let bad = |field, expected, value: f64| {
-            Err(GuidanceError::Config { field, expected, value: value.to_string() })
+            Err(GuidanceError::Config {
+                field,
+                expected,
+                value: value.to_string(),
+            })
         };
         for (field, v) in [
             ("scale", self.scale),
@@ -204,7 +208,11 @@ pub fn soft_min(ds: impl Iterator<Item = f64> + Clone, beta: f64) -> f64 {
 
 /// Central finite-difference gradient of `f` at `pose` in the body tangent space
 /// (`pose · Exp(h e_i)`, order [translation, rotation]); `None` if any value is not finite.
-pub fn tangent_gradient(pose: &SE3, h: f64, f: impl Fn(&SE3) -> Option<f64>) -> Option<Vector6<f64>> {
+pub fn tangent_gradient(
+    pose: &SE3,
+    h: f64,
+    f: impl Fn(&SE3) -> Option<f64>,
+) -> Option<Vector6<f64>> {
     let mut g = Vector6::zeros();
     for i in 0..6 {
         let mut e = Vector6::zeros();
@@ -236,11 +244,22 @@ struct LinearIk {
 }
 
 impl LinearIk {
-    fn new(ev: &SingleArmEvaluator, q: &[f64], anchor: &Isometry3<f64>, damping: f64) -> Option<Self> {
-        let (tool, j): (Isometry3<f64>, Matrix6xX<f64>) = ev.robot().fk_tool_jacobian(ev.base(), q).ok()?;
+    fn new(
+        ev: &SingleArmEvaluator,
+        q: &[f64],
+        anchor: &Isometry3<f64>,
+        damping: f64,
+    ) -> Option<Self> {
+        let (tool, j): (Isometry3<f64>, Matrix6xX<f64>) =
+            ev.robot().fk_tool_jacobian(ev.base(), q).ok()?;
         let a: Matrix6<f64> = &j * j.transpose() + Matrix6::identity() * (damping * damping);
         let pinv = j.transpose() * a.cholesky()?.inverse();
-        Some(LinearIk { q: q.to_vec(), tool, e0: residual(anchor, &tool), pinv })
+        Some(LinearIk {
+            q: q.to_vec(),
+            tool,
+            e0: residual(anchor, &tool),
+            pinv,
+        })
     }
 
     /// `(q(H'), e(H', q*))`.
@@ -254,12 +273,19 @@ impl LinearIk {
 }
 
 /// One arm's cost `f^a(H, q)` with the IK residual `e` given (module docs).
-fn arm_cost(ev: &SingleArmEvaluator, cfg: &GuidanceConfig, pose: &Isometry3<f64>, q: &[f64], e: &Vector6<f64>) -> Option<f64> {
+fn arm_cost(
+    ev: &SingleArmEvaluator,
+    cfg: &GuidanceConfig,
+    pose: &Isometry3<f64>,
+    q: &[f64],
+    e: &Vector6<f64>,
+) -> Option<f64> {
     let ik: &IkConfig = ev.ik_config();
     let eval = ev.evaluate_at(pose, q).ok()?;
     let m = eval.measures.as_ref().filter(|_| !eval.non_finite)?;
     let b = cfg.sharpness;
-    let r2 = (ik.w_pos * e.fixed_rows::<3>(0).norm()).powi(2) + (ik.w_rot * e.fixed_rows::<3>(3).norm()).powi(2);
+    let r2 = (ik.w_pos * e.fixed_rows::<3>(0).norm()).powi(2)
+        + (ik.w_rot * e.fixed_rows::<3>(3).norm()).powi(2);
     let delta = 1.0 / b;
     let c = |d: f64| softplus(cfg.margin - d, b);
     let f = cfg.w_ik * ((r2 + delta * delta).sqrt() - delta)
@@ -288,12 +314,24 @@ pub struct SingleArmCost {
 impl SingleArmCost {
     /// The cost for grasps scored by `evaluator`; `frame` (the prior's) chains moves into the
     /// chart. Fails on a bad config or a non-positive κ.
-    pub fn new(evaluator: Arc<SingleArmEvaluator>, frame: ObjectFrame, config: GuidanceConfig) -> Result<Self, GuidanceError> {
+    pub fn new(
+        evaluator: Arc<SingleArmEvaluator>,
+        frame: ObjectFrame,
+        config: GuidanceConfig,
+    ) -> Result<Self, GuidanceError> {
         config.validate()?;
         if !(frame.kappa.is_finite() && frame.kappa > 0.0) {
-            return Err(GuidanceError::Config { field: "frame.kappa", expected: "positive and finite", value: frame.kappa.to_string() });
+            return Err(GuidanceError::Config {
+                field: "frame.kappa",
+                expected: "positive and finite",
+                value: frame.kappa.to_string(),
+            });
         }
-        Ok(SingleArmCost { evaluator, frame, config })
+        Ok(SingleArmCost {
+            evaluator,
+            frame,
+            config,
+        })
     }
 
     fn linearise(&self, anchor: &SE3) -> Option<LinearIk> {
@@ -381,12 +419,23 @@ struct PairModel {
 impl DualArmCost {
     /// The cost for pairs scored by `evaluator`. The per-arm costs use evaluators built from its
     /// robots, bases and reward config with default cloud and IK options.
-    pub fn new(evaluator: Arc<DualArmEvaluator>, config: GuidanceConfig) -> Result<Self, GuidanceError> {
+    pub fn new(
+        evaluator: Arc<DualArmEvaluator>,
+        config: GuidanceConfig,
+    ) -> Result<Self, GuidanceError> {
         config.validate()?;
-        let options = EvaluatorOptions { reward: *evaluator.config(), ..EvaluatorOptions::default() };
+        let options = EvaluatorOptions {
+            reward: *evaluator.config(),
+            ..EvaluatorOptions::default()
+        };
         let arm = |k: usize| {
-            SingleArmEvaluator::new(evaluator.robot(k).clone(), evaluator.scene(), ArmPlacement::Base(*evaluator.base(k)), &options)
-                .map_err(GuidanceError::Arm)
+            SingleArmEvaluator::new(
+                evaluator.robot(k).clone(),
+                evaluator.scene(),
+                ArmPlacement::Base(*evaluator.base(k)),
+                &options,
+            )
+            .map_err(GuidanceError::Arm)
         };
         let arms = [arm(0)?, arm(1)?];
         let mut rng = StdRng::seed_from_u64(config.seed);
@@ -394,16 +443,29 @@ impl DualArmCost {
             let robot = arms[k].robot();
             let mut s = vec![robot.home().to_vec(), robot.chain().mid()];
             while s.len() < config.ik_candidates {
-                s.push(robot.chain().variables().iter().map(|v| {
-                    let (lo, hi) = v.sampling_range();
-                    rng.random_range(lo..=hi)
-                }).collect());
+                s.push(
+                    robot
+                        .chain()
+                        .variables()
+                        .iter()
+                        .map(|v| {
+                            let (lo, hi) = v.sampling_range();
+                            rng.random_range(lo..=hi)
+                        })
+                        .collect(),
+                );
             }
             s.truncate(config.ik_candidates);
             s
         });
         let radii = std::array::from_fn(|k| arms[k].robot().sphere_radii());
-        Ok(DualArmCost { evaluator, arms, starts, radii, config })
+        Ok(DualArmCost {
+            evaluator,
+            arms,
+            starts,
+            radii,
+            config,
+        })
     }
 
     /// The dual evaluator the cost was built from.
@@ -416,10 +478,19 @@ impl DualArmCost {
         let mut centres: [Vec<Vector3<f64>>; 2] = [Vec::new(), Vec::new()];
         for k in 0..2 {
             let ev = &self.arms[k];
-            centres[k] = ev.robot().sphere_centres(ev.base(), qs[k], ev.gripper_opening()).ok()?.into_iter().map(|p| p.coords).collect();
+            centres[k] = ev
+                .robot()
+                .sphere_centres(ev.base(), qs[k], ev.gripper_opening())
+                .ok()?
+                .into_iter()
+                .map(|p| p.coords)
+                .collect();
         }
         let pairs = centres[0].iter().zip(&self.radii[0]).flat_map(|(a, ra)| {
-            centres[1].iter().zip(&self.radii[1]).map(move |(b, rb)| (a - b).norm() - ra - rb)
+            centres[1]
+                .iter()
+                .zip(&self.radii[1])
+                .map(move |(b, rb)| (a - b).norm() - ra - rb)
         });
         let d = soft_min(pairs, self.config.sharpness);
         let f = self.config.w_inter * softplus(self.config.margin - d, self.config.sharpness);
@@ -430,7 +501,10 @@ impl DualArmCost {
     /// none is (so the IK cost can still pull the grasp into reach).
     fn solutions(&self, k: usize, pose: &Isometry3<f64>) -> Vec<Vec<f64>> {
         let ev = &self.arms[k];
-        let cfg = IkConfig { num_starts: 1, ..ev.ik_config().clone() };
+        let cfg = IkConfig {
+            num_starts: 1,
+            ..ev.ik_config().clone()
+        };
         let mut sols: Vec<(Vec<f64>, f64, bool)> = self.starts[k]
             .iter()
             .filter_map(|s| ev.robot().ik_from(ev.base(), pose, &cfg, s).ok())
@@ -448,17 +522,28 @@ impl DualArmCost {
     /// Eq. 16: the assignment and IK pair minimising `F` at `pair`.
     fn select(&self, pair: &[SE3; 2]) -> Option<PairModel> {
         let iso = pair.map(|p| p.to_isometry());
-        let sets: [[Vec<Vec<f64>>; 2]; 2] = std::array::from_fn(|k| std::array::from_fn(|p| self.solutions(k, &iso[p])));
+        let sets: [[Vec<Vec<f64>>; 2]; 2] =
+            std::array::from_fn(|k| std::array::from_fn(|p| self.solutions(k, &iso[p])));
         let mut best: Option<(f64, [usize; 2], [Vec<f64>; 2])> = None;
         for pose_of_arm in [[0, 1], [1, 0]] {
             for q0 in &sets[0][pose_of_arm[0]] {
                 for q1 in &sets[1][pose_of_arm[1]] {
-                    let tool = |k: usize, q: &[f64]| self.arms[k].robot().fk_tool(self.arms[k].base(), q).ok();
-                    let (Some(t0), Some(t1)) = (tool(0, q0), tool(1, q1)) else { continue };
+                    let tool = |k: usize, q: &[f64]| {
+                        self.arms[k].robot().fk_tool(self.arms[k].base(), q).ok()
+                    };
+                    let (Some(t0), Some(t1)) = (tool(0, q0), tool(1, q1)) else {
+                        continue;
+                    };
                     let e0 = residual(&iso[pose_of_arm[0]], &t0);
                     let e1 = residual(&iso[pose_of_arm[1]], &t1);
                     let f = arm_cost(&self.arms[0], &self.config, &iso[pose_of_arm[0]], q0, &e0)
-                        .zip(arm_cost(&self.arms[1], &self.config, &iso[pose_of_arm[1]], q1, &e1))
+                        .zip(arm_cost(
+                            &self.arms[1],
+                            &self.config,
+                            &iso[pose_of_arm[1]],
+                            q1,
+                            &e1,
+                        ))
                         .zip(self.inter_cost([q0, q1]))
                         .map(|((a, b), c)| a + b + c);
                     if let Some(f) = f
@@ -470,9 +555,22 @@ impl DualArmCost {
             }
         }
         let (_, pose_of_arm, qs) = best?;
-        let lin0 = LinearIk::new(&self.arms[0], &qs[0], &iso[pose_of_arm[0]], self.config.damping)?;
-        let lin1 = LinearIk::new(&self.arms[1], &qs[1], &iso[pose_of_arm[1]], self.config.damping)?;
-        Some(PairModel { lin: [lin0, lin1], pose_of_arm })
+        let lin0 = LinearIk::new(
+            &self.arms[0],
+            &qs[0],
+            &iso[pose_of_arm[0]],
+            self.config.damping,
+        )?;
+        let lin1 = LinearIk::new(
+            &self.arms[1],
+            &qs[1],
+            &iso[pose_of_arm[1]],
+            self.config.damping,
+        )?;
+        Some(PairModel {
+            lin: [lin0, lin1],
+            pose_of_arm,
+        })
     }
 
     fn local(&self, model: &PairModel, pair: &[SE3; 2]) -> Option<f64> {
@@ -530,7 +628,10 @@ impl GuidanceCost<[SE3; 2]> for DualArmCost {
             let r = tweedie[p].rotation.to_matrix();
             let dt = r * Vector3::new(v[6 * p], v[6 * p + 1], v[6 * p + 2]);
             let dphi = r * Vector3::new(v[6 * p + 3], v[6 * p + 4], v[6 * p + 5]);
-            let moved = SE3::new(SO3::exp(&dphi).compose(&state[p].rotation), state[p].translation + dt);
+            let moved = SE3::new(
+                SO3::exp(&dphi).compose(&state[p].rotation),
+                state[p].translation + dt,
+            );
             if moved.translation.iter().all(|x| x.is_finite()) {
                 state[p] = moved;
             }
@@ -586,7 +687,10 @@ impl<P: Prior, C: GuidanceCost<P::State>> Prior for GuidedPrior<P, C> {
         }
         // Borrow only the cost into the parallel loop: the wrapped prior need not be `Sync`.
         let cost = &self.cost;
-        states.par_iter_mut().zip(tweedie.par_iter()).for_each(|(s, x0)| cost.guide(x0, s));
+        states
+            .par_iter_mut()
+            .zip(tweedie.par_iter())
+            .for_each(|(s, x0)| cost.guide(x0, s));
     }
 
     fn denoise(&self, t: usize, states: &[Self::State], out: &mut Vec<Self::State>) {
@@ -606,12 +710,21 @@ mod tests {
     use crate::steer::refine::tests::{OBJ, grazing_scene, top_grasp};
 
     fn frame() -> ObjectFrame {
-        ObjectFrame { centroid: Vector3::from(OBJ), kappa: 8.0 }
+        ObjectFrame {
+            centroid: Vector3::from(OBJ),
+            kappa: 8.0,
+        }
     }
 
     fn single_cost() -> SingleArmCost {
         let scene = grazing_scene(0.004);
-        let ev = SingleArmEvaluator::new(crate::robot::builtin::panda(), &scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap();
+        let ev = SingleArmEvaluator::new(
+            crate::robot::builtin::panda(),
+            &scene,
+            ArmPlacement::Only,
+            &EvaluatorOptions::default(),
+        )
+        .unwrap();
         SingleArmCost::new(Arc::new(ev), frame(), GuidanceConfig::default()).unwrap()
     }
 
@@ -620,14 +733,22 @@ mod tests {
         let a = Vector3::new(0.3, -0.2, 0.5);
         let b = Vector3::new(0.2, 0.9, -0.4).normalize();
         // f(H) = ½‖t − a‖² + 1 − (R e_z)·b; body gradient [Rᵀ(t − a); −e_z × Rᵀ b].
-        let f = |h: &SE3| Some(0.5 * (h.translation - a).norm_squared() + 1.0 - (h.rotation.to_matrix() * Vector3::z()).dot(&b));
+        let f = |h: &SE3| {
+            Some(
+                0.5 * (h.translation - a).norm_squared() + 1.0
+                    - (h.rotation.to_matrix() * Vector3::z()).dot(&b),
+            )
+        };
         let pose = SE3::exp(&Vector6::new(0.1, 0.4, -0.2, 0.7, -0.3, 1.1));
         let r = pose.rotation.to_matrix();
         let rho = r.transpose() * (pose.translation - a);
         let phi = -Vector3::z().cross(&(r.transpose() * b));
         let analytic = Vector6::new(rho.x, rho.y, rho.z, phi.x, phi.y, phi.z);
         let fd = tangent_gradient(&pose, 1e-4, f).unwrap();
-        assert!((fd - analytic).norm() < 1e-6, "fd {fd:?} vs analytic {analytic:?}");
+        assert!(
+            (fd - analytic).norm() < 1e-6,
+            "fd {fd:?} vs analytic {analytic:?}"
+        );
         // And a wrong analytic gradient would be caught.
         assert!((fd + analytic).norm() > 0.1);
     }
@@ -637,14 +758,26 @@ mod tests {
         let cost = single_cost();
         let pose = top_grasp();
         let (f0, g) = cost.cost_and_gradient(&pose).unwrap();
-        assert!(g.norm() > 1e-3, "a grazing grasp has a clearance gradient: {g:?}");
+        assert!(
+            g.norm() > 1e-3,
+            "a grazing grasp has a clearance gradient: {g:?}"
+        );
         let v = cost.descent_move(&pose).unwrap();
         let moved = pose.compose(&SE3::exp(&v));
         let f1 = cost.local_cost(&pose, &moved).unwrap();
         assert!(f1 < f0, "{f0} -> {f1}");
         // The step chained into the chart moves the decoded pose downhill too.
-        let mut state = GraspGenState { chart: frame().encode(&pose), pose };
-        cost.guide(&GraspGenState { chart: state.chart, pose }, &mut state);
+        let mut state = GraspGenState {
+            chart: frame().encode(&pose),
+            pose,
+        };
+        cost.guide(
+            &GraspGenState {
+                chart: state.chart,
+                pose,
+            },
+            &mut state,
+        );
         let f2 = cost.local_cost(&pose, &state.pose).unwrap();
         assert!(f2 < f0, "{f0} -> {f2} through the chart");
         // Going the other way costs more: the sign of the gradient matters.
@@ -656,13 +789,19 @@ mod tests {
     fn guidance_is_deterministic_and_skips_unusable_states() {
         let cost = single_cost();
         let pose = top_grasp();
-        let s0 = GraspGenState { chart: frame().encode(&pose), pose };
+        let s0 = GraspGenState {
+            chart: frame().encode(&pose),
+            pose,
+        };
         let (mut a, mut b) = (s0, s0);
         cost.guide(&s0, &mut a);
         cost.guide(&s0, &mut b);
         assert_eq!(a.chart, b.chart);
         assert_ne!(a.chart, s0.chart);
-        let nan = GraspGenState { chart: Vector6::from_element(f64::NAN), pose: SE3::from_translation(Vector3::from_element(f64::NAN)) };
+        let nan = GraspGenState {
+            chart: Vector6::from_element(f64::NAN),
+            pose: SE3::from_translation(Vector3::from_element(f64::NAN)),
+        };
         let mut c = s0;
         cost.guide(&nan, &mut c);
         assert_eq!(c.chart, s0.chart);
@@ -671,8 +810,15 @@ mod tests {
     #[test]
     fn dual_arm_step_decreases_the_joint_cost() {
         let scene = builtin::load("dual_arm_box").unwrap();
-        let ev = DualArmEvaluator::from_scene(&scene, DualPlacement::Scene, &EvaluatorOptions::default()).unwrap();
-        let pair: [SE3; 2] = std::array::from_fn(|k| SE3::from_isometry(&ev.robot(k).fk_tool(ev.base(k), ev.robot(k).home()).unwrap()));
+        let ev = DualArmEvaluator::from_scene(
+            &scene,
+            DualPlacement::Scene,
+            &EvaluatorOptions::default(),
+        )
+        .unwrap();
+        let pair: [SE3; 2] = std::array::from_fn(|k| {
+            SE3::from_isometry(&ev.robot(k).fk_tool(ev.base(k), ev.robot(k).home()).unwrap())
+        });
         let cost = DualArmCost::new(Arc::new(ev), GuidanceConfig::default()).unwrap();
         let (f0, g) = cost.cost_and_gradient(&pair).unwrap();
         assert!(g.iter().any(|x| x.abs() > 0.0));
@@ -691,16 +837,52 @@ mod tests {
     #[test]
     fn bad_configs_name_the_field() {
         for (c, field) in [
-            (GuidanceConfig { fd_step: 0.0, ..Default::default() }, "fd_step"),
-            (GuidanceConfig { scale: -1.0, ..Default::default() }, "scale"),
-            (GuidanceConfig { sharpness: f64::INFINITY, ..Default::default() }, "sharpness"),
-            (GuidanceConfig { ik_candidates: 0, ..Default::default() }, "ik_candidates"),
+            (
+                GuidanceConfig {
+                    fd_step: 0.0,
+                    ..Default::default()
+                },
+                "fd_step",
+            ),
+            (
+                GuidanceConfig {
+                    scale: -1.0,
+                    ..Default::default()
+                },
+                "scale",
+            ),
+            (
+                GuidanceConfig {
+                    sharpness: f64::INFINITY,
+                    ..Default::default()
+                },
+                "sharpness",
+            ),
+            (
+                GuidanceConfig {
+                    ik_candidates: 0,
+                    ..Default::default()
+                },
+                "ik_candidates",
+            ),
         ] {
             let err = c.validate().unwrap_err().to_string();
             assert!(err.contains(field), "{err}");
         }
-        assert!(GuidanceConfig { levels: Some(vec![3]), ..Default::default() }.acts_at(3));
-        assert!(!GuidanceConfig { levels: Some(vec![3]), ..Default::default() }.acts_at(2));
+        assert!(
+            GuidanceConfig {
+                levels: Some(vec![3]),
+                ..Default::default()
+            }
+            .acts_at(3)
+        );
+        assert!(
+            !GuidanceConfig {
+                levels: Some(vec![3]),
+                ..Default::default()
+            }
+            .acts_at(2)
+        );
     }
 
     #[test]

@@ -24,8 +24,14 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order of the paper's tables.
-    pub const ALL: [Method; 6] =
-        [Method::Plain, Method::Rejection, Method::Oversample, Method::Guidance, Method::Fk, Method::FkLr];
+    pub const ALL: [Method; 6] = [
+        Method::Plain,
+        Method::Rejection,
+        Method::Oversample,
+        Method::Guidance,
+        Method::Fk,
+        Method::FkLr,
+    ];
 
     /// The CLI / JSON name.
     pub fn name(self) -> &'static str {
@@ -56,7 +62,10 @@ mod tests {
         for m in Method::ALL {
             let v = m.to_possible_value().unwrap();
             assert_eq!(v.get_name(), m.name());
-            assert_eq!(serde_json::to_string(&m).unwrap(), format!("\"{}\"", m.name()));
+            assert_eq!(
+                serde_json::to_string(&m).unwrap(),
+                format!("\"{}\"", m.name())
+            );
             assert_eq!(m.to_string(), m.name());
         }
     }

@@ -238,7 +238,10 @@ impl RunOutput {
 
     /// Reads a record back.
     pub fn load(path: &Path) -> Result<Self, SteerError> {
-        let io = |message: String| SteerError::Io { path: path.to_path_buf(), message };
+        let io = |message: String| SteerError::Io {
+            path: path.to_path_buf(),
+            message,
+        };
         let text = std::fs::read_to_string(path).map_err(|e| io(e.to_string()))?;
         serde_json::from_str(&text).map_err(|e| io(e.to_string()))
     }
@@ -246,9 +249,18 @@ impl RunOutput {
 
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SteerError> {
-    let io = |message: String| SteerError::Io { path: path.to_path_buf(), message };
-    let name = path.file_name().ok_or_else(|| io("not a file path".into()))?;
-    let tmp = path.with_file_name(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let io = |message: String| SteerError::Io {
+        path: path.to_path_buf(),
+        message,
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| io("not a file path".into()))?;
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -267,7 +279,11 @@ impl Summary {
     pub fn of(grasps: &[GraspRecord]) -> Self {
         let n = grasps.len();
         let frac = |f: &dyn Fn(&GraspRecord) -> bool| {
-            if n == 0 { 0.0 } else { grasps.iter().filter(|g| f(g)).count() as f64 / n as f64 }
+            if n == 0 {
+                0.0
+            } else {
+                grasps.iter().filter(|g| f(g)).count() as f64 / n as f64
+            }
         };
         let qualities: Vec<f64> = grasps.iter().filter_map(|g| g.quality).collect();
         Summary {
@@ -281,8 +297,10 @@ impl Summary {
                     && v.collision_free_inter.unwrap_or(true)
             }),
             feasible: frac(&|g| g.verdicts.feasible),
-            mean_reward: (n > 0).then(|| grasps.iter().map(|g| g.reward.total).sum::<f64>() / n as f64),
-            mean_quality: (!qualities.is_empty()).then(|| qualities.iter().sum::<f64>() / qualities.len() as f64),
+            mean_reward: (n > 0)
+                .then(|| grasps.iter().map(|g| g.reward.total).sum::<f64>() / n as f64),
+            mean_quality: (!qualities.is_empty())
+                .then(|| qualities.iter().sum::<f64>() / qualities.len() as f64),
         }
     }
 }
@@ -299,9 +317,14 @@ mod tests {
         write_atomically(&p, b"one").unwrap();
         write_atomically(&p, b"two").unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"two");
-        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
-        let e = write_atomically(&dir.join("missing/x.json"), b"x").unwrap_err().to_string();
+        let e = write_atomically(&dir.join("missing/x.json"), b"x")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("missing"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -52,7 +52,15 @@ impl DualQuality {
         let mut contacts = Vec::with_capacity(4);
         for pose in pair {
             let local = to_object * pose;
-            let o = close_jaws(&self.solid, &self.gripper, &local, &self.com, self.rho, self.model.friction, &self.model);
+            let o = close_jaws(
+                &self.solid,
+                &self.gripper,
+                &local,
+                &self.com,
+                self.rho,
+                self.model.friction,
+                &self.model,
+            );
             match o.contacts {
                 Some(c) if !o.collides => contacts.extend(c),
                 _ => return 0.0,
@@ -75,15 +83,24 @@ fn object_mesh(geometry: &ObjectGeometry) -> Result<TriangleMesh, String> {
         ObjectGeometry::Box { half_extents } => box_mesh(*half_extents),
         ObjectGeometry::Cylinder { radius, height } => {
             // The object library builds solids standing on z = 0; scene primitives are centred.
-            let mut m = ObjectSpec::Cylinder(CylinderParams { radius: *radius, height: *height, segments: 48 })
-                .mesh()
-                .map_err(err)?;
+            let mut m = ObjectSpec::Cylinder(CylinderParams {
+                radius: *radius,
+                height: *height,
+                segments: 48,
+            })
+            .mesh()
+            .map_err(err)?;
             translate(&mut m, Vector3::new(0.0, 0.0, -0.5 * height));
             m
         }
         ObjectGeometry::Sphere { radius } => {
-            let mut m =
-                ObjectSpec::Sphere(SphereParams { radius: *radius, segments: 48, rings: 16 }).mesh().map_err(err)?;
+            let mut m = ObjectSpec::Sphere(SphereParams {
+                radius: *radius,
+                segments: 48,
+                rings: 16,
+            })
+            .mesh()
+            .map_err(err)?;
             translate(&mut m, Vector3::new(0.0, 0.0, -radius));
             m
         }
@@ -101,7 +118,10 @@ mod tests {
     fn top_down(c: Vector3<f64>, hz: f64, g: &Gripper, x: f64, y: f64) -> Isometry3<f64> {
         let r = Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
         let z = c.z + hz + g.finger_center_z - 0.02;
-        Isometry3::from_parts(Translation3::new(c.x + x, c.y + y, z), UnitQuaternion::from_rotation_matrix(&r))
+        Isometry3::from_parts(
+            Translation3::new(c.x + x, c.y + y, z),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
     }
 
     #[test]
@@ -120,9 +140,15 @@ mod tests {
             model: QualityModel::default(),
         };
         let c = Vector3::zeros();
-        let pair = [top_down(c, 0.05, &g, 0.0, -0.15), top_down(c, 0.05, &g, 0.0, 0.15)];
+        let pair = [
+            top_down(c, 0.05, &g, 0.0, -0.15),
+            top_down(c, 0.05, &g, 0.0, 0.15),
+        ];
         assert!(q_local.score(&pair) > 0.0);
-        let air = [top_down(c, 0.05, &g, 0.5, -0.15), top_down(c, 0.05, &g, 0.0, 0.15)];
+        let air = [
+            top_down(c, 0.05, &g, 0.5, -0.15),
+            top_down(c, 0.05, &g, 0.0, 0.15),
+        ];
         assert_eq!(q_local.score(&air), 0.0);
         // The scene's scorer is finite and non-negative on arbitrary poses.
         let s = q.scores(&[pair, air]);

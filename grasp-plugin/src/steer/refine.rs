@@ -65,8 +65,8 @@ use smc_core::{MoveContext, Rejuvenator};
 use crate::prior::{GraspGenState, ObjectFrame};
 use crate::reward::inter_arm::inter_arm_clearance;
 use crate::reward::{
-    ArmPlacement, DualArmEvaluator, DualEvaluation, EvaluatorOptions, GraspEvaluation,
-    RewardError, SingleArmEvaluator, Verdicts,
+    ArmPlacement, DualArmEvaluator, DualEvaluation, EvaluatorOptions, GraspEvaluation, RewardError,
+    SingleArmEvaluator, Verdicts,
 };
 use crate::robot::{IkConfig, Robot, so3_log};
 
@@ -130,19 +130,31 @@ impl RefineConfig {
 
     /// Defaults for the dual-arm prior (`T = 225`): acts at levels 2, 1 and 0.
     pub fn dual_arm() -> Self {
-        RefineConfig { levels: vec![2, 1, 0], ..Self::single_arm() }
+        RefineConfig {
+            levels: vec![2, 1, 0],
+            ..Self::single_arm()
+        }
     }
 
     /// Checks every field, naming the first bad one.
     pub fn validate(&self) -> Result<(), RefineError> {
-        let bad = |field, expected, value: String| Err(RefineError::Config { field, expected, value });
+        let bad = |field, expected, value: String| {
+            Err(RefineError::Config {
+                field,
+                expected,
+                value,
+            })
+        };
         if self.neighbours == 0 {
             return bad("neighbours", "at least 1", "0".into());
         }
         if self.hard_checks == 0 {
             return bad("hard_checks", "at least 1", "0".into());
         }
-        for (field, v) in [("sigma_trans", self.sigma_trans), ("sigma_rot", self.sigma_rot)] {
+        for (field, v) in [
+            ("sigma_trans", self.sigma_trans),
+            ("sigma_rot", self.sigma_rot),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, "finite and non-negative", v.to_string());
             }
@@ -151,7 +163,11 @@ impl RefineConfig {
             return bad("sigma_trans", "positive when sigma_rot is 0", "0".into());
         }
         if !(self.near_feasible.is_finite() && self.near_feasible >= 0.0) {
-            return bad("near_feasible", "finite and non-negative", self.near_feasible.to_string());
+            return bad(
+                "near_feasible",
+                "finite and non-negative",
+                self.near_feasible.to_string(),
+            );
         }
         if !(self.damping.is_finite() && self.damping > 0.0) {
             return bad("damping", "positive and finite", self.damping.to_string());
@@ -246,7 +262,11 @@ fn arm_violation(e: &GraspEvaluation, ik: &IkConfig) -> f64 {
     };
     // Rotation error counts like translation at the IK's own exchange rate (1 rad ≙ 10 cm by
     // default), so one threshold serves both.
-    let rot_to_m = if ik.w_pos > 0.0 { ik.w_rot / ik.w_pos } else { 0.0 };
+    let rot_to_m = if ik.w_pos > 0.0 {
+        ik.w_rot / ik.w_pos
+    } else {
+        0.0
+    };
     [
         m.d_env.map_or(0.0, |d| -d),
         -m.d_obj_min,
@@ -264,9 +284,13 @@ fn clearance_violation(e: &GraspEvaluation) -> f64 {
     let Some(m) = e.measures.as_ref().filter(|_| !e.non_finite) else {
         return f64::INFINITY;
     };
-    [m.d_env.map_or(0.0, |d| -d), -m.d_obj_min, m.d_self.map_or(0.0, |d| -d)]
-        .into_iter()
-        .fold(0.0, f64::max)
+    [
+        m.d_env.map_or(0.0, |d| -d),
+        -m.d_obj_min,
+        m.d_self.map_or(0.0, |d| -d),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
 }
 
 /// The local objective: the weighted clearance terms of Eq. 14 (no IK term: a one-step
@@ -327,7 +351,11 @@ fn particle_seeds(n: usize, rng: &mut dyn Rng) -> Vec<u64> {
 }
 
 /// Refines every particle in parallel, each with its own seed from [`particle_seeds`].
-fn refine_all<S: Send>(states: &mut [S], rng: &mut dyn Rng, one: impl Fn(&mut S, u64) -> RefineStats + Sync) -> RefineStats {
+fn refine_all<S: Send>(
+    states: &mut [S],
+    rng: &mut dyn Rng,
+    one: impl Fn(&mut S, u64) -> RefineStats + Sync,
+) -> RefineStats {
     let seeds = particle_seeds(states.len(), rng);
     states
         .par_iter_mut()
@@ -339,7 +367,9 @@ fn refine_all<S: Send>(states: &mut [S], rng: &mut dyn Rng, one: impl Fn(&mut S,
 /// Ranks screened candidates: smaller local penetration first, then higher local score, then
 /// draw order (a total order, so sorting is deterministic).
 fn screen_order(a: &(usize, f64, f64), b: &(usize, f64, f64)) -> Ordering {
-    a.1.total_cmp(&b.1).then(b.2.total_cmp(&a.2)).then(a.0.cmp(&b.0))
+    a.1.total_cmp(&b.1)
+        .then(b.2.total_cmp(&a.2))
+        .then(a.0.cmp(&b.0))
 }
 
 /// How a hard-checked candidate compares: feasible first, smaller violation, higher reward.
@@ -367,7 +397,10 @@ impl LocalRefinement<SingleArm> {
                 value: frame.kappa.to_string(),
             });
         }
-        Ok(LocalRefinement { kind: SingleArm { evaluator, frame }, config })
+        Ok(LocalRefinement {
+            kind: SingleArm { evaluator, frame },
+            config,
+        })
     }
 
     /// Refines every eligible particle of `states`, whatever the level (in parallel; the result
@@ -387,14 +420,20 @@ impl LocalRefinement<SingleArm> {
     }
 
     /// Steps 2–6 of the module docs for an eligible parent.
-    fn improve(&self, pose: &SE3, parent: &GraspEvaluation, seed: u64) -> Option<(SE3, GraspEvaluation)> {
+    fn improve(
+        &self,
+        pose: &SE3,
+        parent: &GraspEvaluation,
+        seed: u64,
+    ) -> Option<(SE3, GraspEvaluation)> {
         let ev = &*self.kind.evaluator;
         let ik = ev.ik_config();
         let v_parent = arm_violation(parent, ik);
         let mut rng = StdRng::seed_from_u64(seed);
         let c = &self.config;
-        let candidates: Vec<SE3> =
-            (0..c.neighbours).map(|_| perturb_pose(pose, c.sigma_trans, c.sigma_rot, &mut rng)).collect();
+        let candidates: Vec<SE3> = (0..c.neighbours)
+            .map(|_| perturb_pose(pose, c.sigma_trans, c.sigma_rot, &mut rng))
+            .collect();
         let mut screened: Vec<(usize, f64, f64)> = candidates
             .iter()
             .enumerate()
@@ -427,7 +466,10 @@ impl LocalRefinement<SingleArm> {
     }
 
     fn refine_one(&self, state: &mut GraspGenState, seed: u64) -> RefineStats {
-        let mut stats = RefineStats { particles: 1, ..RefineStats::default() };
+        let mut stats = RefineStats {
+            particles: 1,
+            ..RefineStats::default()
+        };
         let parent = self.kind.evaluator.evaluate_one(&state.pose.to_isometry());
         if !self.eligible(&parent) {
             return stats;
@@ -458,7 +500,10 @@ fn dual_violation(e: &DualEvaluation, iks: [&IkConfig; 2]) -> f64 {
         return f64::INFINITY;
     }
     let inter = e.d_inter.map_or(f64::INFINITY, |d| -d);
-    arm_violation(&e.arms[0], iks[0]).max(arm_violation(&e.arms[1], iks[1])).max(inter).max(0.0)
+    arm_violation(&e.arms[0], iks[0])
+        .max(arm_violation(&e.arms[1], iks[1]))
+        .max(inter)
+        .max(0.0)
 }
 
 /// Whether `c` keeps every verdict `p` satisfied, arm by arm (arms are physical, so a change of
@@ -472,9 +517,15 @@ fn keeps_dual(p: &DualEvaluation, c: &DualEvaluation) -> bool {
 impl LocalRefinement<DualArm> {
     /// Refinement of dual-arm grasp pairs scored by `evaluator`. Builds the two per-arm
     /// screening evaluators (see module docs); fails on a bad config or if they cannot be built.
-    pub fn dual(evaluator: Arc<DualArmEvaluator>, config: RefineConfig) -> Result<Self, RefineError> {
+    pub fn dual(
+        evaluator: Arc<DualArmEvaluator>,
+        config: RefineConfig,
+    ) -> Result<Self, RefineError> {
         config.validate()?;
-        let options = EvaluatorOptions { reward: *evaluator.config(), ..EvaluatorOptions::default() };
+        let options = EvaluatorOptions {
+            reward: *evaluator.config(),
+            ..EvaluatorOptions::default()
+        };
         let screen = |k: usize| {
             SingleArmEvaluator::new(
                 evaluator.robot(k).clone(),
@@ -485,7 +536,10 @@ impl LocalRefinement<DualArm> {
             .map_err(RefineError::Screen)
         };
         let screens = [screen(0)?, screen(1)?];
-        Ok(LocalRefinement { kind: DualArm { evaluator, screens }, config })
+        Ok(LocalRefinement {
+            kind: DualArm { evaluator, screens },
+            config,
+        })
     }
 
     /// Refines every eligible pair of `states`, whatever the level (in parallel; the result
@@ -497,7 +551,10 @@ impl LocalRefinement<DualArm> {
     /// The refined pair with its evaluation, or `None` when the pair is not eligible or no
     /// candidate passed the hard checks.
     pub fn refine_pair(&self, pair: &[SE3; 2], seed: u64) -> Option<([SE3; 2], DualEvaluation)> {
-        let parent = self.kind.evaluator.evaluate_one(&pair.map(|p| p.to_isometry()));
+        let parent = self
+            .kind
+            .evaluator
+            .evaluate_one(&pair.map(|p| p.to_isometry()));
         if !self.eligible(&parent) {
             return None;
         }
@@ -505,7 +562,10 @@ impl LocalRefinement<DualArm> {
     }
 
     fn iks(&self) -> [&IkConfig; 2] {
-        [self.kind.screens[0].ik_config(), self.kind.screens[1].ik_config()]
+        [
+            self.kind.screens[0].ik_config(),
+            self.kind.screens[1].ik_config(),
+        ]
     }
 
     fn eligible(&self, e: &DualEvaluation) -> bool {
@@ -538,20 +598,35 @@ impl LocalRefinement<DualArm> {
                 .map(|p| p.coords)
                 .collect();
         }
-        let radii = [self.kind.screens[0].robot().sphere_radii(), self.kind.screens[1].robot().sphere_radii()];
+        let radii = [
+            self.kind.screens[0].robot().sphere_radii(),
+            self.kind.screens[1].robot().sphere_radii(),
+        ];
         let (d_inter, _) = inter_arm_clearance(&centres[0], &radii[0], &centres[1], &radii[1])?;
         let cfg = self.kind.evaluator.config();
         score += cfg.weights.inter * (d_inter / cfg.scales.inter).tanh();
         Some((viol.max(-d_inter), score))
     }
 
-    fn improve(&self, pair: &[SE3; 2], parent: &DualEvaluation, seed: u64) -> Option<([SE3; 2], DualEvaluation)> {
+    fn improve(
+        &self,
+        pair: &[SE3; 2],
+        parent: &DualEvaluation,
+        seed: u64,
+    ) -> Option<([SE3; 2], DualEvaluation)> {
         let c = &self.config;
         let v_parent = dual_violation(parent, self.iks());
         // Perturb only the arms that fail on their own: the other arm's grasp is already fine and
         // moving it could only cost. When only the inter-arm clearance fails, both may move.
-        let arm_ok = [parent.arms[0].verdicts.feasible, parent.arms[1].verdicts.feasible];
-        let moves: [bool; 2] = if arm_ok[0] && arm_ok[1] { [true, true] } else { [!arm_ok[0], !arm_ok[1]] };
+        let arm_ok = [
+            parent.arms[0].verdicts.feasible,
+            parent.arms[1].verdicts.feasible,
+        ];
+        let moves: [bool; 2] = if arm_ok[0] && arm_ok[1] {
+            [true, true]
+        } else {
+            [!arm_ok[0], !arm_ok[1]]
+        };
         let mut rng = StdRng::seed_from_u64(seed);
         // `pair[pose_of_arm[k]]` is the pose arm k holds.
         let candidates: Vec<[SE3; 2]> = (0..c.neighbours)
@@ -570,12 +645,19 @@ impl LocalRefinement<DualArm> {
             .iter()
             .enumerate()
             .filter_map(|(i, cand)| {
-                let poses: [Isometry3<f64>; 2] = std::array::from_fn(|k| cand[parent.pose_of_arm[k]].to_isometry());
+                let poses: [Isometry3<f64>; 2] =
+                    std::array::from_fn(|k| cand[parent.pose_of_arm[k]].to_isometry());
                 let mut qs: [Vec<f64>; 2] = [parent.arms[0].q.clone(), parent.arms[1].q.clone()];
                 for k in 0..2 {
                     if moves[k] {
                         let ev = &self.kind.screens[k];
-                        qs[k] = damped_jacobian_step(ev.robot(), ev.base(), &qs[k], &poses[k], c.damping)?;
+                        qs[k] = damped_jacobian_step(
+                            ev.robot(),
+                            ev.base(),
+                            &qs[k],
+                            &poses[k],
+                            c.damping,
+                        )?;
                     }
                 }
                 let (v, s) = self.screen(&poses, &qs)?;
@@ -585,12 +667,19 @@ impl LocalRefinement<DualArm> {
         screened.sort_by(screen_order);
         let mut best: Option<([SE3; 2], DualEvaluation, (bool, f64, f64))> = None;
         for &(i, _, _) in screened.iter().take(c.hard_checks) {
-            let e = self.kind.evaluator.evaluate_one(&candidates[i].map(|p| p.to_isometry()));
+            let e = self
+                .kind
+                .evaluator
+                .evaluate_one(&candidates[i].map(|p| p.to_isometry()));
             if e.non_finite || !keeps_dual(parent, &e) {
                 continue;
             }
             let v = dual_violation(&e, self.iks());
-            let improves = if parent.feasible { e.feasible && e.reward > parent.reward } else { e.feasible || v < v_parent };
+            let improves = if parent.feasible {
+                e.feasible && e.reward > parent.reward
+            } else {
+                e.feasible || v < v_parent
+            };
             let key = (e.feasible, v, e.reward);
             if improves && best.as_ref().is_none_or(|b| better(key, b.2)) {
                 best = Some((candidates[i], e, key));
@@ -600,8 +689,14 @@ impl LocalRefinement<DualArm> {
     }
 
     fn refine_one(&self, pair: &mut [SE3; 2], seed: u64) -> RefineStats {
-        let mut stats = RefineStats { particles: 1, ..RefineStats::default() };
-        let parent = self.kind.evaluator.evaluate_one(&pair.map(|p| p.to_isometry()));
+        let mut stats = RefineStats {
+            particles: 1,
+            ..RefineStats::default()
+        };
+        let parent = self
+            .kind
+            .evaluator
+            .evaluate_one(&pair.map(|p| p.to_isometry()));
         if !self.eligible(&parent) {
             return stats;
         }
@@ -617,7 +712,13 @@ impl LocalRefinement<DualArm> {
 
 impl Rejuvenator<GraspGenState> for LocalRefinement<SingleArm> {
     /// Refines every eligible particle (duplicates or not) when `ctx.level` is an acting level.
-    fn rejuvenate(&self, ctx: &MoveContext, states: &mut [GraspGenState], _: &[bool], rng: &mut dyn Rng) {
+    fn rejuvenate(
+        &self,
+        ctx: &MoveContext,
+        states: &mut [GraspGenState],
+        _: &[bool],
+        rng: &mut dyn Rng,
+    ) {
         if self.acts_at(ctx.level) {
             self.refine(states, rng);
         }
@@ -626,7 +727,13 @@ impl Rejuvenator<GraspGenState> for LocalRefinement<SingleArm> {
 
 impl Rejuvenator<[SE3; 2]> for LocalRefinement<DualArm> {
     /// Refines every eligible pair (duplicates or not) when `ctx.level` is an acting level.
-    fn rejuvenate(&self, ctx: &MoveContext, states: &mut [[SE3; 2]], _: &[bool], rng: &mut dyn Rng) {
+    fn rejuvenate(
+        &self,
+        ctx: &MoveContext,
+        states: &mut [[SE3; 2]],
+        _: &[bool],
+        rng: &mut dyn Rng,
+    ) {
         if self.acts_at(ctx.level) {
             self.refine(states, rng);
         }
@@ -666,7 +773,15 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
     }
 
     fn evaluator(scene: &Scene) -> Arc<SingleArmEvaluator> {
-        Arc::new(SingleArmEvaluator::new(builtin::panda(), scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap())
+        Arc::new(
+            SingleArmEvaluator::new(
+                builtin::panda(),
+                scene,
+                ArmPlacement::Only,
+                &EvaluatorOptions::default(),
+            )
+            .unwrap(),
+        )
     }
 
     /// A top-down grasp of the block, fingers closing along x.
@@ -676,7 +791,10 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let y = z.cross(&x);
         let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
         let c = Vector3::from(OBJ);
-        SE3::from_isometry(&Isometry3::from_parts(Translation3::from(c - z * 0.09), UnitQuaternion::from_rotation_matrix(&r)))
+        SE3::from_isometry(&Isometry3::from_parts(
+            Translation3::from(c - z * 0.09),
+            UnitQuaternion::from_rotation_matrix(&r),
+        ))
     }
 
     /// The top of the block (m): the fingers of [`top_grasp`] reach below it, the palm stays above.
@@ -709,9 +827,14 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let open = Scene::from_toml_str(&scene_text(""), "open", None).unwrap();
         let ev = evaluator(&open);
         let e = ev.evaluate_one(&top_grasp().to_isometry());
-        assert!(e.verdicts.feasible, "the top grasp must be feasible without the wall: {e:?}");
+        assert!(
+            e.verdicts.feasible,
+            "the top grasp must be feasible without the wall: {e:?}"
+        );
         let robot = ev.robot();
-        let centres = robot.sphere_centres(ev.base(), &e.q, ev.gripper_opening()).unwrap();
+        let centres = robot
+            .sphere_centres(ev.base(), &e.q, ev.gripper_opening())
+            .unwrap();
         let radii = robot.sphere_radii();
         let gripper = robot.spheres().len()..centres.len();
         let palm_bottom = gripper
@@ -719,19 +842,35 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
             .filter(|&i| centres[i].z > OBJ_TOP)
             .map(|i| centres[i].z - radii[i])
             .fold(f64::INFINITY, f64::min);
-        assert!(palm_bottom.is_finite() && palm_bottom > OBJ[2], "palm spheres not found: {palm_bottom}");
+        assert!(
+            palm_bottom.is_finite() && palm_bottom > OBJ[2],
+            "palm spheres not found: {palm_bottom}"
+        );
         let finger_top = palm_bottom - 0.008;
         // Finger spheres reaching below that top; the outermost one with its centre below it
         // penetrates the wall's face by exactly `depth`, the others by at most that.
-        let fingers: Vec<usize> =
-            gripper.filter(|&i| centres[i].z < OBJ_TOP && centres[i].z - radii[i] < finger_top).collect();
-        let x_max = fingers.iter().map(|&i| centres[i].x + radii[i]).fold(f64::NEG_INFINITY, f64::max);
-        assert!(x_max.is_finite() && x_max > OBJ[0] + 0.03, "finger spheres not found: {x_max}");
+        let fingers: Vec<usize> = gripper
+            .filter(|&i| centres[i].z < OBJ_TOP && centres[i].z - radii[i] < finger_top)
+            .collect();
+        let x_max = fingers
+            .iter()
+            .map(|&i| centres[i].x + radii[i])
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(
-            fingers.iter().any(|&i| centres[i].z < finger_top && centres[i].x + radii[i] == x_max),
+            x_max.is_finite() && x_max > OBJ[0] + 0.03,
+            "finger spheres not found: {x_max}"
+        );
+        assert!(
+            fingers
+                .iter()
+                .any(|&i| centres[i].z < finger_top && centres[i].x + radii[i] == x_max),
             "the outermost finger sphere must hang below the wall's top"
         );
-        let top = if over_the_palm { OBJ_TOP + 0.005 } else { finger_top };
+        let top = if over_the_palm {
+            OBJ_TOP + 0.005
+        } else {
+            finger_top
+        };
         let (face, thick, bottom) = (x_max - depth, 0.06, 0.30);
         let wall = format!(
             "\n[[obstacles]]\nname = \"wall\"\npose = {{ xyz = [{}, 0.0, {}] }}\nshape = {{ type = \"box\", size = [{thick}, 0.3, {}] }}\n",
@@ -743,11 +882,17 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
     }
 
     fn frame() -> ObjectFrame {
-        ObjectFrame { centroid: Vector3::from(OBJ), kappa: 8.0 }
+        ObjectFrame {
+            centroid: Vector3::from(OBJ),
+            kappa: 8.0,
+        }
     }
 
     fn state(pose: SE3) -> GraspGenState {
-        GraspGenState { chart: frame().encode(&pose), pose }
+        GraspGenState {
+            chart: frame().encode(&pose),
+            pose,
+        }
     }
 
     fn refinement(scene: &Scene, config: RefineConfig) -> LocalRefinement<SingleArm> {
@@ -767,13 +912,26 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let ev = &lr.kind.evaluator;
         let parent = ev.evaluate_one(&top_grasp().to_isometry());
         let v = parent.verdicts;
-        assert!(!v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self, "{parent:?}");
+        assert!(
+            !v.collision_free_env
+                && v.reachable
+                && v.collision_free_object
+                && v.collision_free_self,
+            "{parent:?}"
+        );
         let viol = arm_violation(&parent, ev.ik_config());
-        assert!((viol - 0.004).abs() < 1e-9, "test premise: a 4 mm finger collision, got {viol}");
+        assert!(
+            (viol - 0.004).abs() < 1e-9,
+            "test premise: a 4 mm finger collision, got {viol}"
+        );
 
         let mut states = vec![state(top_grasp())];
         let stats = lr.refine(&mut states, &mut StdRng::seed_from_u64(11));
-        assert_eq!((stats.attempted, stats.moved, stats.made_feasible), (1, 1, 1), "{stats:?}");
+        assert_eq!(
+            (stats.attempted, stats.moved, stats.made_feasible),
+            (1, 1, 1),
+            "{stats:?}"
+        );
         let after = ev.evaluate_one(&states[0].pose.to_isometry());
         assert!(after.verdicts.feasible, "{after:?}");
         // The chart is re-encoded from the new pose.
@@ -790,10 +948,19 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let ev = &lr.kind.evaluator;
         let parent = ev.evaluate_one(&top_grasp().to_isometry());
         let v = parent.verdicts;
-        assert!(!v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self, "{parent:?}");
+        assert!(
+            !v.collision_free_env
+                && v.reachable
+                && v.collision_free_object
+                && v.collision_free_self,
+            "{parent:?}"
+        );
         let viol = arm_violation(&parent, ev.ik_config());
         let near = lr.config().near_feasible;
-        assert!(viol.is_finite() && viol > 1.2 * near, "test premise: a collision well past {near} m, got {viol}");
+        assert!(
+            viol.is_finite() && viol > 1.2 * near,
+            "test premise: a collision well past {near} m, got {viol}"
+        );
 
         let mut states = vec![state(top_grasp())];
         let before = states[0];
@@ -801,7 +968,13 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         assert_eq!((stats.particles, stats.attempted), (1, 0), "{stats:?}");
         assert!(same(&states[0], &before));
         // The same particle is refined once the threshold admits it: the test checks the gate.
-        let wide = refinement(&scene, RefineConfig { near_feasible: 2.0 * viol, ..RefineConfig::default() });
+        let wide = refinement(
+            &scene,
+            RefineConfig {
+                near_feasible: 2.0 * viol,
+                ..RefineConfig::default()
+            },
+        );
         let stats = wide.refine(&mut states.clone(), &mut StdRng::seed_from_u64(1));
         assert_eq!(stats.attempted, 1, "{stats:?}");
     }
@@ -825,27 +998,43 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let scene = Scene::from_toml_str(&scene_text(""), "open", None).unwrap();
         let ev = evaluator(&scene);
         let states = feasible_states(&ev);
-        let before: Vec<GraspEvaluation> = states.iter().map(|s| ev.evaluate_one(&s.pose.to_isometry())).collect();
-        assert!(before.iter().all(|e| e.verdicts.feasible), "premise: all feasible");
+        let before: Vec<GraspEvaluation> = states
+            .iter()
+            .map(|s| ev.evaluate_one(&s.pose.to_isometry()))
+            .collect();
+        assert!(
+            before.iter().all(|e| e.verdicts.feasible),
+            "premise: all feasible"
+        );
 
         // Default: feasible particles are not touched at all.
         let mut untouched = states.clone();
-        let stats = refinement(&scene, RefineConfig::default()).refine(&mut untouched, &mut StdRng::seed_from_u64(2));
+        let stats = refinement(&scene, RefineConfig::default())
+            .refine(&mut untouched, &mut StdRng::seed_from_u64(2));
         assert_eq!(stats.attempted, 0);
         assert!(untouched.iter().zip(&states).all(|(a, b)| same(a, b)));
 
         // Allowed to move them: only to feasible grasps with a higher reward.
-        let config = RefineConfig { refine_feasible: true, ..RefineConfig::default() };
+        let config = RefineConfig {
+            refine_feasible: true,
+            ..RefineConfig::default()
+        };
         let mut moved = states.clone();
         let stats = refinement(&scene, config).refine(&mut moved, &mut StdRng::seed_from_u64(2));
         assert_eq!(stats.attempted, states.len());
         let mut changed = 0;
         for ((s, b), orig) in moved.iter().zip(&before).zip(&states) {
             let e = ev.evaluate_one(&s.pose.to_isometry());
-            assert!(e.verdicts.feasible && e.reward >= b.reward, "{e:?} vs {b:?}");
+            assert!(
+                e.verdicts.feasible && e.reward >= b.reward,
+                "{e:?} vs {b:?}"
+            );
             if !same(s, orig) {
                 changed += 1;
-                assert!(e.reward > b.reward, "a feasible particle moved without a reward gain");
+                assert!(
+                    e.reward > b.reward,
+                    "a feasible particle moved without a reward gain"
+                );
             }
         }
         assert_eq!(changed, stats.moved, "{stats:?}");
@@ -856,15 +1045,32 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let scene = grazing_scene(0.004);
         let lr = refinement(&scene, RefineConfig::default());
         let original = vec![state(top_grasp()); 3];
-        let ctx = |level| MoveContext { level, noise_scale: 0.1, is_last: false };
+        let ctx = |level| MoveContext {
+            level,
+            noise_scale: 0.1,
+            is_last: false,
+        };
         for level in [9, 5, 2] {
             let mut s = original.clone();
-            lr.rejuvenate(&ctx(level), &mut s, &[false, true, true], &mut StdRng::seed_from_u64(0));
-            assert!(s.iter().zip(&original).all(|(a, b)| same(a, b)), "level {level}");
+            lr.rejuvenate(
+                &ctx(level),
+                &mut s,
+                &[false, true, true],
+                &mut StdRng::seed_from_u64(0),
+            );
+            assert!(
+                s.iter().zip(&original).all(|(a, b)| same(a, b)),
+                "level {level}"
+            );
         }
         // At an acting level every near-feasible particle moves, duplicates or not.
         let mut s = original.clone();
-        lr.rejuvenate(&ctx(1), &mut s, &[false, true, true], &mut StdRng::seed_from_u64(0));
+        lr.rejuvenate(
+            &ctx(1),
+            &mut s,
+            &[false, true, true],
+            &mut StdRng::seed_from_u64(0),
+        );
         assert!(s.iter().zip(&original).all(|(a, b)| !same(a, b)));
     }
 
@@ -873,8 +1079,9 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let scene = grazing_scene(0.004);
         let lr = refinement(&scene, RefineConfig::default());
         let mut rng = StdRng::seed_from_u64(4);
-        let original: Vec<GraspGenState> =
-            (0..5).map(|_| state(perturb_pose(&top_grasp(), 0.003, 0.02, &mut rng))).collect();
+        let original: Vec<GraspGenState> = (0..5)
+            .map(|_| state(perturb_pose(&top_grasp(), 0.003, 0.02, &mut rng)))
+            .collect();
         let run = |seed| {
             let mut s = original.clone();
             let stats = lr.refine(&mut s, &mut StdRng::seed_from_u64(seed));
@@ -893,10 +1100,34 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
             let err = c.validate().unwrap_err().to_string();
             assert!(err.contains(field), "{err}");
         };
-        check(RefineConfig { neighbours: 0, ..Default::default() }, "neighbours");
-        check(RefineConfig { sigma_rot: f64::NAN, ..Default::default() }, "sigma_rot");
-        check(RefineConfig { damping: 0.0, ..Default::default() }, "damping");
-        check(RefineConfig { near_feasible: -1.0, ..Default::default() }, "near_feasible");
+        check(
+            RefineConfig {
+                neighbours: 0,
+                ..Default::default()
+            },
+            "neighbours",
+        );
+        check(
+            RefineConfig {
+                sigma_rot: f64::NAN,
+                ..Default::default()
+            },
+            "sigma_rot",
+        );
+        check(
+            RefineConfig {
+                damping: 0.0,
+                ..Default::default()
+            },
+            "damping",
+        );
+        check(
+            RefineConfig {
+                near_feasible: -1.0,
+                ..Default::default()
+            },
+            "near_feasible",
+        );
         let toml_cfg: RefineConfig = toml::from_str("neighbours = 4").unwrap();
         assert_eq!(toml_cfg.neighbours, 4);
         assert_eq!(toml_cfg.levels, vec![1, 0]);
@@ -908,7 +1139,9 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
         let base = Isometry3::identity();
         let q = robot.home().to_vec();
         let here = robot.fk_tool(&base, &q).unwrap();
-        let target = SE3::from_isometry(&here).compose(&SE3::exp(&Vector6::new(0.01, -0.005, 0.0, 0.0, 0.02, 0.0))).to_isometry();
+        let target = SE3::from_isometry(&here)
+            .compose(&SE3::exp(&Vector6::new(0.01, -0.005, 0.0, 0.0, 0.02, 0.0)))
+            .to_isometry();
         let q2 = damped_jacobian_step(&robot, &base, &q, &target, 0.05).unwrap();
         let there = robot.fk_tool(&base, &q2).unwrap();
         let before = residual_norm(&target, &here);
@@ -917,6 +1150,7 @@ shape = {{ type = "box", size = [0.04, 0.04, 0.10] }}
     }
 
     fn residual_norm(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
-        (a.translation.vector - b.translation.vector).norm() + 0.1 * a.rotation.angle_to(&b.rotation)
+        (a.translation.vector - b.translation.vector).norm()
+            + 0.1 * a.rotation.angle_to(&b.rotation)
     }
 }

@@ -65,7 +65,9 @@ where
         Some((c, rejuvenator)) => {
             let mut config = SmcConfig::new(n, c.tau, c.schedule());
             config.scheme = c.resampling;
-            Smc::new(&observed, potential, config).with_rejuvenator(rejuvenator).run(rng)?
+            Smc::new(&observed, potential, config)
+                .with_rejuvenator(rejuvenator)
+                .run(rng)?
         }
     };
     let diagnostics = diagnostics(&out);
@@ -110,7 +112,11 @@ pub(crate) fn top_n(scores: &[f64], n: usize) -> Vec<usize> {
 pub(crate) fn rank_order(quality: &[Option<f64>], reward: &[f64]) -> Vec<usize> {
     let mut idx: Vec<usize> = (0..reward.len()).collect();
     let q = |i: usize| quality[i].unwrap_or(f64::NEG_INFINITY);
-    idx.sort_by(|&a, &b| q(b).total_cmp(&q(a)).then(reward[b].total_cmp(&reward[a])).then(a.cmp(&b)));
+    idx.sort_by(|&a, &b| {
+        q(b).total_cmp(&q(a))
+            .then(reward[b].total_cmp(&reward[a]))
+            .then(a.cmp(&b))
+    });
     idx
 }
 
@@ -122,7 +128,10 @@ mod tests {
     fn top_n_and_ranking_are_deterministic() {
         assert_eq!(top_n(&[0.1, 0.5, 0.5, -1.0], 2), vec![1, 2]);
         assert_eq!(top_n(&[0.1], 3), vec![0]);
-        let order = rank_order(&[Some(0.2), None, Some(0.9), Some(0.2)], &[1.0, 5.0, 0.0, 2.0]);
+        let order = rank_order(
+            &[Some(0.2), None, Some(0.9), Some(0.2)],
+            &[1.0, 5.0, 0.0, 2.0],
+        );
         assert_eq!(order, vec![2, 3, 0, 1]);
     }
 }

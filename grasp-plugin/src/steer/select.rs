@@ -27,7 +27,12 @@ impl Candidate {
         Candidate {
             poses: vec![pose],
             joints: vec![e.q],
-            reward: RewardRecord { total: e.reward + extra.values().sum::<f64>(), arms: vec![e.terms], inter: None, extra },
+            reward: RewardRecord {
+                total: e.reward + extra.values().sum::<f64>(),
+                arms: vec![e.terms],
+                inter: None,
+                extra,
+            },
             verdicts: VerdictRecord {
                 reachable: v.reachable,
                 collision_free_env: v.collision_free_env,
@@ -41,7 +46,11 @@ impl Candidate {
     }
 
     /// A dual-arm candidate; poses are reordered into arm order by the evaluation's assignment.
-    pub fn dual(pair: [Isometry3<f64>; 2], e: DualEvaluation, extra: BTreeMap<String, f64>) -> Self {
+    pub fn dual(
+        pair: [Isometry3<f64>; 2],
+        e: DualEvaluation,
+        extra: BTreeMap<String, f64>,
+    ) -> Self {
         let [a0, a1] = e.arms;
         let (v0, v1) = (a0.verdicts, a1.verdicts);
         Candidate {
@@ -70,7 +79,10 @@ impl Candidate {
 /// feasible ones, oversampling the `n` best by reward; every other method keeps all.
 pub(crate) fn select(method: Method, candidates: Vec<Candidate>, n: usize) -> Vec<Candidate> {
     match method {
-        Method::Rejection => candidates.into_iter().filter(|c| c.verdicts.feasible).collect(),
+        Method::Rejection => candidates
+            .into_iter()
+            .filter(|c| c.verdicts.feasible)
+            .collect(),
         Method::Oversample => {
             let rewards: Vec<f64> = candidates.iter().map(|c| c.reward.total).collect();
             let keep = top_n(&rewards, n);
@@ -83,7 +95,10 @@ pub(crate) fn select(method: Method, candidates: Vec<Candidate>, n: usize) -> Ve
 
 /// Ranked records, best first; non-finite qualities become `None`.
 pub(crate) fn ranked(candidates: Vec<Candidate>, quality: Vec<Option<f64>>) -> Vec<GraspRecord> {
-    let quality: Vec<Option<f64>> = quality.into_iter().map(|q| q.filter(|v| v.is_finite())).collect();
+    let quality: Vec<Option<f64>> = quality
+        .into_iter()
+        .map(|q| q.filter(|v| v.is_finite()))
+        .collect();
     let rewards: Vec<f64> = candidates.iter().map(|c| c.reward.total).collect();
     let order = rank_order(&quality, &rewards);
     let mut slots: Vec<Option<Candidate>> = candidates.into_iter().map(Some).collect();
@@ -105,10 +120,17 @@ pub(crate) fn ranked(candidates: Vec<Candidate>, quality: Vec<Option<f64>>) -> V
 }
 
 /// Warnings about the population a run returns.
-pub(crate) fn population_warnings(method: Method, records: &[GraspRecord], sampled: usize, bad_extra: usize) -> Vec<String> {
+pub(crate) fn population_warnings(
+    method: Method,
+    records: &[GraspRecord],
+    sampled: usize,
+    bad_extra: usize,
+) -> Vec<String> {
     let mut w = Vec::new();
     if records.is_empty() {
-        w.push(format!("{method}: no grasp kept out of {sampled} sampled (none satisfies every constraint)"));
+        w.push(format!(
+            "{method}: no grasp kept out of {sampled} sampled (none satisfies every constraint)"
+        ));
     } else if !records.iter().any(|r| r.verdicts.reachable) {
         w.push(format!(
             "no grasp is reachable from the robot base(s) ({} returned with their verdicts); check the robot placement",
@@ -118,7 +140,9 @@ pub(crate) fn population_warnings(method: Method, records: &[GraspRecord], sampl
         w.push("no grasp satisfies every constraint".to_string());
     }
     if bad_extra > 0 {
-        w.push(format!("user reward terms returned {bad_extra} non-finite value(s), scored as -1"));
+        w.push(format!(
+            "user reward terms returned {bad_extra} non-finite value(s), scored as -1"
+        ));
     }
     w
 }

@@ -1,6 +1,5 @@
 //! Single-arm generation: the GraspGen-style prior, the Eq. 14 reward, and every method.
 
-
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
@@ -80,7 +79,13 @@ impl Generated {
             .collect();
         let candidates = select(method, candidates, n);
         let evaluation_ms = evaluation.elapsed().as_secs_f64() * 1e3;
-        Generated { candidates, diagnostics, sampled, bad_extra, evaluation_ms }
+        Generated {
+            candidates,
+            diagnostics,
+            sampled,
+            bad_extra,
+            evaluation_ms,
+        }
     }
 }
 
@@ -95,26 +100,66 @@ pub(crate) fn generate<P: NoisePredictor>(
     hook: Option<&StepHook>,
 ) -> Result<Generated, SteerError> {
     let mut rng = StdRng::seed_from_u64(config.seed);
-    let reward = SingleReward { evaluator: evaluator.as_ref(), extra };
+    let reward = SingleReward {
+        evaluator: evaluator.as_ref(),
+        extra,
+    };
     let plain = None::<(&SteerConfig, NoRejuvenation)>;
     let (states, diagnostics) = match method {
-        Method::Plain | Method::Rejection => sample(prior, &reward, config.n, plain, hook, &mut rng)?,
+        Method::Plain | Method::Rejection => {
+            sample(prior, &reward, config.n, plain, hook, &mut rng)?
+        }
         Method::Oversample => sample(prior, &reward, config.oversample_m, plain, hook, &mut rng)?,
         Method::Fk => {
             // Eq. 9 in the prior's own 6-d chart, where σ_t is measured.
-            let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
-            sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?
+            let move_ = TangentPerturbation {
+                manifold: prior.chart_space(),
+                gamma: config.gamma,
+            };
+            sample(
+                prior,
+                &reward,
+                config.n,
+                Some((config, move_)),
+                hook,
+                &mut rng,
+            )?
         }
         Method::Guidance => {
-            let cost = SingleArmCost::new(Arc::clone(evaluator), *prior.frame(), config.guidance.clone())?;
-            sample(&GuidedPrior::new(prior, cost), &reward, config.n, plain, hook, &mut rng)?
+            let cost = SingleArmCost::new(
+                Arc::clone(evaluator),
+                *prior.frame(),
+                config.guidance.clone(),
+            )?;
+            sample(
+                &GuidedPrior::new(prior, cost),
+                &reward,
+                config.n,
+                plain,
+                hook,
+                &mut rng,
+            )?
         }
         Method::FkLr => {
             // FK steering, then the local refinement of the clean population (the last of the
             // paper's 𝒯_LR levels; the engine calls rejuvenators only after resampling events).
-            let move_ = TangentPerturbation { manifold: prior.chart_space(), gamma: config.gamma };
-            let (mut states, mut diagnostics) = sample(prior, &reward, config.n, Some((config, move_)), hook, &mut rng)?;
-            let refine = LocalRefinement::single(Arc::clone(evaluator), *prior.frame(), config.refine.clone())?;
+            let move_ = TangentPerturbation {
+                manifold: prior.chart_space(),
+                gamma: config.gamma,
+            };
+            let (mut states, mut diagnostics) = sample(
+                prior,
+                &reward,
+                config.n,
+                Some((config, move_)),
+                hook,
+                &mut rng,
+            )?;
+            let refine = LocalRefinement::single(
+                Arc::clone(evaluator),
+                *prior.frame(),
+                config.refine.clone(),
+            )?;
             diagnostics.refine = Some(refine.refine(&mut states, &mut rng));
             (states, diagnostics)
         }
@@ -122,7 +167,16 @@ pub(crate) fn generate<P: NoisePredictor>(
     let evaluation = std::time::Instant::now();
     let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
     let evaluations = evaluator.evaluate(&poses);
-    Ok(Generated::assemble(poses, evaluations, extra, Candidate::single, method, config.n, diagnostics, evaluation))
+    Ok(Generated::assemble(
+        poses,
+        evaluations,
+        extra,
+        Candidate::single,
+        method,
+        config.n,
+        diagnostics,
+        evaluation,
+    ))
 }
 
 #[cfg(test)]
@@ -158,14 +212,28 @@ mod tests {
         let config = GraspGenConfig::default();
         let schedule = DdpmSchedule::new(&config.schedule);
         let c = scene.object().pose.translation.vector;
-        let frame = ObjectFrame { centroid: Vector3::new(c.x, c.y, c.z), kappa: config.kappa };
-        let data = GaussianData { schedule: schedule.clone(), mean: Vector6::zeros(), std: 0.5 };
+        let frame = ObjectFrame {
+            centroid: Vector3::new(c.x, c.y, c.z),
+            kappa: config.kappa,
+        };
+        let data = GaussianData {
+            schedule: schedule.clone(),
+            mean: Vector6::zeros(),
+            std: 0.5,
+        };
         GraspGenPrior::with_predictor(data, schedule, frame)
     }
 
     fn setup() -> (GraspGenPrior<GaussianData>, Arc<SingleArmEvaluator>) {
         let scene = builtin::load("single_arm_shelf").unwrap();
-        let eval = Arc::new(SingleArmEvaluator::from_scene(&scene, ArmPlacement::Only, &EvaluatorOptions::default()).unwrap());
+        let eval = Arc::new(
+            SingleArmEvaluator::from_scene(
+                &scene,
+                ArmPlacement::Only,
+                &EvaluatorOptions::default(),
+            )
+            .unwrap(),
+        );
         (analytic_prior(&scene), eval)
     }
 
@@ -184,10 +252,16 @@ mod tests {
             plain += mean_reward(&generate(&prior, &eval, &[], Method::Plain, &cfg, None).unwrap());
             let g = generate(&prior, &eval, &[], Method::Fk, &cfg, None).unwrap();
             assert_eq!(g.candidates.len(), 64);
-            assert_eq!(g.diagnostics.resample_events, 5, "four steering events and the final one");
+            assert_eq!(
+                g.diagnostics.resample_events, 5,
+                "four steering events and the final one"
+            );
             fk += mean_reward(&g);
         }
-        assert!(fk > plain + 0.3, "FK mean reward {fk} vs plain {plain} (sums over 3 seeds)");
+        assert!(
+            fk > plain + 0.3,
+            "FK mean reward {fk} vs plain {plain} (sums over 3 seeds)"
+        );
     }
 
     #[test]
@@ -248,16 +322,25 @@ mod tests {
             assert!(fk.diagnostics.refine.is_none());
             let stats = lr.diagnostics.refine.expect("FK-LR records its refinement");
             assert_eq!(stats.particles, 64, "{stats:?}");
-            assert!(stats.made_feasible <= stats.moved && stats.moved <= stats.attempted, "{stats:?}");
+            assert!(
+                stats.made_feasible <= stats.moved && stats.moved <= stats.attempted,
+                "{stats:?}"
+            );
             assert!(stats.attempted <= stats.particles, "{stats:?}");
             let (f_fk, f_lr) = (feasible(&fk), feasible(&lr));
             eprintln!("seed {seed}: feasible FK {f_fk}, FK-LR {f_lr}, {stats:?}");
-            assert!(f_lr >= f_fk, "seed {seed}: FK-LR {f_lr} feasible < FK {f_fk}");
+            assert!(
+                f_lr >= f_fk,
+                "seed {seed}: FK-LR {f_lr} feasible < FK {f_fk}"
+            );
             assert_eq!(f_lr, f_fk + stats.made_feasible, "seed {seed}: {stats:?}");
             attempted += stats.attempted;
         }
         // Otherwise the checks above would hold for a refinement that does nothing.
-        assert!(attempted > 0, "no near-feasible particle in three seeds: the test says nothing");
+        assert!(
+            attempted > 0,
+            "no near-feasible particle in three seeds: the test says nothing"
+        );
     }
 
     /// Measured (N = 64, seeds 0, 1, 2): plain mean reward −0.277, −0.604, −0.245 (feasible 3,
@@ -279,24 +362,40 @@ mod tests {
             assert!(g.candidates.iter().all(|c| c.reward.total.is_finite()));
             let sd = |x: &Generated| {
                 let m = mean_reward(x);
-                (x.candidates.iter().map(|c| (c.reward.total - m).powi(2)).sum::<f64>() / 63.0).sqrt()
+                (x.candidates
+                    .iter()
+                    .map(|c| (c.reward.total - m).powi(2))
+                    .sum::<f64>()
+                    / 63.0)
+                    .sqrt()
             };
             eprintln!(
                 "seed {seed}: plain mean {:.4} sd {:.4} feasible {}; guidance mean {:.4} sd {:.4} feasible {}",
-                mean_reward(&p), sd(&p), feasible(&p), mean_reward(&g), sd(&g), feasible(&g)
+                mean_reward(&p),
+                sd(&p),
+                feasible(&p),
+                mean_reward(&g),
+                sd(&g),
+                feasible(&g)
             );
             plain.push(mean_reward(&p));
             guided.push(mean_reward(&g));
             plain_sd.push(sd(&p));
             guided_sd.push(sd(&g));
         }
-        let (mp, mg) = (plain.iter().sum::<f64>() / 3.0, guided.iter().sum::<f64>() / 3.0);
+        let (mp, mg) = (
+            plain.iter().sum::<f64>() / 3.0,
+            guided.iter().sum::<f64>() / 3.0,
+        );
         // Margin: two standard errors of the difference of the two 3-seed means, treating the
         // 3 × 64 rewards of each method as independent draws (no credit taken for the shared
         // seeds): 2 √((s_p² + s_g²) / 192) with the measured spreads s ≈ 1.35, i.e. ≈ 0.28.
         let spread = |sds: &[f64]| sds.iter().map(|x| x * x).sum::<f64>() / sds.len() as f64;
         let margin = 2.0 * ((spread(&plain_sd) + spread(&guided_sd)) / 192.0).sqrt();
         eprintln!("plain {mp:.4} guidance {mg:.4} margin {margin:.4}");
-        assert!(mg >= mp - margin, "guidance mean reward {mg} below plain {mp} by more than {margin}");
+        assert!(
+            mg >= mp - margin,
+            "guidance mean reward {mg} below plain {mp} by more than {margin}"
+        );
     }
 }

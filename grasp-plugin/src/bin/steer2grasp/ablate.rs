@@ -8,7 +8,8 @@ use clap::{Args, ValueEnum};
 
 use grasp_plugin::data::pipeline::ArmKind;
 use grasp_plugin::eval::ablation::{
-    AblationPoint, SweepOptions, particle_sweep, reward_term_ablation, schedule_sweep, temperature_sweep,
+    AblationPoint, SweepOptions, particle_sweep, reward_term_ablation, schedule_sweep,
+    temperature_sweep,
 };
 use grasp_plugin::eval::large_scale::{LargeScaleConfig, generate};
 use grasp_plugin::eval::steer_runner::SteerRunner;
@@ -34,7 +35,12 @@ pub struct AblateArgs {
     #[arg(long, value_enum, default_value = "single")]
     arm: super::eval::ArmChoice,
     /// Which ablations, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "tau,reward,particles,schedule")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "tau,reward,particles,schedule"
+    )]
     which: Vec<Ablation>,
     /// Large-scale objects.
     #[arg(long, default_value_t = 4)]
@@ -58,15 +64,30 @@ fn pct(v: Option<f64>) -> f64 {
 }
 
 /// `(x, CS@all %)`, `(x, ESS/N %)`, `(x, modes)` series of a sweep.
-fn line_plot(title: &str, x_label: &str, xs: &[f64], points: &[AblationPoint], path: &std::path::Path) -> Result<(), String> {
-    let series = |f: &dyn Fn(&AblationPoint) -> f64| xs.iter().copied().zip(points.iter().map(f)).filter(|(_, y)| y.is_finite()).collect::<Vec<_>>();
+fn line_plot(
+    title: &str,
+    x_label: &str,
+    xs: &[f64],
+    points: &[AblationPoint],
+    path: &std::path::Path,
+) -> Result<(), String> {
+    let series = |f: &dyn Fn(&AblationPoint) -> f64| {
+        xs.iter()
+            .copied()
+            .zip(points.iter().map(f))
+            .filter(|(_, y)| y.is_finite())
+            .collect::<Vec<_>>()
+    };
     LinePlot::new(title)
         .x_label(x_label)
         .y_label("%")
         .series("CS (all) %", series(&|p| pct(p.metrics.cs_at_all.value)))
         .series("Coll %", series(&|p| pct(p.metrics.coll.value)))
         .series("ESS/N %", series(&|p| pct(p.ess_fraction.value)))
-        .series("modes (count)", series(&|p| p.modes.value.unwrap_or(f64::NAN)))
+        .series(
+            "modes (count)",
+            series(&|p| p.modes.value.unwrap_or(f64::NAN)),
+        )
         .save(path, (760, 480))
         .map(|_| ())
         .map_err(|e| format!("{}: {e}", path.display()))
@@ -82,23 +103,39 @@ pub fn ablate(a: &AblateArgs) -> Result<(), String> {
         ArmKind::Single => 50,
         ArmKind::Dual => 100,
     });
-    let config = LargeScaleConfig { objects: a.objects, scenes_per_object: a.scenes, ..LargeScaleConfig::paper(arm, a.seed) };
+    let config = LargeScaleConfig {
+        objects: a.objects,
+        scenes_per_object: a.scenes,
+        ..LargeScaleConfig::paper(arm, a.seed)
+    };
     eprintln!("generating {} scene slots ...", config.slots().len());
-    let (kept, _) = generate(&config, &config.slots(), &a.out.join("scenes")).map_err(|e| e.to_string())?;
+    let (kept, _) =
+        generate(&config, &config.slots(), &a.out.join("scenes")).map_err(|e| e.to_string())?;
     let scenes: Vec<_> = kept.into_iter().map(|(_, c)| c).collect();
     if scenes.is_empty() {
         return Err("no feasible scene was generated; raise --objects or --scenes".into());
     }
     let runner = SteerRunner::default();
-    let options = SweepOptions { n, seed: a.seed, ..SweepOptions::default() };
+    let options = SweepOptions {
+        n,
+        seed: a.seed,
+        ..SweepOptions::default()
+    };
     let out = &a.out;
     let e = |e: grasp_plugin::eval::EvalError| e.to_string();
     for which in &a.which {
         match which {
             Ablation::Tau => {
                 let taus = [0.05, 0.1, 0.25, 0.5, 1.0, 2.0];
-                let pts = temperature_sweep(&taus, &scenes, &runner, &options, out, None).map_err(e)?;
-                line_plot("Temperature sweep (FK steering)", "tau", &taus, &pts, &out.join("tau.png"))?;
+                let pts =
+                    temperature_sweep(&taus, &scenes, &runner, &options, out, None).map_err(e)?;
+                line_plot(
+                    "Temperature sweep (FK steering)",
+                    "tau",
+                    &taus,
+                    &pts,
+                    &out.join("tau.png"),
+                )?;
             }
             Ablation::Reward => {
                 let pts = reward_term_ablation(&scenes, &runner, &options, out, None).map_err(e)?;
@@ -108,7 +145,10 @@ pub fn ablate(a: &AblateArgs) -> Result<(), String> {
                     .groups(pts.iter().map(|p| p.setting.label()))
                     .series("Reach %", pts.iter().map(|p| pct(p.metrics.reach.value)))
                     .series("Coll %", pts.iter().map(|p| pct(p.metrics.coll.value)))
-                    .series("CS (all) %", pts.iter().map(|p| pct(p.metrics.cs_at_all.value)))
+                    .series(
+                        "CS (all) %",
+                        pts.iter().map(|p| pct(p.metrics.cs_at_all.value)),
+                    )
                     .value_labels(true)
                     .decimals(0)
                     .save(&path, (760, 480))
@@ -119,14 +159,27 @@ pub fn ablate(a: &AblateArgs) -> Result<(), String> {
                     ArmKind::Single => vec![10, 25, 50, 100, 200],
                     ArmKind::Dual => vec![25, 50, 100, 200],
                 };
-                let pts = particle_sweep(&counts, &scenes, &runner, &options, out, None).map_err(e)?;
+                let pts =
+                    particle_sweep(&counts, &scenes, &runner, &options, out, None).map_err(e)?;
                 let xs: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-                line_plot("Particles N (FK steering)", "N", &xs, &pts, &out.join("particles.png"))?;
+                line_plot(
+                    "Particles N (FK steering)",
+                    "N",
+                    &xs,
+                    &pts,
+                    &out.join("particles.png"),
+                )?;
                 let path = out.join("particles_time.png");
                 LinePlot::new("Particles N: time per scene")
                     .x_label("N")
                     .y_label("s")
-                    .series("time s", xs.iter().copied().zip(pts.iter().map(|p| p.seconds.value.unwrap_or(f64::NAN))).filter(|(_, y)| y.is_finite()))
+                    .series(
+                        "time s",
+                        xs.iter()
+                            .copied()
+                            .zip(pts.iter().map(|p| p.seconds.value.unwrap_or(f64::NAN)))
+                            .filter(|(_, y)| y.is_finite()),
+                    )
                     .save(&path, (760, 480))
                     .map_err(|e| format!("{}: {e}", path.display()))?;
             }
@@ -135,9 +188,16 @@ pub fn ablate(a: &AblateArgs) -> Result<(), String> {
                     ArmKind::Single => vec![1, 2, 4, 6, 9],
                     ArmKind::Dual => vec![2, 4, 8, 16, 32],
                 };
-                let pts = schedule_sweep(&steps, &scenes, &runner, &options, out, None).map_err(e)?;
+                let pts =
+                    schedule_sweep(&steps, &scenes, &runner, &options, out, None).map_err(e)?;
                 let xs: Vec<f64> = steps.iter().map(|&c| c as f64).collect();
-                line_plot("Steering levels (FK steering)", "steering levels", &xs, &pts, &out.join("schedule.png"))?;
+                line_plot(
+                    "Steering levels (FK steering)",
+                    "steering levels",
+                    &xs,
+                    &pts,
+                    &out.join("schedule.png"),
+                )?;
             }
         }
         eprintln!("wrote {}", out.display());

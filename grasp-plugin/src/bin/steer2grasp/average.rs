@@ -35,9 +35,14 @@ pub fn average(args: &AverageArgs) -> Result<(), String> {
 }
 
 fn write_mean<M: LearnedModel>(inputs: &[Checkpoint], args: &AverageArgs) -> Result<(), String> {
-    let (mean, config) = average_checkpoints::<M>(inputs, &training_device()).map_err(|e| e.to_string())?;
+    let (mean, config) =
+        average_checkpoints::<M>(inputs, &training_device()).map_err(|e| e.to_string())?;
     let out = Checkpoint::at(&args.out);
     out.save(&mean, &config).map_err(|e| e.to_string())?;
-    println!("wrote the mean of {} checkpoints to {} (+ .json)", inputs.len(), out.weights.display());
+    println!(
+        "wrote the mean of {} checkpoints to {} (+ .json)",
+        inputs.len(),
+        out.weights.display()
+    );
     Ok(())
 }

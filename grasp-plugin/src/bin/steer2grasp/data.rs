@@ -81,9 +81,11 @@ pub struct DataArgs {
 fn progress(len: usize, label: &str) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(
-        ProgressStyle::with_template("{prefix:>7} [{bar:40}] {pos}/{len} objects, {elapsed} elapsed, ETA {eta} {msg}")
-            .expect("valid progress template")
-            .progress_chars("=> "),
+        ProgressStyle::with_template(
+            "{prefix:>7} [{bar:40}] {pos}/{len} objects, {elapsed} elapsed, ETA {eta} {msg}",
+        )
+        .expect("valid progress template")
+        .progress_chars("=> "),
     );
     bar.set_prefix(label.to_owned());
     bar
@@ -95,8 +97,16 @@ pub fn data(args: &DataArgs) -> Result<(), String> {
         GripperChoice::Robotiq2f85 => Gripper::robotiq_2f85(),
     };
     let physics = PhysicsHoldTest::default();
-    let hold: Option<&dyn HoldTest> = if args.no_physics { None } else { Some(&physics) };
-    let config = GeneratorConfig { max_positives: args.max_positives, max_pairs: args.max_pairs, ..GeneratorConfig::default() };
+    let hold: Option<&dyn HoldTest> = if args.no_physics {
+        None
+    } else {
+        Some(&physics)
+    };
+    let config = GeneratorConfig {
+        max_positives: args.max_positives,
+        max_pairs: args.max_pairs,
+        ..GeneratorConfig::default()
+    };
     let mut runs = Vec::new();
     if args.arm != ArmChoice::Dual {
         runs.push((ArmKind::Single, args.single_objects));
@@ -105,8 +115,19 @@ pub fn data(args: &DataArgs) -> Result<(), String> {
         runs.push((ArmKind::Dual, args.dual_objects));
     }
     for (arm, objects) in runs {
-        let out = if args.arm == ArmChoice::Both { args.out.join(arm.name()) } else { args.out.clone() };
-        let plan = DatasetPlan { out: out.clone(), arm, objects, holdout_every: args.holdout_every, seed: args.seed, config };
+        let out = if args.arm == ArmChoice::Both {
+            args.out.join(arm.name())
+        } else {
+            args.out.clone()
+        };
+        let plan = DatasetPlan {
+            out: out.clone(),
+            arm,
+            objects,
+            holdout_every: args.holdout_every,
+            seed: args.seed,
+            config,
+        };
         let bar = progress(objects, arm.name());
         let start = Instant::now();
         let summary = pipeline::run(&plan, &gripper, hold, &|e| {
@@ -115,7 +136,12 @@ pub fn data(args: &DataArgs) -> Result<(), String> {
         })
         .map_err(|e| e.to_string())?;
         bar.finish_and_clear();
-        println!("{} dataset in {} ({:.0} s):", arm.name(), out.display(), start.elapsed().as_secs_f64());
+        println!(
+            "{} dataset in {} ({:.0} s):",
+            arm.name(),
+            out.display(),
+            start.elapsed().as_secs_f64()
+        );
         println!("{summary}");
         for f in &summary.failures {
             eprintln!("warning: {f}");
@@ -129,10 +155,18 @@ pub fn show_data(args: &ShowDataArgs) -> Result<(), String> {
     use grasp_plugin::object::{Object, SampleOptions};
     use rand::{SeedableRng, rngs::StdRng, seq::SliceRandom};
     let mut data = ObjectDataset::load(&args.file).map_err(|e| e.to_string())?;
-    let spec = data.object.spec.clone().ok_or_else(|| format!("{}: object.spec: only procedural objects can be drawn", args.file.display()))?;
-    let object = Object::from_spec(&spec, data.object.density).map_err(|e| format!("{}: object.spec: {e}", args.file.display()))?;
+    let spec = data.object.spec.clone().ok_or_else(|| {
+        format!(
+            "{}: object.spec: only procedural objects can be drawn",
+            args.file.display()
+        )
+    })?;
+    let object = Object::from_spec(&spec, data.object.density)
+        .map_err(|e| format!("{}: object.spec: {e}", args.file.display()))?;
     let mut rng = StdRng::seed_from_u64(0);
-    let cloud = object.sample_surface(&SampleOptions::new(args.points.max(1)), &mut rng).map_err(|e| e.to_string())?;
+    let cloud = object
+        .sample_surface(&SampleOptions::new(args.points.max(1)), &mut rng)
+        .map_err(|e| e.to_string())?;
     data.grasps.shuffle(&mut rng);
     data.grasps.truncate(args.max_grasps);
     let gripper = match data.gripper.as_str() {
@@ -143,4 +177,3 @@ pub fn show_data(args: &ShowDataArgs) -> Result<(), String> {
     println!("wrote {}", args.out.display());
     Ok(())
 }
-

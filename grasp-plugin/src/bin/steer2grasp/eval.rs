@@ -141,13 +141,23 @@ fn run(a: &RunArgs) -> Result<(), String> {
     });
     let hold = a.hold.then(HoldConfig::default);
     let runner = SuiteRunner {
-        steer: SteerRunner { hold: hold.clone(), ..SteerRunner::default() },
-        sampler: SamplerRunner { hold, ..SamplerRunner::default() },
+        steer: SteerRunner {
+            hold: hold.clone(),
+            ..SteerRunner::default()
+        },
+        sampler: SamplerRunner {
+            hold,
+            ..SamplerRunner::default()
+        },
     };
     let methods = if a.methods == "all" {
         runner.methods()
     } else {
-        a.methods.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+        a.methods
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect()
     };
     let (scenes, description): (Vec<EvalScene>, String) = match a.suite {
         SuiteChoice::LargeScale => {
@@ -157,29 +167,69 @@ fn run(a: &RunArgs) -> Result<(), String> {
             if let Some(o) = a.objects {
                 config.objects = o;
             }
-            let slots: Vec<_> = config.slots().into_iter().enumerate().filter(|(p, _)| shard.contains(*p)).map(|(_, s)| s).collect();
-            eprintln!("generating {} scene slots (shard {}/{}) ...", slots.len(), shard.index, shard.count);
-            let (kept, dropped) = generate(&config, &slots, &a.out.join("scenes")).map_err(|e| e.to_string())?;
+            let slots: Vec<_> = config
+                .slots()
+                .into_iter()
+                .enumerate()
+                .filter(|(p, _)| shard.contains(*p))
+                .map(|(_, s)| s)
+                .collect();
+            eprintln!(
+                "generating {} scene slots (shard {}/{}) ...",
+                slots.len(),
+                shard.index,
+                shard.count
+            );
+            let (kept, dropped) =
+                generate(&config, &slots, &a.out.join("scenes")).map_err(|e| e.to_string())?;
             if !dropped.is_empty() {
-                eprintln!("warning: {} slots had no feasible layout in {} attempts: {dropped:?}", dropped.len(), config.max_attempts);
+                eprintln!(
+                    "warning: {} slots had no feasible layout in {} attempts: {dropped:?}",
+                    dropped.len(),
+                    config.max_attempts
+                );
             }
-            let d = format!("large-scale {} {robot}: {} objects x {} scenes, seed {}", arm.name(), config.objects, config.scenes_per_object, a.seed);
+            let d = format!(
+                "large-scale {} {robot}: {} objects x {} scenes, seed {}",
+                arm.name(),
+                config.objects,
+                config.scenes_per_object,
+                a.seed
+            );
             (kept.into_iter().map(|(_, c)| c).collect(), d)
         }
         SuiteChoice::Curated => {
             let all = curated_scenes(arm, robot).map_err(|e| e.to_string())?;
-            let picked = all.into_iter().take(a.scenes).enumerate().filter(|(p, _)| shard.contains(*p)).map(|(_, s)| s).collect();
-            (picked, format!("curated {} {robot}, first {}", arm.name(), a.scenes))
+            let picked = all
+                .into_iter()
+                .take(a.scenes)
+                .enumerate()
+                .filter(|(p, _)| shard.contains(*p))
+                .map(|(_, s)| s)
+                .collect();
+            (
+                picked,
+                format!("curated {} {robot}, first {}", arm.name(), a.scenes),
+            )
         }
     };
     let info = RunInfo {
-        title: format!("{} — {} arm, {robot}, N = {n}", if a.suite == SuiteChoice::Curated { "Curated scenes" } else { "Large-scale scenes" }, arm.name()),
+        title: format!(
+            "{} — {} arm, {robot}, N = {n}",
+            if a.suite == SuiteChoice::Curated {
+                "Curated scenes"
+            } else {
+                "Large-scale scenes"
+            },
+            arm.name()
+        ),
         methods,
         n,
         seed: a.seed,
         scenes: description,
     };
-    let summary = run_suite(&info, &scenes, &runner, &a.out, !a.quiet).map_err(|e| e.to_string())?;
+    let summary =
+        run_suite(&info, &scenes, &runner, &a.out, !a.quiet).map_err(|e| e.to_string())?;
     println!(
         "{} runs now ({} failed), {} already done; table: {}",
         summary.ran,

@@ -104,7 +104,11 @@ fn config(args: &GenerateArgs) -> Result<SteerConfig, SteerError> {
             Vec::new()
         } else {
             s.split(',')
-                .map(|x| x.trim().parse::<usize>().map_err(|_| bad("steps", "comma-separated levels", s)))
+                .map(|x| {
+                    x.trim()
+                        .parse::<usize>()
+                        .map_err(|_| bad("steps", "comma-separated levels", s))
+                })
                 .collect::<Result<_, _>>()?
         };
     }
@@ -112,7 +116,9 @@ fn config(args: &GenerateArgs) -> Result<SteerConfig, SteerError> {
         c.ess_threshold = Some(v);
     }
     if let Some(s) = &args.resampling {
-        c.resampling = s.parse().map_err(|e: smc_core::resample::UnknownScheme| bad("resampling", "a scheme name", &e.0))?;
+        c.resampling = s.parse().map_err(|e: smc_core::resample::UnknownScheme| {
+            bad("resampling", "a scheme name", &e.0)
+        })?;
     }
     if let Some(v) = args.oversample_m {
         c.oversample_m = v;
@@ -138,8 +144,15 @@ fn run(args: &GenerateArgs) -> Result<(), SteerError> {
         ProgressBar::hidden()
     } else {
         let b = ProgressBar::new(0);
-        b.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
-        b.set_message(format!("{} {}", args.method, scene.spec().name.clone().unwrap_or_default()));
+        b.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b.set_message(format!(
+            "{} {}",
+            args.method,
+            scene.spec().name.clone().unwrap_or_default()
+        ));
         b
     };
     let hook_bar = bar.clone();

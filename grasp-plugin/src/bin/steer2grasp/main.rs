@@ -3,9 +3,9 @@
 mod ablate;
 mod average;
 mod data;
-mod quality;
-mod generate;
 mod eval;
+mod generate;
+mod quality;
 mod render;
 mod train;
 

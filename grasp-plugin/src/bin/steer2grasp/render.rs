@@ -39,16 +39,27 @@ pub struct RenderArgs {
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let bad = || format!("--size: expected WIDTHxHEIGHT such as 1000x800, got {text:?}");
     let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
-    Ok((w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?))
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 /// Runs `steer2grasp render`.
 pub fn render(args: &RenderArgs) -> Result<(), String> {
     let views = View::parse_list(&args.views).map_err(|e| format!("--views: {e}"))?;
     let size = parse_size(&args.size)?;
-    let options = RunRenderOptions { size, views, arms: args.arms, cloud: !args.no_cloud, title: args.title.clone() };
+    let options = RunRenderOptions {
+        size,
+        views,
+        arms: args.arms,
+        cloud: !args.no_cloud,
+        title: args.title.clone(),
+    };
     let picture = RunPicture::load(&args.run, args.scene.as_deref()).map_err(|e| e.to_string())?;
-    let summary = picture.save(&args.out, &options).map_err(|e| e.to_string())?;
+    let summary = picture
+        .save(&args.out, &options)
+        .map_err(|e| e.to_string())?;
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }

@@ -9,8 +9,8 @@ use grasp_plugin::plot::{LinePlot, PlotError, RGBColor, Series};
 use grasp_plugin::data::training_set::{Split, load_folder, suggest_kappa, training_set};
 use grasp_plugin::prior::checkpoint::LearnedModel;
 use grasp_plugin::prior::{
-    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig, ScoreNet, TrainConfig,
-    TrainReport, train_validated, train_warm_started,
+    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig,
+    ScoreNet, TrainConfig, TrainReport, train_validated, train_warm_started,
 };
 
 /// Which model to train.
@@ -90,17 +90,27 @@ pub struct TrainArgs {
 /// Runs `steer2grasp train`.
 pub fn train(args: &TrainArgs) -> Result<(), String> {
     let started = Instant::now();
-    let load = |split| load_folder(&args.data, split, args.cloud_points, args.seed).map_err(|e| e.to_string());
+    let load = |split| {
+        load_folder(&args.data, split, args.cloud_points, args.seed).map_err(|e| e.to_string())
+    };
     let train_objects = load(Split::Train)?;
     let val_objects = load(Split::Validation)?;
     let train_set = training_set(&train_objects);
     let val_set = training_set(&val_objects);
     if train_set.objects.is_empty() {
-        return Err(format!("{}: no training objects with grasps", args.data.display()));
+        return Err(format!(
+            "{}: no training objects with grasps",
+            args.data.display()
+        ));
     }
     let kappa = match args.kappa {
         Some(k) => k,
-        None => suggest_kappa(&train_set).ok_or_else(|| format!("{}: no positive grasp to derive κ from", args.data.display()))?,
+        None => suggest_kappa(&train_set).ok_or_else(|| {
+            format!(
+                "{}: no positive grasp to derive κ from",
+                args.data.display()
+            )
+        })?,
     };
     println!(
         "{} training objects, {} held out; κ = {kappa} /m; loaded in {:.1} s",
@@ -122,21 +132,60 @@ pub fn train(args: &TrainArgs) -> Result<(), String> {
         cosine_decay: !args.constant_lr,
         validation_batches: if val_set.objects.is_empty() { 0 } else { 4 },
     };
-    let run_dir = args.run_dir.clone().unwrap_or_else(|| args.out.with_extension("run"));
-    let validation: Option<&dyn grasp_plugin::prior::GraspDataset> =
-        if val_set.objects.is_empty() { None } else { Some(&val_set) };
+    let run_dir = args
+        .run_dir
+        .clone()
+        .unwrap_or_else(|| args.out.with_extension("run"));
+    let validation: Option<&dyn grasp_plugin::prior::GraspDataset> = if val_set.objects.is_empty() {
+        None
+    } else {
+        Some(&val_set)
+    };
     let report = match args.prior {
         PriorChoice::Graspgen => {
-            let config = GraspGenConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<EpsNet>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
+            let config = GraspGenConfig {
+                kappa,
+                ..read_config(args.config.as_deref())?
+            };
+            fit::<EpsNet>(
+                &train_set,
+                validation,
+                &config,
+                &run,
+                &run_dir,
+                &args.out,
+                args.init.as_deref(),
+            )?
         }
         PriorChoice::Discriminator => {
-            let config = DiscriminatorConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<Discriminator>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
+            let config = DiscriminatorConfig {
+                kappa,
+                ..read_config(args.config.as_deref())?
+            };
+            fit::<Discriminator>(
+                &train_set,
+                validation,
+                &config,
+                &run,
+                &run_dir,
+                &args.out,
+                args.init.as_deref(),
+            )?
         }
         PriorChoice::Dagdiff => {
-            let config = DagDiffConfig { kappa, ..read_config(args.config.as_deref())? };
-            fit::<ScoreNet>(&train_set, validation, &config, &run, &run_dir, &args.out, args.init.as_deref())?
+            let config = DagDiffConfig {
+                kappa,
+                ..read_config(args.config.as_deref())?
+            };
+            fit::<ScoreNet>(
+                &train_set,
+                validation,
+                &config,
+                &run,
+                &run_dir,
+                &args.out,
+                args.init.as_deref(),
+            )?
         }
     };
     let means = report.epoch_means();
@@ -150,9 +199,18 @@ pub fn train(args: &TrainArgs) -> Result<(), String> {
         report.median_step_ms,
         means.first().copied().unwrap_or(f64::NAN),
         means.last().copied().unwrap_or(f64::NAN),
-        report.validation.last().map(|v| format!(", held-out {:.4}", v.loss)).unwrap_or_default(),
+        report
+            .validation
+            .last()
+            .map(|v| format!(", held-out {:.4}", v.loss))
+            .unwrap_or_default(),
     );
-    println!("wrote {} (+ .json), loss curve {} and {}/loss.csv", Checkpoint::at(&args.out).weights.display(), plot.display(), run_dir.display());
+    println!(
+        "wrote {} (+ .json), loss curve {} and {}/loss.csv",
+        Checkpoint::at(&args.out).weights.display(),
+        plot.display(),
+        run_dir.display()
+    );
     Ok(())
 }
 
@@ -166,16 +224,27 @@ fn fit<M: LearnedModel>(
     init: Option<&Path>,
 ) -> Result<TrainReport, String> {
     let (model, report) = match init {
-        Some(init) => train_warm_started::<M>(train_set, validation, config, run, run_dir, &Checkpoint::at(init)),
+        Some(init) => train_warm_started::<M>(
+            train_set,
+            validation,
+            config,
+            run,
+            run_dir,
+            &Checkpoint::at(init),
+        ),
         None => train_validated::<M>(train_set, validation, config, run, run_dir),
     }
     .map_err(|e| e.to_string())?;
-    Checkpoint::at(out).save(&model, config).map_err(|e| e.to_string())?;
+    Checkpoint::at(out)
+        .save(&model, config)
+        .map_err(|e| e.to_string())?;
     Ok(report)
 }
 
 fn read_config<C: serde::de::DeserializeOwned + Default>(path: Option<&Path>) -> Result<C, String> {
-    let Some(path) = path else { return Ok(C::default()) };
+    let Some(path) = path else {
+        return Ok(C::default());
+    };
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -189,16 +258,36 @@ fn draw_loss(report: &TrainReport, path: &Path) -> Result<(), String> {
         return Ok(());
     }
     // Non-positive or non-finite losses cannot sit on the log axis; LinePlot leaves them out.
-    let steps = report.history.iter().map(|s| (x(s.epoch, s.step), s.loss as f64));
-    let means = report.epoch_means().into_iter().enumerate().map(|(e, m)| (e as f64 + 0.5, m));
-    let held_out = report.validation.iter().map(|v| (v.epoch as f64 + 1.0, v.loss as f64));
+    let steps = report
+        .history
+        .iter()
+        .map(|s| (x(s.epoch, s.step), s.loss as f64));
+    let means = report
+        .epoch_means()
+        .into_iter()
+        .enumerate()
+        .map(|(e, m)| (e as f64 + 0.5, m));
+    let held_out = report
+        .validation
+        .iter()
+        .map(|v| (v.epoch as f64 + 1.0, v.loss as f64));
     let plot = LinePlot::new(&format!("training loss ({} epochs)", report.epochs_done))
         .x_label("epoch")
         .y_label("loss")
         .log_y(true)
         .add(Series::new("train", steps).colour(RGBColor(170, 170, 170)))
-        .add(Series::new("epoch mean", means).colour(RGBColor(0, 90, 200)).width(2).markers(true))
-        .add(Series::new("held-out", held_out).colour(RGBColor(230, 120, 0)).width(2).markers(true));
+        .add(
+            Series::new("epoch mean", means)
+                .colour(RGBColor(0, 90, 200))
+                .width(2)
+                .markers(true),
+        )
+        .add(
+            Series::new("held-out", held_out)
+                .colour(RGBColor(230, 120, 0))
+                .width(2)
+                .markers(true),
+        );
     match plot.save(path, (800, 500)) {
         Ok(_) | Err(PlotError::Empty { .. }) => Ok(()),
         Err(e) => Err(e.to_string()),
