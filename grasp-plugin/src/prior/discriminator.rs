@@ -113,24 +113,60 @@ impl Discriminator {
         cloud: &[[f32; 3]],
         grasps: &[SE3],
     ) -> Result<Vec<f64>, PriorError> {
+        Ok(ConditionedDiscriminator::new(self, config, cloud)?.confidence(grasps))
+    }
+}
+
+/// A discriminator conditioned on one object: the cloud is encoded and indexed once, so each
+/// later call pays only for the poses (what a steering reward needs at every resampling level).
+#[derive(Debug)]
+pub struct ConditionedDiscriminator {
+    net: Discriminator,
+    object: Tensor<2>,
+    local: Option<LocalGeometry>,
+    frame: ObjectFrame,
+    width: usize,
+    device: Device,
+}
+
+impl ConditionedDiscriminator {
+    /// Encodes `cloud` (world frame) once. Fails, naming the reason, on a cloud that gives no
+    /// object frame (empty or non-finite) or on an invalid local-feature configuration.
+    pub fn new(
+        discriminator: &Discriminator,
+        config: &DiscriminatorConfig,
+        cloud: &[[f32; 3]],
+    ) -> Result<Self, PriorError> {
         let frame = ObjectFrame::of_cloud(cloud, config.kappa)?;
-        if grasps.is_empty() {
-            return Ok(Vec::new());
-        }
         let device = super::inference_device();
-        let net = self.valid().no_grad();
+        let net = discriminator.valid().no_grad();
         let object = net.encoder.forward(cloud_input(&frame, cloud, &device));
         let local = config
             .local
             .as_ref()
             .map(|l| LocalGeometry::new(cloud, l))
             .transpose()?;
-        let width = pose_input_width(config.local.as_ref());
-        let mut feats = Vec::with_capacity(grasps.len() * width);
-        for g in grasps {
-            push_pose_input(&frame, local.as_ref(), g, &mut feats);
+        Ok(Self {
+            net,
+            object,
+            local,
+            frame,
+            width: pose_input_width(config.local.as_ref()),
+            device,
+        })
+    }
+
+    /// Confidence `sigmoid(logit)` in `[0, 1]` of every grasp (world frame) on the object.
+    pub fn confidence(&self, grasps: &[SE3]) -> Vec<f64> {
+        if grasps.is_empty() {
+            return Vec::new();
         }
-        let p = sigmoid(net.forward(object, matrix(feats, grasps.len(), width, &device)));
-        Ok(read_rows::<1>(p).into_iter().map(|r| r[0]).collect())
+        let mut feats = Vec::with_capacity(grasps.len() * self.width);
+        for g in grasps {
+            push_pose_input(&self.frame, self.local.as_ref(), g, &mut feats);
+        }
+        let poses = matrix(feats, grasps.len(), self.width, &self.device);
+        let p = sigmoid(self.net.forward(self.object.clone(), poses));
+        read_rows::<1>(p).into_iter().map(|r| r[0]).collect()
     }
 }

@@ -42,7 +42,7 @@ pub use config::{
     SamplerStateConfig,
 };
 pub use dagdiff::{DagDiffPrior, ScoreNet, ScorePredictor};
-pub use discriminator::Discriminator;
+pub use discriminator::{ConditionedDiscriminator, Discriminator};
 pub use error::PriorError;
 pub use foreign::{ForeignOptions, load_foreign};
 pub use frame::ObjectFrame;

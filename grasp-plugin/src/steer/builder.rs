@@ -15,10 +15,12 @@ use super::output::{Arm, RobotInfo, RunOutput, SCHEMA, SceneInfo, Summary, Timin
 use super::quality::DualQuality;
 use super::sampling::StepHook;
 use super::select::{population_warnings, ranked};
-use super::single::Generated;
+use super::single::{Generated, QualityTerm};
 use super::{dual, single};
 use crate::data::dataset::pose_to_rows;
-use crate::prior::{DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights};
+use crate::prior::{
+    ConditionedDiscriminator, DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights,
+};
 use crate::reward::{
     ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions,
     SingleArmEvaluator, resolve_cloud,
@@ -325,6 +327,17 @@ impl SingleArm {
         let (net, net_config) = c.prior.load::<EpsNet>()?;
         let prior = GraspGenPrior::new(&net, &net_config, &cloud)?;
         config.validate(smc_core::Prior::num_steps(&prior))?;
+        // The discriminator always ranks the grasps at the end; it joins the steering reward
+        // only when asked for, and is then loaded and conditioned once for both.
+        let condition = || -> Result<ConditionedDiscriminator, SteerError> {
+            let (disc, disc_config) = self.discriminator.load::<Discriminator>()?;
+            Ok(ConditionedDiscriminator::new(&disc, &disc_config, &cloud)?)
+        };
+        let scorer = if config.quality_weight > 0.0 {
+            Some(condition()?)
+        } else {
+            None
+        };
         let mut timing = Timing {
             setup_ms: ms(start),
             ..Timing::default()
@@ -335,6 +348,10 @@ impl SingleArm {
             &prior,
             &evaluator,
             &self.extra,
+            scorer.as_ref().map(|d| QualityTerm {
+                weight: config.quality_weight,
+                discriminator: d,
+            }),
             c.method,
             &config,
             c.hook.as_ref(),
@@ -343,17 +360,16 @@ impl SingleArm {
         timing.sampling_ms = (ms(t) - generated.evaluation_ms).max(0.0);
 
         let t = Instant::now();
-        let (disc, disc_config) = self.discriminator.load::<Discriminator>()?;
+        let scorer = match scorer {
+            Some(scorer) => scorer,
+            None => condition()?,
+        };
         let poses: Vec<SE3> = generated
             .candidates
             .iter()
             .map(|g| SE3::from_isometry(&g.poses[0]))
             .collect();
-        let quality = disc
-            .confidence(&disc_config, &cloud, &poses)?
-            .into_iter()
-            .map(Some)
-            .collect();
+        let quality = scorer.confidence(&poses).into_iter().map(Some).collect();
         timing.quality_ms = ms(t);
 
         let robots = c.robot_info(&evaluator.placement().into_iter().collect::<Vec<_>>());
@@ -405,6 +421,13 @@ impl DualArm {
         let (net, net_config) = c.prior.load::<ScoreNet>()?;
         let prior = DagDiffPrior::new(&net, &net_config, &cloud)?;
         config.validate(smc_core::Prior::num_steps(&prior))?;
+        if config.quality_weight != 0.0 {
+            return Err(SteerError::config(
+                "quality_weight",
+                "0 for two arms (the dual-arm reward has no quality term)",
+                config.quality_weight,
+            ));
+        }
         let mut timing = Timing {
             setup_ms: ms(start),
             ..Timing::default()
@@ -617,6 +640,53 @@ mod tests {
             .unwrap();
         assert!(out.grasps.len() <= 12 && out.sampled == 12);
         assert!(out.grasps.iter().all(|g| g.verdicts.feasible));
+    }
+
+    #[test]
+    fn a_quality_weight_is_refused_for_two_arms_and_checked_for_one() {
+        let config = SteerConfig {
+            n: 4,
+            oversample_m: 4,
+            quality_weight: 1.0,
+            ..SteerConfig::dual_arm()
+        };
+        let err = Steer2Grasp::dual(builtin::load("dual_arm_box").unwrap())
+            .config(config)
+            .run(0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("quality_weight"), "{err}");
+        let bad = SteerConfig {
+            quality_weight: f64::NAN,
+            ..SteerConfig::single_arm()
+        };
+        let err = bad.validate(10).unwrap_err().to_string();
+        assert!(err.contains("quality_weight"), "{err}");
+    }
+
+    #[test]
+    fn a_quality_weight_steers_towards_confident_grasps() {
+        // The same seeded run with and without the term: with a large weight the returned grasps
+        // are the discriminator's more confident ones (its ranking score), on a shipped scene.
+        let run = |quality_weight| {
+            let config = SteerConfig {
+                quality_weight,
+                ..SteerConfig::single_arm()
+            };
+            let out = Steer2Grasp::single(builtin::load("single_arm_shelf").unwrap())
+                .method(Method::Fk)
+                .config(config)
+                .run(0)
+                .unwrap();
+            out.grasps.iter().map(|g| g.quality.unwrap()).sum::<f64>() / out.grasps.len() as f64
+        };
+        let (without, with) = (run(0.0), run(4.0));
+        // Measured: 0.949 → 0.989; the prior's own grasps are mostly confident already, so the
+        // test asks for the shortfall from 1 to halve at least.
+        assert!(
+            1.0 - with < 0.5 * (1.0 - without),
+            "mean confidence {without} → {with}"
+        );
     }
 
     #[test]

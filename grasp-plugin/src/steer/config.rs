@@ -55,6 +55,12 @@ pub struct SteerConfig {
     pub cloud_points: usize,
     /// Reward weights and scales (paper Eqs. 14–15).
     pub reward: RewardConfig,
+    /// Weight `w_q` of a grasp-quality term added to the single-arm steering reward,
+    /// `w_q · (2c − 1)` with `c` the discriminator's confidence in the scored pose. Not in the
+    /// paper's reward, whose terms are embodiment only: 0, the default, leaves it out. The dual
+    /// arm has no such term, and there the value must stay 0.
+    #[serde(default)]
+    pub quality_weight: f64,
     /// Seed of the prior's noise, resampling, rejuvenation, IK starts and cloud sampling.
     pub seed: u64,
     /// Local refinement of [`super::Method::FkLr`] (paper Sec. IV-B).
@@ -88,6 +94,7 @@ impl SteerConfig {
             oversample_m: 150,
             cloud_points: 2048,
             reward: RewardConfig::default(),
+            quality_weight: 0.0,
             seed: 0,
             refine: RefineConfig::single_arm(),
             guidance: GuidanceConfig::default(),
@@ -161,6 +168,13 @@ impl SteerConfig {
                 "cloud_points",
                 format!("at least {MIN_CLOUD_POINTS}"),
                 self.cloud_points,
+            ));
+        }
+        if !(self.quality_weight.is_finite() && self.quality_weight >= 0.0) {
+            return Err(SteerError::config(
+                "quality_weight",
+                "finite and non-negative",
+                self.quality_weight,
             ));
         }
         self.refine.validate()?;

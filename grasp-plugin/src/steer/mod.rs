@@ -51,4 +51,4 @@ pub use method::Method;
 pub use output::{Arm, GraspRecord, RunOutput, SCHEMA, Summary, Timing};
 pub use quality::DualQuality;
 pub use sampling::StepHook;
-pub use single::SingleReward;
+pub use single::{QualityTerm, SingleReward};

@@ -17,16 +17,30 @@ use super::output::Diagnostics;
 use super::refine::LocalRefinement;
 use super::sampling::{StepHook, sample};
 use super::select::{Candidate, select};
-use crate::prior::{GraspGenPrior, GraspGenState, NoisePredictor};
+use crate::prior::{ConditionedDiscriminator, GraspGenPrior, GraspGenState, NoisePredictor};
 use crate::reward::SingleArmEvaluator;
 
 /// The steering reward on single-arm prior states: Eq. 14 of the decoded pose (the Tweedie
-/// estimate's, when the engine scores denoised states) plus the user terms.
+/// estimate's, when the engine scores denoised states) plus the user terms and, when asked for,
+/// the grasp-quality term.
 pub struct SingleReward<'a> {
     /// The feasibility evaluator.
     pub evaluator: &'a SingleArmEvaluator,
     /// User terms.
     pub extra: &'a [PoseTerm],
+    /// The grasp-quality term ([`super::SteerConfig::quality_weight`]), if any.
+    pub quality: Option<QualityTerm<'a>>,
+}
+
+/// The grasp-quality term of the single-arm steering reward, `weight · (2c − 1)` with `c` the
+/// discriminator's confidence: in `[−weight, weight]` like the built-in terms, and one batched
+/// network call per scoring.
+#[derive(Clone, Copy)]
+pub struct QualityTerm<'a> {
+    /// Its weight `w_q` (positive).
+    pub weight: f64,
+    /// The discriminator, conditioned on the scene's object cloud.
+    pub discriminator: &'a ConditionedDiscriminator,
 }
 
 impl Potential<GraspGenState> for SingleReward<'_> {
@@ -36,6 +50,12 @@ impl Potential<GraspGenState> for SingleReward<'_> {
         if !self.extra.is_empty() {
             for (o, p) in out.iter_mut().zip(&poses) {
                 *o += extra_total(self.extra, p).0;
+            }
+        }
+        if let Some(q) = &self.quality {
+            let grasps: Vec<_> = states.iter().map(|s| s.pose).collect();
+            for (o, c) in out.iter_mut().zip(q.discriminator.confidence(&grasps)) {
+                *o += q.weight * (2.0 * c - 1.0);
             }
         }
     }
@@ -95,6 +115,7 @@ pub(crate) fn generate<P: NoisePredictor>(
     prior: &GraspGenPrior<P>,
     evaluator: &Arc<SingleArmEvaluator>,
     extra: &[PoseTerm],
+    quality: Option<QualityTerm<'_>>,
     method: Method,
     config: &SteerConfig,
     hook: Option<&StepHook>,
@@ -103,6 +124,7 @@ pub(crate) fn generate<P: NoisePredictor>(
     let reward = SingleReward {
         evaluator: evaluator.as_ref(),
         extra,
+        quality,
     };
     let plain = None::<(&SteerConfig, NoRejuvenation)>;
     let (states, diagnostics) = match method {
@@ -237,6 +259,66 @@ mod tests {
         (analytic_prior(&scene), eval)
     }
 
+    #[test]
+    fn the_quality_term_adds_its_weight_times_2c_minus_1_to_each_reward() {
+        use crate::prior::{Discriminator, DiscriminatorConfig, inference_device};
+        use rand::RngExt;
+        let (prior, eval) = setup();
+        let scene = builtin::load("single_arm_shelf").unwrap();
+        let c = scene.object().pose.translation.vector;
+        let mut rng = StdRng::seed_from_u64(3);
+        let cloud: Vec<[f32; 3]> = (0..256)
+            .map(|_| {
+                let d = |rng: &mut StdRng| rng.random_range(-0.04..0.04);
+                [
+                    (c.x + d(&mut rng)) as f32,
+                    (c.y + d(&mut rng)) as f32,
+                    (c.z + d(&mut rng)) as f32,
+                ]
+            })
+            .collect();
+        let config = DiscriminatorConfig::default();
+        let net = Discriminator::new(&config, 7, &inference_device()).unwrap();
+        let disc = ConditionedDiscriminator::new(&net, &config, &cloud).unwrap();
+        let states: Vec<GraspGenState> = prior
+            .sample(12, &mut rng)
+            .iter()
+            .map(|p| prior.state_of_pose(p))
+            .collect();
+        let plain = SingleReward {
+            evaluator: &eval,
+            extra: &[],
+            quality: None,
+        };
+        let weight = 1.5;
+        let with = SingleReward {
+            quality: Some(QualityTerm {
+                weight,
+                discriminator: &disc,
+            }),
+            ..plain
+        };
+        let (mut a, mut b) = (vec![0.0; 12], vec![0.0; 12]);
+        plain.reward(&states, &mut a);
+        with.reward(&states, &mut b);
+        let grasps: Vec<_> = states.iter().map(|s| s.pose).collect();
+        let conf = disc.confidence(&grasps);
+        for i in 0..12 {
+            assert!((0.0..=1.0).contains(&conf[i]), "{}", conf[i]);
+            let expected = a[i] + weight * (2.0 * conf[i] - 1.0);
+            assert!(
+                (b[i] - expected).abs() < 1e-12,
+                "{i}: {} vs {expected}",
+                b[i]
+            );
+        }
+        // A random network still gives poses different confidences, so the term is not a
+        // constant shift that resampling would ignore.
+        let spread = conf.iter().cloned().fold(f64::MIN, f64::max)
+            - conf.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(spread > 1e-6, "{conf:?}");
+    }
+
     fn mean_reward(g: &Generated) -> f64 {
         g.candidates.iter().map(|c| c.reward.total).sum::<f64>() / g.candidates.len() as f64
     }
@@ -249,8 +331,10 @@ mod tests {
         let (mut plain, mut fk) = (0.0, 0.0);
         for seed in 0..3 {
             cfg.seed = seed;
-            plain += mean_reward(&generate(&prior, &eval, &[], Method::Plain, &cfg, None).unwrap());
-            let g = generate(&prior, &eval, &[], Method::Fk, &cfg, None).unwrap();
+            plain += mean_reward(
+                &generate(&prior, &eval, &[], None, Method::Plain, &cfg, None).unwrap(),
+            );
+            let g = generate(&prior, &eval, &[], None, Method::Fk, &cfg, None).unwrap();
             assert_eq!(g.candidates.len(), 64);
             assert_eq!(
                 g.diagnostics.resample_events, 5,
@@ -270,15 +354,15 @@ mod tests {
         let mut cfg = SteerConfig::single_arm();
         cfg.n = 20;
         cfg.oversample_m = 60;
-        let rej = generate(&prior, &eval, &[], Method::Rejection, &cfg, None).unwrap();
+        let rej = generate(&prior, &eval, &[], None, Method::Rejection, &cfg, None).unwrap();
         assert!(rej.candidates.len() <= 20);
         assert!(rej.candidates.iter().all(|c| c.verdicts.feasible));
-        let over = generate(&prior, &eval, &[], Method::Oversample, &cfg, None).unwrap();
+        let over = generate(&prior, &eval, &[], None, Method::Oversample, &cfg, None).unwrap();
         assert_eq!((over.candidates.len(), over.sampled), (20, 60));
         // The kept 20 are the best 20 of the 60: compare with the plain run of the same 60 draws.
         let mut all_cfg = cfg.clone();
         all_cfg.n = 60;
-        let all = generate(&prior, &eval, &[], Method::Plain, &all_cfg, None).unwrap();
+        let all = generate(&prior, &eval, &[], None, Method::Plain, &all_cfg, None).unwrap();
         let mut rewards: Vec<f64> = all.candidates.iter().map(|c| c.reward.total).collect();
         rewards.sort_by(|a, b| b.total_cmp(a));
         let kept: Vec<f64> = over.candidates.iter().map(|c| c.reward.total).collect();
@@ -291,7 +375,7 @@ mod tests {
         let mut cfg = SteerConfig::single_arm();
         cfg.n = 8;
         let up = PoseTerm::new("high", 1.0, |p: &Isometry3<f64>| p.translation.z);
-        let g = generate(&prior, &eval, &[up], Method::Plain, &cfg, None).unwrap();
+        let g = generate(&prior, &eval, &[up], None, Method::Plain, &cfg, None).unwrap();
         for c in &g.candidates {
             let v = c.reward.extra["high"];
             assert!((v - c.poses[0].translation.z.clamp(-1.0, 1.0)).abs() < 1e-12);
@@ -316,8 +400,8 @@ mod tests {
         let mut attempted = 0;
         for seed in 0..3 {
             cfg.seed = seed;
-            let fk = generate(&prior, &eval, &[], Method::Fk, &cfg, None).unwrap();
-            let lr = generate(&prior, &eval, &[], Method::FkLr, &cfg, None).unwrap();
+            let fk = generate(&prior, &eval, &[], None, Method::Fk, &cfg, None).unwrap();
+            let lr = generate(&prior, &eval, &[], None, Method::FkLr, &cfg, None).unwrap();
             assert_eq!(lr.candidates.len(), 64);
             assert!(fk.diagnostics.refine.is_none());
             let stats = lr.diagnostics.refine.expect("FK-LR records its refinement");
@@ -356,8 +440,8 @@ mod tests {
         let (mut plain_sd, mut guided_sd) = (Vec::new(), Vec::new());
         for seed in 0..3 {
             cfg.seed = seed;
-            let p = generate(&prior, &eval, &[], Method::Plain, &cfg, None).unwrap();
-            let g = generate(&prior, &eval, &[], Method::Guidance, &cfg, None).unwrap();
+            let p = generate(&prior, &eval, &[], None, Method::Plain, &cfg, None).unwrap();
+            let g = generate(&prior, &eval, &[], None, Method::Guidance, &cfg, None).unwrap();
             assert_eq!(g.candidates.len(), 64);
             assert!(g.candidates.iter().all(|c| c.reward.total.is_finite()));
             let sd = |x: &Generated| {

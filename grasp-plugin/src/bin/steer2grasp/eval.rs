@@ -17,6 +17,7 @@ use grasp_plugin::eval::steer_runner::{SteerRunner, SuiteRunner};
 use grasp_plugin::eval::suite::{RunInfo, Shard, merge, run_suite};
 use grasp_plugin::eval::{EvalScene, MethodRunner};
 use grasp_plugin::physics::HoldConfig;
+use grasp_plugin::steer::SteerConfig;
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum SuiteChoice {
@@ -105,6 +106,10 @@ struct RunArgs {
     /// Run the physics hold test on returned grasps (needed for SR_hold; slow).
     #[arg(long)]
     hold: bool,
+    /// A (partial) TOML steer config over the arm's defaults for the steering methods, as for
+    /// `generate --config` (`n` and the seed still come from `--n` and `--seed`).
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -140,11 +145,19 @@ fn run(a: &RunArgs) -> Result<(), String> {
         ArmKind::Dual => 100,
     });
     let hold = a.hold.then(HoldConfig::default);
+    let mut steer = SteerRunner {
+        hold: hold.clone(),
+        ..SteerRunner::default()
+    };
+    if let Some(path) = &a.config {
+        let base = match arm {
+            ArmKind::Single => &mut steer.single,
+            ArmKind::Dual => &mut steer.dual,
+        };
+        *base = SteerConfig::load(path, base).map_err(|e| e.to_string())?;
+    }
     let runner = SuiteRunner {
-        steer: SteerRunner {
-            hold: hold.clone(),
-            ..SteerRunner::default()
-        },
+        steer,
         sampler: SamplerRunner {
             hold,
             ..SamplerRunner::default()
@@ -213,6 +226,7 @@ fn run(a: &RunArgs) -> Result<(), String> {
             )
         }
     };
+    // The title names the steer config file, so a run directory is not resumed under another.
     let info = RunInfo {
         title: format!(
             "{} — {} arm, {robot}, N = {n}",
@@ -222,7 +236,11 @@ fn run(a: &RunArgs) -> Result<(), String> {
                 "Large-scale scenes"
             },
             arm.name()
-        ),
+        ) + &a
+            .config
+            .as_ref()
+            .map(|p| format!(", steer config {}", p.display()))
+            .unwrap_or_default(),
         methods,
         n,
         seed: a.seed,
