@@ -52,6 +52,15 @@ fn frame() -> ObjectFrame {
     }
 }
 
+/// The DDPM prior driven by the exact noise of data `N(0, std² I)`, with no fit steps.
+fn gaussian_prior(std: f64, schedule: &DdpmSchedule) -> GraspGenPrior<Gaussian> {
+    let data = Gaussian {
+        std,
+        schedule: schedule.clone(),
+    };
+    GraspGenPrior::with_predictor(data, schedule.clone(), frame())
+}
+
 #[test]
 fn ddpm_tweedie_recovers_a_point_mass_at_every_level() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
@@ -115,14 +124,7 @@ fn ddpm_sampler_lands_on_the_point_mass() {
 fn ddpm_sampler_matches_the_exact_variance_recursion_on_gaussian_data() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let std = 0.3;
-    let prior = GraspGenPrior::with_predictor(
-        Gaussian {
-            std,
-            schedule: schedule.clone(),
-        },
-        schedule.clone(),
-        frame(),
-    );
+    let prior = gaussian_prior(std, &schedule);
     let mut rng = StdRng::seed_from_u64(5);
     let n = 8000;
     let mut states = prior.init(n, &mut rng);
@@ -268,24 +270,9 @@ fn annealed_langevin_with_the_exact_score_concentrates_on_the_target() {
 fn fit_steps_shift_samples_to_the_mode_as_in_closed_form() {
     let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
     let std = 0.3;
-    let plain = GraspGenPrior::with_predictor(
-        Gaussian {
-            std,
-            schedule: schedule.clone(),
-        },
-        schedule.clone(),
-        frame(),
-    );
+    let plain = gaussian_prior(std, &schedule);
     assert_eq!(plain.fit_steps(), 0);
-    let fitted = GraspGenPrior::with_predictor(
-        Gaussian {
-            std,
-            schedule: schedule.clone(),
-        },
-        schedule.clone(),
-        frame(),
-    )
-    .with_fit_steps(3);
+    let fitted = gaussian_prior(std, &schedule).with_fit_steps(3);
     let run = |prior: &GraspGenPrior<Gaussian>| {
         let mut rng = StdRng::seed_from_u64(9);
         let mut states = prior.init(16, &mut rng);
