@@ -128,10 +128,45 @@ pub struct GraspGenConfig {
     /// sampler; each step costs one network call.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub fit_steps: usize,
+    /// Training only: the relative frequency of each level `1..=T` in the loss, one
+    /// non-negative weight per level (`level_weights[t − 1]` for level `t`). `None` (the
+    /// default, and what older weight files describe) draws `t ~ U{1..T}` as GraspGen does.
+    /// With a fine head, weighting its levels up gives it more of each batch: with plain DDPM
+    /// the sample is the fine head's level-1 posterior mean. It does not change the
+    /// architecture, so a run may be resumed with it changed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level_weights: Option<Vec<f64>>,
 }
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
+}
+
+/// Checks [`GraspGenConfig::level_weights`]: one finite, non-negative weight per level, not
+/// all zero.
+fn validate_level_weights(weights: &[f64], num_steps: usize) -> Result<(), PriorError> {
+    if weights.len() != num_steps {
+        return Err(PriorError::InvalidConfig(format!(
+            "level_weights has {} entries but the schedule has {num_steps} levels (one weight per level)",
+            weights.len()
+        )));
+    }
+    if let Some((i, w)) = weights
+        .iter()
+        .enumerate()
+        .find(|(_, w)| !(w.is_finite() && **w >= 0.0))
+    {
+        return Err(PriorError::InvalidConfig(format!(
+            "level_weights[{i}] (level {}) is {w} but must be finite and ≥ 0",
+            i + 1
+        )));
+    }
+    if weights.iter().sum::<f64>() <= 0.0 {
+        return Err(PriorError::InvalidConfig(
+            "level_weights are all 0: no level would be trained".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// The fine head of [`GraspGenConfig::fine_head`].
@@ -207,6 +242,7 @@ impl Default for GraspGenConfig {
             sampler_states: None,
             fine_head: None,
             fit_steps: 0,
+            level_weights: None,
         }
     }
 }
@@ -263,6 +299,9 @@ impl GraspGenConfig {
                 self.fit_steps
             )));
         }
+        if let Some(weights) = &self.level_weights {
+            validate_level_weights(weights, s.num_steps)?;
+        }
         positive_scale(self.kappa)
     }
 
@@ -272,6 +311,7 @@ impl GraspGenConfig {
         Self {
             sampler_states: None,
             fit_steps: 0,
+            level_weights: None,
             ..self.clone()
         }
     }
@@ -492,6 +532,34 @@ mod tests {
         // Weight files without the setting do not mention it, so they stay as they were.
         let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
         assert!(json.get("sampler_states").is_none());
+    }
+
+    #[test]
+    fn level_weights_are_checked_and_left_out_of_the_architecture() {
+        let with = |weights: Vec<f64>| GraspGenConfig {
+            level_weights: Some(weights),
+            ..GraspGenConfig::default()
+        };
+        let num_steps = GraspGenConfig::default().schedule.num_steps;
+        let mut weights = vec![1.0; num_steps];
+        weights[0] = 4.0;
+        assert!(with(weights.clone()).validate().is_ok());
+        assert_eq!(with(weights).architecture(), GraspGenConfig::default());
+        let mut nan = vec![1.0; num_steps];
+        nan[2] = f64::NAN;
+        let mut negative = vec![1.0; num_steps];
+        negative[1] = -1.0;
+        for (weights, named) in [
+            (vec![1.0; num_steps - 1], "entries"),
+            (nan, "level_weights[2] (level 3)"),
+            (negative, "level_weights[1] (level 2)"),
+            (vec![0.0; num_steps], "all 0"),
+        ] {
+            let err = with(weights).validate().unwrap_err().to_string();
+            assert!(err.contains(named), "{named}: {err}");
+        }
+        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        assert!(json.get("level_weights").is_none());
     }
 
     #[test]

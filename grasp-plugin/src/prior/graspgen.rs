@@ -231,7 +231,8 @@ impl EpsNet {
         )
     }
 
-    /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` and noise
+    /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` (or drawn by
+    /// [`GraspGenConfig::level_weights`]) and noise
     /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
     /// With [`GraspGenConfig::sampler_states`], that fraction of the examples drawn at its
     /// levels is a sampler state with its exact-denoiser target instead
@@ -256,7 +257,7 @@ impl EpsNet {
             let object = i / batch.grasps_per_object;
             let frame = &batch.frames[object];
             let x0 = frame.encode(pose);
-            let t = rng.random_range(1..=schedule.num_steps());
+            let t = draw_level(config.level_weights.as_deref(), schedule.num_steps(), rng);
             let head = config.head_at(t) as usize;
             let out = &mut rows[head];
             let exact = denoisers.get(object).and_then(Option::as_ref);
@@ -313,6 +314,27 @@ impl EpsNet {
         }
         sum / (n * 6) as f32
     }
+}
+
+/// A training level in `1..=num_steps`: uniform without weights, else level `t` with
+/// probability `weights[t − 1] / Σ weights` (checked by [`GraspGenConfig::validate`]). The
+/// uniform draw is kept as it was, so runs without weights see the same random stream.
+fn draw_level(weights: Option<&[f64]>, num_steps: usize, rng: &mut StdRng) -> usize {
+    let Some(weights) = weights else {
+        return rng.random_range(1..=num_steps);
+    };
+    let mut u = rng.random::<f64>() * weights.iter().sum::<f64>();
+    for (i, &w) in weights.iter().enumerate() {
+        if u < w {
+            return i + 1;
+        }
+        u -= w;
+    }
+    // Rounding can leave `u` just past the last positive weight: that level, then.
+    weights
+        .iter()
+        .rposition(|&w| w > 0.0)
+        .map_or(num_steps, |i| i + 1)
 }
 
 /// The training examples of one head in [`EpsNet::loss`].
@@ -909,5 +931,33 @@ mod tests {
             (one - other).abs() > 1e-4,
             "an independent fine head gave the same loss {other}"
         );
+    }
+
+    #[test]
+    fn weighted_levels_are_drawn_in_proportion_and_unweighted_ones_as_before() {
+        // Without weights the draw is the uniform one, value for value.
+        let (mut a, mut b) = (StdRng::seed_from_u64(3), StdRng::seed_from_u64(3));
+        for _ in 0..200 {
+            assert_eq!(draw_level(None, 10, &mut a), b.random_range(1..=10));
+        }
+        // Weights 4, 0, 1, 3: level 2 never, the others with probability p = w / 8. Each count
+        // is Binomial(n, p); 5 standard deviations bound a miss by about 6e-7 per level.
+        let weights = [4.0, 0.0, 1.0, 3.0];
+        let n = 40_000;
+        let mut counts = [0usize; 4];
+        for _ in 0..n {
+            counts[draw_level(Some(&weights), 4, &mut a) - 1] += 1;
+        }
+        assert_eq!(counts[1], 0, "a level of weight 0 was drawn");
+        for (level, (&w, &count)) in weights.iter().zip(&counts).enumerate() {
+            let p = w / 8.0;
+            let sd = (n as f64 * p * (1.0 - p)).sqrt();
+            assert!(
+                (count as f64 - n as f64 * p).abs() <= 5.0 * sd,
+                "level {}: {count} of {n}, expected {}",
+                level + 1,
+                n as f64 * p
+            );
+        }
     }
 }
