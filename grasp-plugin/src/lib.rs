@@ -12,3 +12,4 @@ pub mod reward;
 pub mod robot;
 pub mod scene;
 pub mod steer;
+mod weighted;

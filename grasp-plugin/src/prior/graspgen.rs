@@ -37,6 +37,7 @@ use super::oracle::EmpiricalNoise;
 use super::pointnet::PointNet;
 use super::sampler_states::sampler_state;
 use super::schedule::DdpmSchedule;
+use crate::weighted::draw_index;
 
 /// Half-width of the chart box that samples and `x̂0` predictions are clipped to.
 pub const CLIP: f64 = 1.0;
@@ -320,21 +321,10 @@ impl EpsNet {
 /// probability `weights[t − 1] / Σ weights` (checked by [`GraspGenConfig::validate`]). The
 /// uniform draw is kept as it was, so runs without weights see the same random stream.
 fn draw_level(weights: Option<&[f64]>, num_steps: usize, rng: &mut StdRng) -> usize {
-    let Some(weights) = weights else {
-        return rng.random_range(1..=num_steps);
-    };
-    let mut u = rng.random::<f64>() * weights.iter().sum::<f64>();
-    for (i, &w) in weights.iter().enumerate() {
-        if u < w {
-            return i + 1;
-        }
-        u -= w;
+    match weights {
+        None => rng.random_range(1..=num_steps),
+        Some(weights) => draw_index(weights, weights.iter().sum(), rng) + 1,
     }
-    // Rounding can leave `u` just past the last positive weight: that level, then.
-    weights
-        .iter()
-        .rposition(|&w| w > 0.0)
-        .map_or(num_steps, |i| i + 1)
 }
 
 /// The training examples of one head in [`EpsNet::loss`].

@@ -14,6 +14,7 @@ use rand::{RngExt, SeedableRng};
 use super::error::RewardError;
 use crate::object::sampling::SampleOptions;
 use crate::scene::{ObjectGeometry, PointCloud, Scene, SceneObject};
+use crate::weighted::draw_index;
 
 /// Default number of surface samples when a cloud has to be synthesised: the paper's clouds are
 /// of this order, and the k-d tree query cost grows only logarithmically with it.
@@ -130,25 +131,13 @@ fn unit_vector(rng: &mut StdRng) -> Vector3<f64> {
     }
 }
 
-/// Picks an index with probability proportional to `weights` (positive total assumed).
-fn pick(weights: &[f64], total: f64, rng: &mut StdRng) -> usize {
-    let mut u = rng.random_range(0.0..total);
-    for (i, w) in weights.iter().enumerate() {
-        if u < *w {
-            return i;
-        }
-        u -= w;
-    }
-    weights.len() - 1
-}
-
 fn sample_box(h: &Vector3<f64>, n: usize, rng: &mut StdRng) -> Vec<Point3<f64>> {
     // Face pairs normal to X, Y, Z with areas 4 h_y h_z etc.
     let areas = [h.y * h.z, h.x * h.z, h.x * h.y];
     let total: f64 = areas.iter().sum();
     (0..n)
         .map(|_| {
-            let axis = pick(&areas, total, rng);
+            let axis = draw_index(&areas, total, rng);
             let mut p = Vector3::new(
                 rng.random_range(-h.x..=h.x),
                 rng.random_range(-h.y..=h.y),
@@ -172,7 +161,7 @@ fn sample_cylinder(r: f64, height: f64, n: usize, rng: &mut StdRng) -> Vec<Point
     (0..n)
         .map(|_| {
             let a = rng.random_range(0.0..TAU);
-            if pick(&areas, total, rng) == 0 {
+            if draw_index(&areas, total, rng) == 0 {
                 Point3::new(r * a.cos(), r * a.sin(), rng.random_range(-half..=half))
             } else {
                 // sqrt keeps the cap samples uniform in area.
