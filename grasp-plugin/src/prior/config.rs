@@ -81,6 +81,10 @@ impl Default for DdpmScheduleConfig {
 /// to a mode within a few).
 pub const MAX_FIT_STEPS: usize = 100;
 
+/// Upper bound on [`GraspGenConfig::sample_frequencies`]: at `2^16 π` the period is below the
+/// `f32` resolution of a chart coordinate near 1, so more octaves would feed rounding noise.
+pub const MAX_SAMPLE_FREQUENCIES: usize = 16;
+
 /// GraspGen-style ε-network and sampler.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -93,6 +97,14 @@ pub struct GraspGenConfig {
     pub time_dim: usize,
     /// Width of the learned embedding of the noisy sample.
     pub sample_dim: usize,
+    /// Octaves of Fourier features of the noisy chart fed beside it: `sin(2^k π x_d)` and
+    /// `cos(2^k π x_d)` for `k < sample_frequencies` and each of the six coordinates
+    /// ([`super::graspgen::push_sample_input`]). An MLP fed six raw coordinates is slow to fit
+    /// functions that change over millimetres and degrees (its spectral bias), which is what ε is
+    /// at the lowest levels; the features give it those scales as inputs. `0` (the default, and
+    /// what older weight files describe) feeds the chart alone.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub sample_frequencies: usize,
     /// Hidden widths of the head MLP that predicts ε (its output width is 6).
     pub head: Vec<usize>,
     /// Noise schedule.
@@ -235,6 +247,7 @@ impl Default for GraspGenConfig {
             time_features: 64,
             time_dim: 128,
             sample_dim: 128,
+            sample_frequencies: 0,
             head: vec![512, 512],
             schedule: DdpmScheduleConfig::default(),
             kappa: 5.0,
@@ -292,6 +305,12 @@ impl GraspGenConfig {
             if let Some(local) = &fine.local {
                 local.validate()?;
             }
+        }
+        if self.sample_frequencies > MAX_SAMPLE_FREQUENCIES {
+            return Err(PriorError::InvalidConfig(format!(
+                "sample_frequencies is {} but at most {MAX_SAMPLE_FREQUENCIES} octaves are allowed (finer ones fall below f32 resolution)",
+                self.sample_frequencies
+            )));
         }
         if self.fit_steps > MAX_FIT_STEPS {
             return Err(PriorError::InvalidConfig(format!(

@@ -111,9 +111,9 @@ impl EpsNet {
 
     /// This network with the fine head `config` describes, started as a copy of the main one
     /// (unchanged if it has a fine head): the warm start of a level expert. Its sample
-    /// embedding copies the main one's chart rows and gives its local features zero weight,
-    /// so while the main input is the chart alone (the shipped case) the copy's outputs equal
-    /// the network's own until training separates the two.
+    /// embedding copies the main one's rows for the chart and its Fourier features and gives its
+    /// local features zero weight, so while the main input has no local features (the shipped
+    /// case) the copy's outputs equal the network's own until training separates the two.
     pub fn with_fine_head(self, config: &GraspGenConfig) -> Self {
         if self.fine.is_some() || config.fine_head.is_none() {
             return self;
@@ -121,9 +121,10 @@ impl EpsNet {
         let main = &self.sample_embed;
         let weight = main.weight.val();
         let [_, sd] = weight.dims();
-        let extra = sample_width(config, Head::Fine) - 6;
+        let shared = chart_width(config);
+        let extra = sample_width(config, Head::Fine) - shared;
         let device = weight.device();
-        let mut rows = weight.slice([0..6, 0..sd]);
+        let mut rows = weight.slice([0..shared, 0..sd]);
         if extra > 0 {
             rows = Tensor::cat(vec![rows, Tensor::zeros([extra, sd], &device)], 0);
         }
@@ -279,7 +280,13 @@ impl EpsNet {
                     })
                 }
             };
-            push_sample_input(frame, locals[head][object].as_ref(), &noisy, &mut out.xt);
+            push_sample_input(
+                frame,
+                config.sample_frequencies,
+                locals[head][object].as_ref(),
+                &noisy,
+                &mut out.xt,
+            );
             out.levels.push(t as f64);
             out.objects.push(object);
         }
@@ -362,23 +369,42 @@ fn head_widths(config: &GraspGenConfig) -> Vec<usize> {
     widths
 }
 
-/// Width of the sample input of `head`: the chart (6), then the local surface features of the
-/// pose it decodes to when the configuration gives that head some.
-pub fn sample_width(config: &GraspGenConfig, head: Head) -> usize {
-    6 + config.local_of(head).map_or(0, LocalFeatureConfig::width)
+/// Width of the part of the sample input every head shares: the chart (6) and its Fourier
+/// features (12 per octave, [`GraspGenConfig::sample_frequencies`]).
+fn chart_width(config: &GraspGenConfig) -> usize {
+    6 + 12 * config.sample_frequencies
 }
 
-/// Appends the network input of one noisy chart vector `x`: `x` itself, then (with `local`) the
-/// local surface features of the pose `x` decodes to.
+/// Width of the sample input of `head`: the chart and its Fourier features, then the local
+/// surface features of the pose it decodes to when the configuration gives that head some.
+pub fn sample_width(config: &GraspGenConfig, head: Head) -> usize {
+    chart_width(config) + config.local_of(head).map_or(0, LocalFeatureConfig::width)
+}
+
+/// Appends the network input of one noisy chart vector `x`: `x` itself, then its Fourier
+/// features over `frequencies` octaves (octave by octave, each `sin` of the six coordinates
+/// then their `cos`), then (with `local`) the local surface features of the pose `x` decodes to.
 pub fn push_sample_input(
     frame: &ObjectFrame,
+    frequencies: usize,
     local: Option<&LocalGeometry>,
     x: &Vector6<f64>,
     out: &mut Vec<f32>,
 ) {
     out.extend(x.iter().map(|&v| v as f32));
+    push_fourier_features(x, frequencies, out);
     if let Some(local) = local {
         local.push_features(&frame.decode(x), out);
+    }
+}
+
+/// `sin(2^k π x_d)`, then `cos(2^k π x_d)`, for `k = 0..octaves`. Computed in `f64`: the finest
+/// octave multiplies `x` by up to `2^15 π`.
+fn push_fourier_features(x: &Vector6<f64>, octaves: usize, out: &mut Vec<f32>) {
+    for k in 0..octaves {
+        let w = std::f64::consts::PI * f64::from(1u32 << k);
+        out.extend(x.iter().map(|&v| (w * v).sin() as f32));
+        out.extend(x.iter().map(|&v| (w * v).cos() as f32));
     }
 }
 
@@ -413,6 +439,8 @@ pub struct ConditionedEpsNet {
     fine: Option<(ConditionedHead, FineHeadConfig)>,
     frame: ObjectFrame,
     time_features: usize,
+    /// [`GraspGenConfig::sample_frequencies`]: octaves of Fourier features of the chart.
+    sample_frequencies: usize,
     device: Device,
 }
 
@@ -456,6 +484,7 @@ impl ConditionedEpsNet {
             fine,
             frame,
             time_features: config.time_features,
+            sample_frequencies: config.sample_frequencies,
             device: device.clone(),
         })
     }
@@ -472,7 +501,13 @@ impl ConditionedEpsNet {
     fn input(&self, head: &ConditionedHead, xs: &[Vector6<f64>]) -> Tensor<2> {
         let mut flat = Vec::with_capacity(xs.len() * head.width);
         for x in xs {
-            push_sample_input(&self.frame, head.local.as_ref(), x, &mut flat);
+            push_sample_input(
+                &self.frame,
+                self.sample_frequencies,
+                head.local.as_ref(),
+                x,
+                &mut flat,
+            );
         }
         matrix(flat, xs.len(), head.width, &self.device)
     }
@@ -750,6 +785,7 @@ impl Manifold for GraspChartSpace {
 mod tests {
     use super::*;
     use crate::prior::batch::{BatchContent, BatchShape};
+    use crate::prior::config::MAX_SAMPLE_FREQUENCIES;
     use crate::prior::inference_device;
     use crate::prior::local::LocalFeatureConfig;
     use crate::prior::synthetic::box_dataset;
@@ -817,6 +853,61 @@ mod tests {
         split_first_layer_matches_forward(&config);
     }
 
+    #[test]
+    fn conditioned_predictor_matches_with_fourier_features_and_a_fine_head() {
+        let fine_head = Some(FineHeadConfig {
+            levels: 2,
+            local: Some(LocalFeatureConfig::franka_hand(0.03)),
+        });
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            sample_frequencies: 3,
+            fine_head,
+            ..GraspGenConfig::default()
+        };
+        split_first_layer_matches_forward(&config);
+    }
+
+    /// The Fourier features of a chart, at coordinates where every octave has a known value:
+    /// `x = 1/4` gives `sin(2^k π/4)` = √½, 1, 0, 0 and `cos` = √½, 0, −1, 1 for `k = 0..4`.
+    #[test]
+    fn fourier_features_have_their_closed_form_values_and_width() {
+        let config = GraspGenConfig {
+            sample_frequencies: 4,
+            ..GraspGenConfig::default()
+        };
+        let frame = ObjectFrame::of_cloud(&box_dataset(1, 64, 2, 0).objects[0].cloud, 5.0).unwrap();
+        let x = Vector6::from_fn(|d, _| if d == 2 { 0.25 } else { 0.0 });
+        let mut out = Vec::new();
+        push_sample_input(&frame, config.sample_frequencies, None, &x, &mut out);
+        assert_eq!(out.len(), sample_width(&config, Head::Main));
+        assert_eq!(out.len(), 6 + 12 * 4);
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        let (sin, cos) = ([h, 1.0, 0.0, 0.0], [h, 0.0, -1.0, 1.0]);
+        for k in 0..4 {
+            let at = 6 + 12 * k;
+            for d in 0..6 {
+                let (s, c) = if d == 2 { (sin[k], cos[k]) } else { (0.0, 1.0) };
+                assert!(
+                    (out[at + d] - s).abs() < 1e-6,
+                    "sin, octave {k}, dim {d}: {}",
+                    out[at + d]
+                );
+                assert!(
+                    (out[at + 6 + d] - c).abs() < 1e-6,
+                    "cos, octave {k}, dim {d}: {}",
+                    out[at + 6 + d]
+                );
+            }
+        }
+        let too_many = GraspGenConfig {
+            sample_frequencies: MAX_SAMPLE_FREQUENCIES + 1,
+            ..GraspGenConfig::default()
+        };
+        let err = too_many.validate().unwrap_err().to_string();
+        assert!(err.contains("sample_frequencies is 17"), "{err}");
+    }
+
     /// The two heads of a network with a fine head are drawn independently, and each level
     /// reaches the head it belongs to: at the levels of the fine head the conditioned predictor
     /// differs from the main head's output, above them it equals it.
@@ -861,9 +952,19 @@ mod tests {
     /// per-head rows add up to the one-head loss.
     #[test]
     fn a_copied_fine_head_leaves_the_loss_unchanged() {
+        copied_fine_head_leaves_the_loss_unchanged(0);
+    }
+
+    #[test]
+    fn a_copied_fine_head_leaves_the_loss_unchanged_with_fourier_features() {
+        copied_fine_head_leaves_the_loss_unchanged(3);
+    }
+
+    fn copied_fine_head_leaves_the_loss_unchanged(sample_frequencies: usize) {
         let device = inference_device();
         let config = GraspGenConfig {
             head: vec![32, 32],
+            sample_frequencies,
             ..GraspGenConfig::default()
         };
         let net = EpsNet::new(&config, 3, &device).unwrap();
