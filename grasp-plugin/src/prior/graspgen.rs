@@ -839,33 +839,27 @@ mod tests {
         split_first_layer_matches_forward(&config);
     }
 
+    /// A small network with a fine head for levels 1–2 that reads local features.
+    fn with_a_fine_head(sample_frequencies: usize) -> GraspGenConfig {
+        GraspGenConfig {
+            head: vec![32, 32],
+            sample_frequencies,
+            fine_head: Some(FineHeadConfig {
+                levels: 2,
+                local: Some(LocalFeatureConfig::franka_hand(0.03)),
+            }),
+            ..GraspGenConfig::default()
+        }
+    }
+
     #[test]
     fn conditioned_predictor_matches_with_a_fine_head() {
-        let fine_head = Some(FineHeadConfig {
-            levels: 2,
-            local: Some(LocalFeatureConfig::franka_hand(0.03)),
-        });
-        let config = GraspGenConfig {
-            head: vec![32, 32],
-            fine_head,
-            ..GraspGenConfig::default()
-        };
-        split_first_layer_matches_forward(&config);
+        split_first_layer_matches_forward(&with_a_fine_head(0));
     }
 
     #[test]
     fn conditioned_predictor_matches_with_fourier_features_and_a_fine_head() {
-        let fine_head = Some(FineHeadConfig {
-            levels: 2,
-            local: Some(LocalFeatureConfig::franka_hand(0.03)),
-        });
-        let config = GraspGenConfig {
-            head: vec![32, 32],
-            sample_frequencies: 3,
-            fine_head,
-            ..GraspGenConfig::default()
-        };
-        split_first_layer_matches_forward(&config);
+        split_first_layer_matches_forward(&with_a_fine_head(3));
     }
 
     /// The Fourier features of a chart, at coordinates where every octave has a known value:
