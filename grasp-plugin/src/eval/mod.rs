@@ -16,6 +16,7 @@
 //! - [`suite`]: the harness (rayon over scenes, progress bar, shards).
 //! - [`diversity`]: pose distances and mode counts for the τ ablation.
 //! - [`prior_quality`]: how good the learned priors are on held-out objects (plain sampling).
+//! - [`sampler_ceiling`]: what the DDPM sampler itself loses on a smooth grasp density.
 //! - [`ablation`]: τ, reward-term, particle-count and schedule sweeps.
 //!
 //! See `docs/eval.md`.
@@ -37,6 +38,7 @@ pub mod ranking;
 pub mod records;
 pub mod runner;
 pub mod sampler;
+pub mod sampler_ceiling;
 pub mod steer_runner;
 pub mod suite;
 pub mod table;

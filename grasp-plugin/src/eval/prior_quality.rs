@@ -292,7 +292,8 @@ pub fn dual_arm_quality(
     })
 }
 
-fn hold_body(o: &LoadedObject) -> Option<HoldObject> {
+/// The object as a physics body for the hold test; `None` when its mesh cannot be built.
+pub(crate) fn hold_body(o: &LoadedObject) -> Option<HoldObject> {
     HoldObject::from_mesh(
         o.object.mesh(),
         MeshMode::Auto,

@@ -148,6 +148,14 @@ pub struct GraspGenConfig {
     /// architecture, so a run may be resumed with it changed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub level_weights: Option<Vec<f64>>,
+    /// Training only: Min-SNR-γ loss weighting (Hang et al., 2023). Each dimension's ε error at
+    /// level `t` is weighted by `min(SNR, γ) / SNR`, `SNR = ᾱ_t / (1 − ᾱ_t)` of that dimension,
+    /// so levels and dimensions whose noise is tiny against the signal (translations at level 1
+    /// carry 2 mm) stop filling the gradient with unpredictable noise. `None` (the default, and
+    /// what older weight files describe) is GraspGen's unweighted ε loss. It does not change the
+    /// architecture.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_snr_gamma: Option<f64>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -256,6 +264,7 @@ impl Default for GraspGenConfig {
             fine_head: None,
             fit_steps: 0,
             level_weights: None,
+            min_snr_gamma: None,
         }
     }
 }
@@ -321,6 +330,13 @@ impl GraspGenConfig {
         if let Some(weights) = &self.level_weights {
             validate_level_weights(weights, s.num_steps)?;
         }
+        if let Some(gamma) = self.min_snr_gamma
+            && !(gamma.is_finite() && gamma > 0.0)
+        {
+            return Err(PriorError::InvalidConfig(format!(
+                "min_snr_gamma is {gamma} but must be a finite number > 0"
+            )));
+        }
         positive_scale(self.kappa)
     }
 
@@ -331,6 +347,7 @@ impl GraspGenConfig {
             sampler_states: None,
             fit_steps: 0,
             level_weights: None,
+            min_snr_gamma: None,
             ..self.clone()
         }
     }
@@ -579,6 +596,22 @@ mod tests {
         }
         let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
         assert!(json.get("level_weights").is_none());
+    }
+
+    #[test]
+    fn min_snr_gamma_is_checked_and_left_out_of_the_architecture() {
+        let with = |gamma| GraspGenConfig {
+            min_snr_gamma: Some(gamma),
+            ..GraspGenConfig::default()
+        };
+        assert!(with(5.0).validate().is_ok());
+        assert_eq!(with(5.0).architecture(), GraspGenConfig::default());
+        for gamma in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let err = with(gamma).validate().unwrap_err().to_string();
+            assert!(err.contains("min_snr_gamma"), "{gamma}: {err}");
+        }
+        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        assert!(json.get("min_snr_gamma").is_none());
     }
 
     #[test]

@@ -235,7 +235,8 @@ impl EpsNet {
 
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` (or drawn by
     /// [`GraspGenConfig::level_weights`]) and noise
-    /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`.
+    /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`
+    /// (each dimension's term weighted by [`GraspGenConfig::min_snr_gamma`] when set).
     /// With [`GraspGenConfig::sampler_states`], that fraction of the examples drawn at its
     /// levels is a sampler state with its exact-denoiser target instead
     /// ([`super::sampler_states`]). With a fine head each example goes through the head of its
@@ -287,6 +288,8 @@ impl EpsNet {
                 &noisy,
                 &mut out.xt,
             );
+            out.weights
+                .extend(loss_weights(schedule, t, config.min_snr_gamma));
             out.levels.push(t as f64);
             out.objects.push(object);
         }
@@ -302,7 +305,7 @@ impl EpsNet {
                 matrix(main.xt, n, sample_width(config, Head::Main), device),
             );
             let diff = pred - matrix(main.eps, n, 6, device);
-            return (diff.clone() * diff).mean();
+            return (diff.clone() * diff * matrix(main.weights, n, 6, device)).mean();
         }
         let mut sum = Tensor::<1>::zeros([1], device);
         for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
@@ -318,7 +321,7 @@ impl EpsNet {
             let time = sinusoidal_rows(&rows.levels, config.time_features, device);
             let x = matrix(rows.xt, m, sample_width(config, head), device);
             let diff = self.forward_head(head, object, time, x) - matrix(rows.eps, m, 6, device);
-            sum = sum + (diff.clone() * diff).sum();
+            sum = sum + (diff.clone() * diff * matrix(rows.weights, m, 6, device)).sum();
         }
         sum / (n * 6) as f32
     }
@@ -334,11 +337,28 @@ fn draw_level(weights: Option<&[f64]>, num_steps: usize, rng: &mut StdRng) -> us
     }
 }
 
+/// Per-dimension weights of level `t`'s ε error: 1 without `gamma`, else the Min-SNR-γ
+/// weight `min(SNR, γ) / SNR` with `SNR = ᾱ_t / (1 − ᾱ_t)` (Hang et al., 2023). For ε
+/// prediction that weighs the error of `x̂0` by `min(SNR, γ)`: near the data, where `ᾱ → 1`,
+/// every dimension's `x̂0` error counts alike instead of in proportion to an SNR that reaches
+/// 10⁴ on translations at level 1, whose 2 mm of noise no network can predict.
+fn loss_weights(schedule: &DdpmSchedule, t: usize, gamma: Option<f64>) -> [f32; 6] {
+    let Some(gamma) = gamma else {
+        return [1.0; 6];
+    };
+    schedule.alpha_bar(t).map(|ab| {
+        let snr = ab / (1.0 - ab).max(1e-12);
+        (snr.min(gamma) / snr.max(1e-12)) as f32
+    })
+}
+
 /// The training examples of one head in [`EpsNet::loss`].
 #[derive(Default)]
 struct HeadRows {
     xt: Vec<f32>,
     eps: Vec<f32>,
+    /// Loss weight of each `eps` entry.
+    weights: Vec<f32>,
     levels: Vec<f64>,
     objects: Vec<usize>,
 }
@@ -1015,6 +1035,68 @@ mod tests {
         assert!(
             (one - other).abs() > 1e-4,
             "an independent fine head gave the same loss {other}"
+        );
+    }
+
+    /// Min-SNR-γ weights: 1 where the SNR is below γ, `γ / SNR` above it (per dimension); a γ
+    /// above every SNR gives the unweighted loss, value for value, and a small γ a smaller one.
+    #[test]
+    fn min_snr_weights_have_their_closed_form_and_reach_the_loss() {
+        let schedule = DdpmSchedule::new(&GraspGenConfig::default().schedule);
+        assert_eq!(loss_weights(&schedule, 1, None), [1.0; 6]);
+        for t in 1..=schedule.num_steps() {
+            let w = loss_weights(&schedule, t, Some(5.0));
+            for (d, ab) in schedule.alpha_bar(t).iter().enumerate() {
+                let snr = ab / (1.0 - ab);
+                let expected = if snr > 5.0 { 5.0 / snr } else { 1.0 };
+                assert!(
+                    (w[d] as f64 - expected).abs() < 1e-6,
+                    "t {t}, dim {d}: {w:?}"
+                );
+            }
+        }
+        // Level 1's translations (SNR ≈ 10⁴) are all but left out.
+        assert!(loss_weights(&schedule, 1, Some(5.0))[0] < 1e-3);
+        let device = inference_device();
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            ..GraspGenConfig::default()
+        };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let data = box_dataset(3, 128, 20, 1);
+        let shape = BatchShape {
+            objects: 3,
+            points: 64,
+            grasps_per_object: 16,
+            yaw_augmentation: false,
+        };
+        let batch = GraspBatch::sample(
+            &data,
+            BatchContent::Positives,
+            shape,
+            config.kappa,
+            &mut StdRng::seed_from_u64(2),
+        )
+        .unwrap();
+        let loss = |gamma| {
+            let config = GraspGenConfig {
+                min_snr_gamma: gamma,
+                ..config.clone()
+            };
+            net.loss(
+                &batch,
+                &config,
+                &schedule,
+                &mut StdRng::seed_from_u64(9),
+                &device,
+            )
+            .into_scalar::<f32>()
+        };
+        let (plain, huge, small) = (loss(None), loss(Some(1e15)), loss(Some(1.0)));
+        assert!((plain - huge).abs() < 1e-6 * plain, "{plain} vs {huge}");
+        assert!(
+            small < 0.9 * plain,
+            "γ = 1 gave {small}, unweighted {plain}"
         );
     }
 

@@ -9,7 +9,12 @@
 //! * [`EmpiricalNoise`] (single arm): for data `x0_i` in the GraspGen chart and the DDPM noising
 //!   `x_t = √ᾱ x0 + √(1−ᾱ) ε` (per dimension), the posterior over which `x0_i` produced `x_t`
 //!   has weights `w_i ∝ exp(−Σ_d (x_d − √ᾱ_d x0_{i,d})² / 2(1−ᾱ_d))`; the exact ε prediction is
-//!   `(x_t − √ᾱ Σ w_i x0_i) / √(1−ᾱ)`.
+//!   `(x_t − √ᾱ Σ w_i x0_i) / √(1−ᾱ)`. With a kernel bandwidth `h`
+//!   ([`EmpiricalNoise::with_bandwidth`]) the data are the Gaussian mixture `Σ_i N(x0_i, h²)`
+//!   instead: the weights use the variance `ᾱh² + 1−ᾱ`, and each component's posterior mean
+//!   moves from `x0_i` towards the state by the gain `√ᾱ h² / (ᾱh² + 1−ᾱ)`. That stands in for
+//!   a network that has learned a smooth density rather than the data points, so it separates
+//!   what the sampler loses on a smooth density from what a network loses by learning it badly.
 //! * [`LevelSwitch`] drives the levels above a threshold with one predictor and the rest with
 //!   another. With the network above and the oracle below it answers "at which levels does the
 //!   network lose the samples?" (for the shipped single-arm prior: at the last one).
@@ -20,8 +25,11 @@
 
 use manifolds::{LieGroup, SE3};
 use nalgebra::Vector6;
+use rand::{Rng, RngExt};
+use rand_distr::{Distribution, StandardNormal};
 
 use super::dagdiff::{Pair, ScorePredictor};
+use super::error::PriorError;
 use super::frame::ObjectFrame;
 use super::graspgen::NoisePredictor;
 use super::schedule::DdpmSchedule;
@@ -39,6 +47,8 @@ fn softmax(logw: &[f64]) -> Vec<f64> {
 pub struct EmpiricalNoise {
     data: Vec<Vector6<f64>>,
     schedule: DdpmSchedule,
+    /// Kernel standard deviation per chart dimension (zero: the data points themselves).
+    bandwidth: [f64; 6],
 }
 
 impl EmpiricalNoise {
@@ -50,24 +60,75 @@ impl EmpiricalNoise {
 
     /// The predictor for grasps already in the chart. `None` when `data` is empty.
     pub fn from_charts(data: Vec<Vector6<f64>>, schedule: DdpmSchedule) -> Option<Self> {
-        (!data.is_empty()).then_some(Self { data, schedule })
+        (!data.is_empty()).then_some(Self {
+            data,
+            schedule,
+            bandwidth: [0.0; 6],
+        })
     }
 
-    /// The exact posterior mean `E[x0 | x_t = x]` of the data at level `t`.
+    /// The same data smoothed by a Gaussian kernel: the predictor becomes the exact ε of the
+    /// mixture `Σ_i N(x0_i, diag(bandwidth²))` (chart units per dimension: κ·metres for
+    /// translation, radians/π for rotation). An entry that is negative or not finite is an error
+    /// that names it.
+    pub fn with_bandwidth(self, bandwidth: [f64; 6]) -> Result<Self, PriorError> {
+        if let Some((d, h)) = bandwidth
+            .iter()
+            .enumerate()
+            .find(|(_, h)| !h.is_finite() || **h < 0.0)
+        {
+            return Err(PriorError::InvalidConfig(format!(
+                "kernel bandwidth of chart dimension {d} is {h}; it must be finite and ≥ 0"
+            )));
+        }
+        Ok(Self { bandwidth, ..self })
+    }
+
+    /// The kernel bandwidth per chart dimension.
+    pub fn bandwidth(&self) -> [f64; 6] {
+        self.bandwidth
+    }
+
+    /// `n` exact draws from the (smoothed) data distribution in the chart: a data point chosen
+    /// uniformly plus the kernel's noise. What a sampler with no discretisation error would
+    /// return.
+    pub fn sample_density(&self, n: usize, rng: &mut dyn Rng) -> Vec<Vector6<f64>> {
+        (0..n)
+            .map(|_| {
+                let x0 = self.data[rng.random_range(0..self.data.len())];
+                Vector6::from_fn(|d, _| {
+                    let z: f64 = StandardNormal.sample(&mut *rng);
+                    x0[d] + self.bandwidth[d] * z
+                })
+            })
+            .collect()
+    }
+
+    /// The exact posterior mean `E[x0 | x_t = x]` of the (smoothed) data at level `t`.
     pub fn posterior_mean(&self, t: usize, x: &Vector6<f64>) -> Vector6<f64> {
-        let (sa, sv) = self.scales(t);
+        let ab = self.schedule.alpha_bar(t);
+        let sa = ab.map(f64::sqrt);
+        let h2 = self.bandwidth.map(|h| h * h);
+        // Per dimension: the variance of x_t given the component, and the component
+        // posterior's gain on the residual x − √ᾱ x0_i (zero without a kernel).
+        let var: [f64; 6] = std::array::from_fn(|d| (ab[d] * h2[d] + 1.0 - ab[d]).max(1e-12));
+        let gain: [f64; 6] = std::array::from_fn(|d| sa[d] * h2[d] / var[d]);
         let logw: Vec<f64> = self
             .data
             .iter()
             .map(|x0| {
                 -(0..6)
-                    .map(|d| ((x[d] - sa[d] * x0[d]) / sv[d]).powi(2))
+                    .map(|d| (x[d] - sa[d] * x0[d]).powi(2) / var[d])
                     .sum::<f64>()
                     / 2.0
             })
             .collect();
         let w = softmax(&logw);
-        self.data.iter().zip(&w).map(|(x0, w)| x0 * *w).sum()
+        self.data
+            .iter()
+            .zip(&w)
+            .map(|(x0, w)| Vector6::from_fn(|d, _| x0[d] + gain[d] * (x[d] - sa[d] * x0[d])) * *w)
+            .sum()
     }
 
     /// `(√ᾱ_t, √(1−ᾱ_t))` per dimension (the latter kept off zero).
@@ -264,6 +325,82 @@ mod tests {
                 "level {t}"
             );
         }
+    }
+
+    /// The posterior mean is the regression of `x0` on `x_t`: with the kernel, its residual has
+    /// mean zero and is uncorrelated with the state in every dimension, over draws from the
+    /// smoothed density noised to a middle level. The kernel-free mean of the same data points
+    /// misses the kernel's share of `x_t` and fails the same check, so the check has power.
+    #[test]
+    fn the_smoothed_posterior_mean_is_the_regression_of_the_data_on_the_state() {
+        let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
+        let data = vec![
+            Vector6::repeat(0.3),
+            Vector6::from_fn(|d, _| if d % 2 == 0 { -0.4 } else { 0.2 }),
+        ];
+        let smooth = EmpiricalNoise::from_charts(data.clone(), schedule.clone())
+            .unwrap()
+            .with_bandwidth([0.1; 6])
+            .unwrap();
+        let sharp = EmpiricalNoise::from_charts(data, schedule.clone()).unwrap();
+        let t = 3;
+        let ab = schedule.alpha_bar(t);
+        let mut rng = StdRng::seed_from_u64(7);
+        let n = 20_000;
+        let pairs: Vec<(Vector6<f64>, Vector6<f64>)> = smooth
+            .sample_density(n, &mut rng)
+            .into_iter()
+            .map(|x0| {
+                let xt = Vector6::from_fn(|d, _| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * z
+                });
+                (x0, xt)
+            })
+            .collect();
+        // Mean of a sample of products in units of its standard error.
+        let z_score = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+            m / (var / v.len() as f64).sqrt()
+        };
+        for (name, oracle, exact) in [("smoothed", &smooth, true), ("sharp", &sharp, false)] {
+            let residuals: Vec<(Vector6<f64>, Vector6<f64>)> = pairs
+                .iter()
+                .map(|(x0, xt)| (x0 - oracle.posterior_mean(t, xt), *xt))
+                .collect();
+            for d in 0..6 {
+                let plain: Vec<f64> = residuals.iter().map(|(r, _)| r[d]).collect();
+                let moment: Vec<f64> = residuals.iter().map(|(r, x)| r[d] * x[d]).collect();
+                let (z0, z1) = (z_score(&plain), z_score(&moment));
+                if exact {
+                    // 12 checks at 5 standard errors: a false alarm has probability < 1e-5.
+                    assert!(
+                        z0.abs() < 5.0 && z1.abs() < 5.0,
+                        "{name}, dim {d}: {z0}, {z1}"
+                    );
+                } else {
+                    assert!(z1.abs() > 5.0, "{name}, dim {d}: residual·state at {z1} SE");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_bandwidth_is_named() {
+        let schedule = DdpmSchedule::new(&DdpmScheduleConfig::default());
+        let oracle = EmpiricalNoise::from_charts(vec![Vector6::zeros()], schedule).unwrap();
+        let err = oracle
+            .clone()
+            .with_bandwidth([0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("dimension 2") && err.contains("NaN"), "{err}");
+        assert!(
+            oracle
+                .with_bandwidth([0.0, 0.0, 0.0, -0.1, 0.0, 0.0])
+                .is_err()
+        );
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 mod ablate;
 mod average;
+mod ceiling;
 mod data;
 mod eval;
 mod generate;
@@ -38,6 +39,10 @@ enum Command {
     /// Measure the learned priors on held-out dataset objects: hold-test success of plain
     /// samples, coverage of the ground truth, discriminator AUC, dual-arm modes; with pictures.
     PriorQuality(quality::QualityArgs),
+    /// Measure what the single-arm DDPM sampler itself loses: hold-test exact draws from
+    /// kernel-smoothed densities of the held-out ground truth against DDPM samples driven by
+    /// those densities' exact ε, with and without fit steps.
+    SamplerCeiling(ceiling::CeilingArgs),
     /// Generate grasps (or grasp pairs) for a scene with a steered prior or a baseline, as a
     /// JSON run record.
     Generate(generate::GenerateArgs),
@@ -56,6 +61,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::train(args),
         Command::Average(args) => average::average(args),
         Command::PriorQuality(args) => quality::quality(args),
+        Command::SamplerCeiling(args) => ceiling::ceiling(args),
         Command::Generate(args) => generate::generate(args),
         Command::Eval(args) => eval::eval(args),
         Command::Render(args) => render::render(args),
