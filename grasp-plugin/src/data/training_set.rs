@@ -144,13 +144,7 @@ pub fn suggest_kappa(set: &InMemoryDataset) -> Option<f64> {
                 acc[2] + p[2] as f64 / n,
             ]
         });
-        let positives = o
-            .grasps
-            .iter()
-            .zip(&o.labels)
-            .filter(|(_, l)| **l)
-            .map(|(g, _)| g);
-        for g in positives.chain(o.pairs.iter().flatten()) {
+        for g in o.positives().chain(o.pairs.iter().flatten()) {
             for d in 0..3 {
                 reach = reach.max((g.translation[d] - c[d]).abs());
             }

@@ -137,14 +137,7 @@ pub fn single_arm_quality(
         };
         let poses = drawn.len().min(hold_samples);
         let passed = count_held(&drawn);
-        let gt: Vec<SE3> = o
-            .grasps
-            .grasps
-            .iter()
-            .zip(&o.grasps.labels)
-            .filter(|(_, l)| **l)
-            .map(|(g, _)| *g)
-            .collect();
+        let gt: Vec<SE3> = o.grasps.positives().copied().collect();
         if let Some(oracle) = EmpiricalNoise::new(&gt, prior.frame(), prior.schedule().clone()) {
             let network = ConditionedEpsNet::new(
                 net.valid().no_grad(),

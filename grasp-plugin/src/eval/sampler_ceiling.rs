@@ -98,14 +98,7 @@ pub fn sampler_ceiling(
     let hold = HoldConfig::default();
     let mut graspable = Vec::new();
     for o in objects {
-        let positives: Vec<SE3> = o
-            .grasps
-            .grasps
-            .iter()
-            .zip(&o.grasps.labels)
-            .filter(|(_, l)| **l)
-            .map(|(g, _)| *g)
-            .collect();
+        let positives: Vec<SE3> = o.grasps.positives().copied().collect();
         let frame = ObjectFrame::of_cloud(&o.grasps.cloud, kappa)?;
         let Some(points) = EmpiricalNoise::new(&positives, &frame, schedule.clone()) else {
             continue;

@@ -29,6 +29,17 @@ pub struct ObjectGrasps {
     pub pairs: Vec<[SE3; 2]>,
 }
 
+impl ObjectGrasps {
+    /// The single-arm grasps labelled successful, in order.
+    pub fn positives(&self) -> impl Iterator<Item = &SE3> + '_ {
+        self.grasps
+            .iter()
+            .zip(&self.labels)
+            .filter(|(_, l)| **l)
+            .map(|(g, _)| g)
+    }
+}
+
 /// A source of objects with grasps. Kept minimal so a file-backed data set plugs in by
 /// implementing two methods.
 pub trait GraspDataset {
@@ -170,13 +181,7 @@ impl GraspBatch {
             batch.surfaces.push(obj.cloud.clone());
             match content {
                 BatchContent::Positives => {
-                    let pos: Vec<&SE3> = obj
-                        .grasps
-                        .iter()
-                        .zip(&obj.labels)
-                        .filter(|(_, l)| **l)
-                        .map(|(g, _)| g)
-                        .collect();
+                    let pos: Vec<&SE3> = obj.positives().collect();
                     for _ in 0..g {
                         batch.grasps.push(*pos[rng.random_range(0..pos.len())]);
                         batch.labels.push(true);

@@ -961,6 +961,25 @@ mod tests {
         }
     }
 
+    /// Three synthetic boxes, 16 positives each, 64 cloud points: a batch for loss checks.
+    fn tiny_batch(kappa: f64) -> GraspBatch {
+        let data = box_dataset(3, 128, 20, 1);
+        let shape = BatchShape {
+            objects: 3,
+            points: 64,
+            grasps_per_object: 16,
+            yaw_augmentation: false,
+        };
+        GraspBatch::sample(
+            &data,
+            BatchContent::Positives,
+            shape,
+            kappa,
+            &mut StdRng::seed_from_u64(2),
+        )
+        .unwrap()
+    }
+
     /// A fine head copied from the main head ([`EpsNet::with_fine_head`]) leaves the training
     /// loss where it was, local features included (they start with zero weight): the gathered
     /// per-head rows add up to the one-head loss.
@@ -991,21 +1010,7 @@ mod tests {
             ..config.clone()
         };
         let fine = net.clone().with_fine_head(&fine_config);
-        let data = box_dataset(3, 128, 20, 1);
-        let shape = BatchShape {
-            objects: 3,
-            points: 64,
-            grasps_per_object: 16,
-            yaw_augmentation: false,
-        };
-        let batch = GraspBatch::sample(
-            &data,
-            BatchContent::Positives,
-            shape,
-            config.kappa,
-            &mut StdRng::seed_from_u64(2),
-        )
-        .unwrap();
+        let batch = tiny_batch(config.kappa);
         let schedule = DdpmSchedule::new(&config.schedule);
         let loss = |net: &EpsNet, config: &GraspGenConfig| {
             net.loss(
@@ -1063,21 +1068,7 @@ mod tests {
             ..GraspGenConfig::default()
         };
         let net = EpsNet::new(&config, 3, &device).unwrap();
-        let data = box_dataset(3, 128, 20, 1);
-        let shape = BatchShape {
-            objects: 3,
-            points: 64,
-            grasps_per_object: 16,
-            yaw_augmentation: false,
-        };
-        let batch = GraspBatch::sample(
-            &data,
-            BatchContent::Positives,
-            shape,
-            config.kappa,
-            &mut StdRng::seed_from_u64(2),
-        )
-        .unwrap();
+        let batch = tiny_batch(config.kappa);
         let loss = |gamma| {
             let config = GraspGenConfig {
                 min_snr_gamma: gamma,

@@ -8,6 +8,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use grasp_plugin::data::training_set::{Split, load_folder};
+use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::eval::sampler_ceiling::{Bandwidth, CeilingRow, sampler_ceiling};
 use grasp_plugin::plot::line::{LinePlot, Series};
 use grasp_plugin::prior::{DdpmSchedule, EpsNet, Weights};
@@ -111,10 +112,7 @@ pub fn ceiling(args: &CeilingArgs) -> Result<(), String> {
     }
     let json = args.out.join("sampler_ceiling.json");
     let text = serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?;
-    let tmp = json.with_extension("json.tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, &json))
-        .map_err(|e| format!("{}: {e}", json.display()))?;
+    write_atomic(&json, text.as_bytes()).map_err(|e| e.to_string())?;
     println!("wrote {}", json.display());
     let (x_label, xs) = sweep_axis(&args.translation_mm, &args.rotation_deg);
     let line = |f: fn(&CeilingRow) -> f64| {

@@ -10,6 +10,7 @@ use rand::rngs::StdRng;
 
 use grasp_plugin::data::dataset::{GraspRecord, ObjectDataset, pose_to_rows};
 use grasp_plugin::data::training_set::{LoadedObject, Split, load_folder};
+use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::eval::prior_quality::{dual_arm_quality, single_arm_quality};
 use grasp_plugin::physics::{
     HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual,
@@ -193,10 +194,7 @@ pub fn quality(args: &QualityArgs) -> Result<(), String> {
     }
     let path = args.out.join("prior_quality.json");
     let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|_| std::fs::rename(&tmp, &path))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
     println!("wrote {}", path.display());
     Ok(())
 }
