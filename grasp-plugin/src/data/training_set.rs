@@ -145,8 +145,8 @@ pub fn suggest_kappa(set: &InMemoryDataset) -> Option<f64> {
             ]
         });
         for g in o.positives().chain(o.pairs.iter().flatten()) {
-            for d in 0..3 {
-                reach = reach.max((g.translation[d] - c[d]).abs());
+            for (gd, cd) in g.translation.iter().zip(&c) {
+                reach = reach.max((gd - cd).abs());
             }
         }
     }
