@@ -117,23 +117,16 @@ pub fn single_arm_quality(
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
         let prior = GraspGenPrior::new(net, config, &o.grasps.cloud)?;
-        let mut rng =
-            StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng = object_rng(seed, k);
         let drawn = prior.sample(samples, &mut rng);
         let body = hold_body(o);
         let count_held = |drawn: &[SE3]| {
-            let poses: Vec<Isometry3<f64>> = drawn
-                .iter()
-                .take(hold_samples)
-                .map(SE3::to_isometry)
-                .collect();
-            match &body {
-                Some(b) => hold_test_batch(b, gripper, &poses, &hold)
-                    .into_iter()
-                    .filter(|r| r.as_ref().is_ok_and(|h| h.success))
-                    .count(),
-                None => 0,
-            }
+            count_holding(
+                body.as_ref(),
+                gripper,
+                &drawn[..drawn.len().min(hold_samples)],
+                &hold,
+            )
         };
         let poses = drawn.len().min(hold_samples);
         let passed = count_held(&drawn);
@@ -227,8 +220,7 @@ pub fn dual_arm_quality(
     let mut per_object = Vec::new();
     for (k, o) in objects.iter().enumerate() {
         let prior = DagDiffPrior::new(net, config, &o.grasps.cloud)?;
-        let mut rng =
-            StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut rng = object_rng(seed, k);
         let pairs = prior.sample(samples, &mut rng);
         let body = hold_body(o);
         let holds = |pairs: &[[SE3; 2]]| -> Vec<bool> {
@@ -283,6 +275,29 @@ pub fn dual_arm_quality(
         },
         per_object,
     })
+}
+
+/// The random stream of the `k`-th object of a measurement seeded `seed`: one stream per
+/// object, so adding a sample set to one object leaves the others' samples as they were.
+pub(crate) fn object_rng(seed: u64, k: usize) -> StdRng {
+    StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+/// How many of the single-arm `poses` pass the hold test on `body` (none without a body).
+pub(crate) fn count_holding(
+    body: Option<&HoldObject>,
+    gripper: &Gripper,
+    poses: &[SE3],
+    hold: &HoldConfig,
+) -> usize {
+    let Some(body) = body else {
+        return 0;
+    };
+    let isos: Vec<Isometry3<f64>> = poses.iter().map(SE3::to_isometry).collect();
+    hold_test_batch(body, gripper, &isos, hold)
+        .into_iter()
+        .filter(|r| r.as_ref().is_ok_and(|h| h.success))
+        .count()
 }
 
 /// The object as a physics body for the hold test; `None` when its mesh cannot be built.

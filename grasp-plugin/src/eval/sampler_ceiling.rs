@@ -15,14 +15,12 @@
 //! The gap between the first and the second is the sampler's discretisation error on a density
 //! that smooth, with no network error at all.
 
-use nalgebra::{Isometry3, Vector6};
-use rand::SeedableRng;
-use rand::rngs::StdRng;
+use nalgebra::Vector6;
 use serde::Serialize;
 
-use super::prior_quality::hold_body;
+use super::prior_quality::{count_holding, hold_body, object_rng};
 use crate::data::training_set::LoadedObject;
-use crate::physics::{HoldConfig, hold_test_batch};
+use crate::physics::HoldConfig;
 use crate::prior::{DdpmSchedule, EmpiricalNoise, GraspGenPrior, ObjectFrame, PriorError};
 use crate::robot::Gripper;
 use manifolds::SE3;
@@ -112,31 +110,18 @@ pub fn sampler_ceiling(
         for (k, (o, frame, points, body)) in graspable.iter().enumerate() {
             let density = points.clone().with_bandwidth(bandwidth.in_chart(kappa))?;
             // One stream per object, the same at every bandwidth, so rows are paired.
-            let mut rng =
-                StdRng::seed_from_u64(seed ^ (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let mut rng = object_rng(seed, k);
             let exact: Vec<SE3> = density
                 .sample_density(samples, &mut rng)
                 .iter()
                 .map(|x: &Vector6<f64>| frame.decode(x))
                 .collect();
-            let plain = GraspGenPrior::with_predictor(density.clone(), schedule.clone(), *frame);
+            let plain = GraspGenPrior::with_predictor(density, schedule.clone(), *frame);
             let ddpm = plain.sample(samples, &mut rng);
-            let fitted = GraspGenPrior::with_predictor(density, schedule.clone(), *frame)
-                .with_fit_steps(fit_steps)
-                .sample(samples, &mut rng);
+            let fitted = plain.with_fit_steps(fit_steps).sample(samples, &mut rng);
             let mut rates = [0.0; 3];
             for (set, poses) in [exact, ddpm, fitted].iter().enumerate() {
-                let passed = match body {
-                    Some(b) => {
-                        let isos: Vec<Isometry3<f64>> =
-                            poses.iter().map(SE3::to_isometry).collect();
-                        hold_test_batch(b, gripper, &isos, &hold)
-                            .into_iter()
-                            .filter(|r| r.as_ref().is_ok_and(|h| h.success))
-                            .count()
-                    }
-                    None => 0,
-                };
+                let passed = count_holding(body.as_ref(), gripper, poses, &hold);
                 held[set] += passed;
                 rates[set] = passed as f64 / samples.max(1) as f64;
             }

@@ -288,8 +288,10 @@ impl EpsNet {
                 &noisy,
                 &mut out.xt,
             );
-            out.weights
-                .extend(loss_weights(schedule, t, config.min_snr_gamma));
+            if config.min_snr_gamma.is_some() {
+                out.weights
+                    .extend(loss_weights(schedule, t, config.min_snr_gamma));
+            }
             out.levels.push(t as f64);
             out.objects.push(object);
         }
@@ -305,7 +307,7 @@ impl EpsNet {
                 matrix(main.xt, n, sample_width(config, Head::Main), device),
             );
             let diff = pred - matrix(main.eps, n, 6, device);
-            return (diff.clone() * diff * matrix(main.weights, n, 6, device)).mean();
+            return weighted_squares(diff, main.weights, device).mean();
         }
         let mut sum = Tensor::<1>::zeros([1], device);
         for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
@@ -321,7 +323,7 @@ impl EpsNet {
             let time = sinusoidal_rows(&rows.levels, config.time_features, device);
             let x = matrix(rows.xt, m, sample_width(config, head), device);
             let diff = self.forward_head(head, object, time, x) - matrix(rows.eps, m, 6, device);
-            sum = sum + (diff.clone() * diff * matrix(rows.weights, m, 6, device)).sum();
+            sum = sum + weighted_squares(diff, rows.weights, device).sum();
         }
         sum / (n * 6) as f32
     }
@@ -335,6 +337,17 @@ fn draw_level(weights: Option<&[f64]>, num_steps: usize, rng: &mut StdRng) -> us
         None => rng.random_range(1..=num_steps),
         Some(weights) => draw_index(weights, weights.iter().sum(), rng) + 1,
     }
+}
+
+/// The squared errors `diff²`, each multiplied by its entry of `weights` (row-major like
+/// `diff`); no weights, no multiplication (the unweighted loss).
+fn weighted_squares(diff: Tensor<2>, weights: Vec<f32>, device: &Device) -> Tensor<2> {
+    let squares = diff.clone() * diff;
+    if weights.is_empty() {
+        return squares;
+    }
+    let [rows, cols] = squares.dims();
+    squares * matrix(weights, rows, cols, device)
 }
 
 /// Per-dimension weights of level `t`'s ε error: 1 without `gamma`, else the Min-SNR-γ
@@ -357,7 +370,7 @@ fn loss_weights(schedule: &DdpmSchedule, t: usize, gamma: Option<f64>) -> [f32; 
 struct HeadRows {
     xt: Vec<f32>,
     eps: Vec<f32>,
-    /// Loss weight of each `eps` entry.
+    /// Loss weight of each `eps` entry; empty for the unweighted loss.
     weights: Vec<f32>,
     levels: Vec<f64>,
     objects: Vec<usize>,
