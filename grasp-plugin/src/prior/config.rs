@@ -156,18 +156,32 @@ pub struct GraspGenConfig {
     /// architecture.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_snr_gamma: Option<f64>,
+    /// Training only: a weight per level `1..=T` on the ε error of the three rotation
+    /// dimensions (`rotation_weights[t − 1]` for level `t`; translations keep weight 1). At
+    /// the lowest levels a rotation's ε error is what moves `x̂0` by degrees, while the
+    /// translations' ε (2 mm of noise at level 1) is all but unpredictable and fills the
+    /// unweighted loss; this weighs rotations up there without taking weight from
+    /// translations, as Min-SNR-γ does. `None` (the default, and what older weight files
+    /// describe) is GraspGen's unweighted ε loss. It does not change the architecture.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_weights: Option<Vec<f64>>,
 }
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
-/// Checks [`GraspGenConfig::level_weights`]: one finite, non-negative weight per level, not
-/// all zero.
-fn validate_level_weights(weights: &[f64], num_steps: usize) -> Result<(), PriorError> {
+/// Checks a per-level weight list (`field` names it in errors, e.g.
+/// [`GraspGenConfig::level_weights`]): one finite, non-negative weight per level, not all
+/// zero.
+fn validate_level_weights(
+    field: &str,
+    weights: &[f64],
+    num_steps: usize,
+) -> Result<(), PriorError> {
     if weights.len() != num_steps {
         return Err(PriorError::InvalidConfig(format!(
-            "level_weights has {} entries but the schedule has {num_steps} levels (one weight per level)",
+            "{field} has {} entries but the schedule has {num_steps} levels (one weight per level)",
             weights.len()
         )));
     }
@@ -177,14 +191,14 @@ fn validate_level_weights(weights: &[f64], num_steps: usize) -> Result<(), Prior
         .find(|(_, w)| !(w.is_finite() && **w >= 0.0))
     {
         return Err(PriorError::InvalidConfig(format!(
-            "level_weights[{i}] (level {}) is {w} but must be finite and ≥ 0",
+            "{field}[{i}] (level {}) is {w} but must be finite and ≥ 0",
             i + 1
         )));
     }
     if weights.iter().sum::<f64>() <= 0.0 {
-        return Err(PriorError::InvalidConfig(
-            "level_weights are all 0: no level would be trained".into(),
-        ));
+        return Err(PriorError::InvalidConfig(format!(
+            "{field} are all 0: no level would be trained"
+        )));
     }
     Ok(())
 }
@@ -265,6 +279,7 @@ impl Default for GraspGenConfig {
             fit_steps: 0,
             level_weights: None,
             min_snr_gamma: None,
+            rotation_weights: None,
         }
     }
 }
@@ -328,7 +343,10 @@ impl GraspGenConfig {
             )));
         }
         if let Some(weights) = &self.level_weights {
-            validate_level_weights(weights, s.num_steps)?;
+            validate_level_weights("level_weights", weights, s.num_steps)?;
+        }
+        if let Some(weights) = &self.rotation_weights {
+            validate_level_weights("rotation_weights", weights, s.num_steps)?;
         }
         if let Some(gamma) = self.min_snr_gamma
             && !(gamma.is_finite() && gamma > 0.0)
@@ -348,6 +366,7 @@ impl GraspGenConfig {
             fit_steps: 0,
             level_weights: None,
             min_snr_gamma: None,
+            rotation_weights: None,
             ..self.clone()
         }
     }
@@ -612,6 +631,30 @@ mod tests {
         }
         let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
         assert!(json.get("min_snr_gamma").is_none());
+    }
+
+    #[test]
+    fn rotation_weights_are_checked_and_left_out_of_the_architecture() {
+        let with = |weights: Vec<f64>| GraspGenConfig {
+            rotation_weights: Some(weights),
+            ..GraspGenConfig::default()
+        };
+        let num_steps = GraspGenConfig::default().schedule.num_steps;
+        let mut weights = vec![1.0; num_steps];
+        weights[0] = 4.0;
+        assert!(with(weights.clone()).validate().is_ok());
+        assert_eq!(with(weights).architecture(), GraspGenConfig::default());
+        let mut infinite = vec![1.0; num_steps];
+        infinite[1] = f64::INFINITY;
+        for (weights, named) in [
+            (vec![1.0; num_steps + 1], "rotation_weights has 11 entries"),
+            (infinite, "rotation_weights[1] (level 2)"),
+        ] {
+            let err = with(weights).validate().unwrap_err().to_string();
+            assert!(err.contains(named), "{named}: {err}");
+        }
+        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        assert!(json.get("rotation_weights").is_none());
     }
 
     #[test]

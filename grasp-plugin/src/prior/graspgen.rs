@@ -236,7 +236,8 @@ impl EpsNet {
     /// The ε-prediction loss on a batch: for each grasp a level `t ~ U{1..T}` (or drawn by
     /// [`GraspGenConfig::level_weights`]) and noise
     /// `ε ~ N(0, I)`, `x_t = √ᾱ_t x0 + √(1−ᾱ_t) ε` per dimension, loss `mean ‖ε̂ − ε‖²`
-    /// (each dimension's term weighted by [`GraspGenConfig::min_snr_gamma`] when set).
+    /// (each dimension's term weighted by [`GraspGenConfig::min_snr_gamma`] and
+    /// [`GraspGenConfig::rotation_weights`] when set).
     /// With [`GraspGenConfig::sampler_states`], that fraction of the examples drawn at its
     /// levels is a sampler state with its exact-denoiser target instead
     /// ([`super::sampler_states`]). With a fine head each example goes through the head of its
@@ -288,9 +289,8 @@ impl EpsNet {
                 &noisy,
                 &mut out.xt,
             );
-            if config.min_snr_gamma.is_some() {
-                out.weights
-                    .extend(loss_weights(schedule, t, config.min_snr_gamma));
+            if config.min_snr_gamma.is_some() || config.rotation_weights.is_some() {
+                out.weights.extend(loss_weights(schedule, t, config));
             }
             out.levels.push(t as f64);
             out.objects.push(object);
@@ -350,12 +350,25 @@ fn weighted_squares(diff: Tensor<2>, weights: Vec<f32>, device: &Device) -> Tens
     squares * matrix(weights, rows, cols, device)
 }
 
-/// Per-dimension weights of level `t`'s ε error: 1 without `gamma`, else the Min-SNR-γ
-/// weight `min(SNR, γ) / SNR` with `SNR = ᾱ_t / (1 − ᾱ_t)` (Hang et al., 2023). For ε
+/// Per-dimension weights of level `t`'s ε error: the Min-SNR-γ weight times the rotation
+/// weight ([`min_snr_weights`], [`GraspGenConfig::rotation_weights`]); 1 for every
+/// dimension when neither is set.
+fn loss_weights(schedule: &DdpmSchedule, t: usize, config: &GraspGenConfig) -> [f32; 6] {
+    let mut weights = min_snr_weights(schedule, t, config.min_snr_gamma);
+    if let Some(rotation) = &config.rotation_weights {
+        for w in &mut weights[3..] {
+            *w *= rotation[t - 1] as f32;
+        }
+    }
+    weights
+}
+
+/// Per-dimension Min-SNR-γ weights of level `t`: 1 without `gamma`, else
+/// `min(SNR, γ) / SNR` with `SNR = ᾱ_t / (1 − ᾱ_t)` (Hang et al., 2023). For ε
 /// prediction that weighs the error of `x̂0` by `min(SNR, γ)`: near the data, where `ᾱ → 1`,
 /// every dimension's `x̂0` error counts alike instead of in proportion to an SNR that reaches
 /// 10⁴ on translations at level 1, whose 2 mm of noise no network can predict.
-fn loss_weights(schedule: &DdpmSchedule, t: usize, gamma: Option<f64>) -> [f32; 6] {
+fn min_snr_weights(schedule: &DdpmSchedule, t: usize, gamma: Option<f64>) -> [f32; 6] {
     let Some(gamma) = gamma else {
         return [1.0; 6];
     };
@@ -1061,9 +1074,9 @@ mod tests {
     #[test]
     fn min_snr_weights_have_their_closed_form_and_reach_the_loss() {
         let schedule = DdpmSchedule::new(&GraspGenConfig::default().schedule);
-        assert_eq!(loss_weights(&schedule, 1, None), [1.0; 6]);
+        assert_eq!(min_snr_weights(&schedule, 1, None), [1.0; 6]);
         for t in 1..=schedule.num_steps() {
-            let w = loss_weights(&schedule, t, Some(5.0));
+            let w = min_snr_weights(&schedule, t, Some(5.0));
             for (d, ab) in schedule.alpha_bar(t).iter().enumerate() {
                 let snr = ab / (1.0 - ab);
                 let expected = if snr > 5.0 { 5.0 / snr } else { 1.0 };
@@ -1074,7 +1087,7 @@ mod tests {
             }
         }
         // Level 1's translations (SNR ≈ 10⁴) are all but left out.
-        assert!(loss_weights(&schedule, 1, Some(5.0))[0] < 1e-3);
+        assert!(min_snr_weights(&schedule, 1, Some(5.0))[0] < 1e-3);
         let device = inference_device();
         let config = GraspGenConfig {
             head: vec![32, 32],
@@ -1101,6 +1114,76 @@ mod tests {
         assert!(
             small < 0.9 * plain,
             "γ = 1 gave {small}, unweighted {plain}"
+        );
+    }
+
+    /// Rotation weights scale the rotation dimensions of their level only, compose with
+    /// Min-SNR-γ, and enter the loss linearly: with every level's weight `w` the loss is the
+    /// translation part plus `w` times the rotation part, so `L(3) = L(0) + 3 (L(1) − L(0))`
+    /// on the same draws.
+    #[test]
+    fn rotation_weights_scale_the_rotation_terms_of_their_level() {
+        let schedule = DdpmSchedule::new(&GraspGenConfig::default().schedule);
+        let num_steps = schedule.num_steps();
+        let mut per_level = vec![1.0; num_steps];
+        per_level[1] = 4.0;
+        let config = GraspGenConfig {
+            rotation_weights: Some(per_level),
+            min_snr_gamma: Some(5.0),
+            ..GraspGenConfig::default()
+        };
+        for t in 1..=num_steps {
+            let snr = min_snr_weights(&schedule, t, Some(5.0));
+            let w = loss_weights(&schedule, t, &config);
+            let factor = if t == 2 { 4.0 } else { 1.0 };
+            assert_eq!(&w[..3], &snr[..3], "t {t}: translations changed");
+            for d in 3..6 {
+                assert!(
+                    (w[d] - factor * snr[d]).abs() < 1e-6,
+                    "t {t}, dim {d}: {w:?}"
+                );
+            }
+        }
+        let device = inference_device();
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            ..GraspGenConfig::default()
+        };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let batch = tiny_batch(config.kappa);
+        let loss = |w: f64| {
+            let config = GraspGenConfig {
+                rotation_weights: Some(vec![w; num_steps]),
+                ..config.clone()
+            };
+            net.loss(
+                &batch,
+                &config,
+                &schedule,
+                &mut StdRng::seed_from_u64(9),
+                &device,
+            )
+            .into_scalar::<f32>()
+        };
+        let (zero, one, three) = (loss(0.0), loss(1.0), loss(3.0));
+        let unweighted = net
+            .loss(
+                &batch,
+                &config,
+                &schedule,
+                &mut StdRng::seed_from_u64(9),
+                &device,
+            )
+            .into_scalar::<f32>();
+        assert!(
+            (one - unweighted).abs() < 1e-6 * unweighted,
+            "{one} vs {unweighted}"
+        );
+        assert!(zero < one, "the rotation part is empty: {zero} vs {one}");
+        let expected = zero + 3.0 * (one - zero);
+        assert!(
+            (three - expected).abs() < 1e-4 * expected,
+            "{three} vs {expected}"
         );
     }
 
