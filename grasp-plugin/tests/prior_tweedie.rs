@@ -284,8 +284,8 @@ fn fit_steps_shift_samples_to_the_mode_as_in_closed_form() {
     let (a, b) = (run(&plain), run(&fitted));
     let ab = schedule.alpha_bar(1);
     for (x, y) in a.iter().zip(&b) {
-        for d in 0..6 {
-            let rho = ab[d] * std * std / (ab[d] * std * std + 1.0 - ab[d]);
+        for (d, &abd) in ab.iter().enumerate() {
+            let rho = abd * std * std / (abd * std * std + 1.0 - abd);
             let want = (rho.powi(3) * x.chart[d]).clamp(-1.0, 1.0);
             assert!(
                 (y.chart[d] - want).abs() < 1e-12,

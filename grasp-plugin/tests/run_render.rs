@@ -427,7 +427,10 @@ impl Huffman {
 }
 
 fn inflate_zlib(data: &[u8]) -> Result<Vec<u8>, String> {
-    if data.len() < 6 || data[0] & 0x0f != 8 || ((data[0] as u16) << 8 | data[1] as u16) % 31 != 0 {
+    if data.len() < 6
+        || data[0] & 0x0f != 8
+        || !((data[0] as u16) << 8 | data[1] as u16).is_multiple_of(31)
+    {
         return Err("bad zlib header".into());
     }
     let mut bits = Bits {

@@ -436,6 +436,10 @@ pub fn generate_slot(
     Ok(None)
 }
 
+/// The kept scenes with their evaluation scenes, and the `(object, scene)` slots where no
+/// attempt was feasible ([`generate`]).
+pub type GeneratedScenes = (Vec<(LargeScaleScene, EvalScene)>, Vec<(usize, usize)>);
+
 /// Generates the kept scenes of `slots` (all of [`LargeScaleConfig::slots`] or a shard of them)
 /// in parallel, writes `<dir>/<id>.toml` for each, and returns them in slot order. Slots where no
 /// attempt was feasible are returned in the second list as `(object, scene)`.
@@ -443,7 +447,7 @@ pub fn generate(
     config: &LargeScaleConfig,
     slots: &[(usize, usize)],
     dir: &Path,
-) -> Result<(Vec<(LargeScaleScene, EvalScene)>, Vec<(usize, usize)>), EvalError> {
+) -> Result<GeneratedScenes, EvalError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let results: Vec<Result<Option<(LargeScaleScene, EvalScene)>, EvalError>> = slots
         .par_iter()

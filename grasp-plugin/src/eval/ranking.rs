@@ -23,7 +23,8 @@ pub fn min_max_normalise(values: &[f64]) -> Vec<f64> {
     let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let span = hi - lo;
-    if !(span > 0.0) {
+    // NaN spans cannot occur (finite values are checked) but would also map to all 1.
+    if span.is_nan() || span <= 0.0 {
         return vec![1.0; values.len()];
     }
     values

@@ -115,6 +115,9 @@ pub fn candidates(
 }
 
 /// The scene's reward evaluator, single or dual arm.
+// One evaluator is built per scene and lives as long as the run: boxing the larger variant
+// would save nothing worth an indirection.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum SceneEvaluator {
     /// One arm (the scene's only placement).

@@ -372,7 +372,7 @@ pub(crate) mod tests {
                         },
                         quality: ((h >> 16) % 1000) as f64,
                         feasibility: ((h >> 32) % 1000) as f64,
-                        hold: Some((h >> 48) % 2 == 0),
+                        hold: Some((h >> 48).is_multiple_of(2)),
                         poses: vec![],
                     }
                 })

@@ -158,7 +158,7 @@ pub fn render(title: &str, rows: &[MethodRow]) -> String {
     ];
     let columns: Vec<Vec<String>> = cols
         .iter()
-        .map(|(_, b, f)| mark(&rows.iter().map(|r| f(r)).collect::<Vec<_>>(), *b))
+        .map(|(_, b, f)| mark(&rows.iter().map(f).collect::<Vec<_>>(), *b))
         .collect();
     let mut s = format!(
         "## {title}\n\n| Method | {} |\n|---|{}\n",

@@ -112,6 +112,8 @@ impl LinePlot {
     }
 
     /// Adds a styled series.
+    // A builder step, not arithmetic: `Chart + Series` would read worse than `.add(series)`.
+    #[allow(clippy::should_implement_trait)]
     pub fn add(mut self, series: Series) -> Self {
         self.series.push(series);
         self
@@ -297,7 +299,7 @@ mod tests {
         let w = (255.0 - p[k] as f64) / span;
         let fits =
             (0..3).all(|j| (p[j] as f64 - (w * cs[j] as f64 + (1.0 - w) * 255.0)).abs() <= 3.0);
-        (fits && w >= 0.5 && w <= 1.0 + 1e-9).then_some(w)
+        (fits && (0.5..=1.0 + 1e-9).contains(&w)).then_some(w)
     }
 
     fn count_ink(buf: &[u8], c: RGBColor) -> usize {

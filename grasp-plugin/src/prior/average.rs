@@ -110,9 +110,10 @@ mod tests {
     use crate::prior::training_device;
 
     fn small() -> GraspGenConfig {
-        let mut config = GraspGenConfig::default();
-        config.head = vec![16];
-        config
+        GraspGenConfig {
+            head: vec![16],
+            ..GraspGenConfig::default()
+        }
     }
 
     fn values(model: &EpsNet) -> Vec<f32> {

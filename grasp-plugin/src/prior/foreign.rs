@@ -553,7 +553,7 @@ mod tests {
         }
         let mut header = serde_json::to_vec(&header).unwrap();
         // The format aligns the data section to 8 bytes, padding the header with spaces.
-        while header.len() % 8 != 0 {
+        while !header.len().is_multiple_of(8) {
             header.push(b' ');
         }
         let mut file = std::fs::File::create(path).unwrap();

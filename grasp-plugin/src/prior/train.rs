@@ -359,7 +359,7 @@ fn validation_loss<M: LearnedModel>(
     shape: BatchShape,
     device: &burn::prelude::Device,
 ) -> Result<f32, PriorError> {
-    let mut rng = epoch_rng(train.seed ^ 0x5EED_0F_DA7A, usize::MAX);
+    let mut rng = epoch_rng(train.seed ^ 0x005E_ED0F_DA7A, usize::MAX);
     let shape = BatchShape {
         yaw_augmentation: false,
         ..shape

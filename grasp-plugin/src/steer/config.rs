@@ -269,7 +269,8 @@ mod tests {
 
     #[test]
     fn bad_values_name_their_field() {
-        let cases: [(fn(&mut SteerConfig), &str); 6] = [
+        type Case = (fn(&mut SteerConfig), &'static str);
+        let cases: [Case; 6] = [
             (|c| c.n = 0, "n must"),
             (|c| c.tau = f64::NAN, "tau"),
             (|c| c.gamma = -1.0, "gamma"),

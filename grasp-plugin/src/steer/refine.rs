@@ -632,8 +632,8 @@ impl LocalRefinement<DualArm> {
         let candidates: Vec<[SE3; 2]> = (0..c.neighbours)
             .map(|_| {
                 let mut cand = *pair;
-                for k in 0..2 {
-                    if moves[k] {
+                for (k, &moved) in moves.iter().enumerate() {
+                    if moved {
                         let i = parent.pose_of_arm[k];
                         cand[i] = perturb_pose(&pair[i], c.sigma_trans, c.sigma_rot, &mut rng);
                     }
@@ -665,7 +665,9 @@ impl LocalRefinement<DualArm> {
             })
             .collect();
         screened.sort_by(screen_order);
-        let mut best: Option<([SE3; 2], DualEvaluation, (bool, f64, f64))> = None;
+        // The best pair so far, its evaluation and its ranking key.
+        type Best = ([SE3; 2], DualEvaluation, (bool, f64, f64));
+        let mut best: Option<Best> = None;
         for &(i, _, _) in screened.iter().take(c.hard_checks) {
             let e = self
                 .kind
