@@ -589,12 +589,9 @@ mod tests {
         assert!(json.get("sampler_states").is_none());
     }
 
-    #[test]
-    fn level_weights_are_checked_and_left_out_of_the_architecture() {
-        let with = |weights: Vec<f64>| GraspGenConfig {
-            level_weights: Some(weights),
-            ..GraspGenConfig::default()
-        };
+    /// A per-level weight list set by `with` (its field `field`): validated, named in errors,
+    /// left out of the architecture and of files that do not set it.
+    fn check_per_level_weights(field: &str, with: impl Fn(Vec<f64>) -> GraspGenConfig) {
         let num_steps = GraspGenConfig::default().schedule.num_steps;
         let mut weights = vec![1.0; num_steps];
         weights[0] = 4.0;
@@ -604,17 +601,29 @@ mod tests {
         nan[2] = f64::NAN;
         let mut negative = vec![1.0; num_steps];
         negative[1] = -1.0;
+        let mut infinite = vec![1.0; num_steps];
+        infinite[4] = f64::INFINITY;
         for (weights, named) in [
-            (vec![1.0; num_steps - 1], "entries"),
-            (nan, "level_weights[2] (level 3)"),
-            (negative, "level_weights[1] (level 2)"),
-            (vec![0.0; num_steps], "all 0"),
+            (vec![1.0; num_steps - 1], format!("{field} has 9 entries")),
+            (vec![1.0; num_steps + 1], format!("{field} has 11 entries")),
+            (nan, format!("{field}[2] (level 3)")),
+            (negative, format!("{field}[1] (level 2)")),
+            (infinite, format!("{field}[4] (level 5)")),
+            (vec![0.0; num_steps], format!("{field} are all 0")),
         ] {
             let err = with(weights).validate().unwrap_err().to_string();
-            assert!(err.contains(named), "{named}: {err}");
+            assert!(err.contains(&named), "{named}: {err}");
         }
         let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
-        assert!(json.get("level_weights").is_none());
+        assert!(json.get(field).is_none());
+    }
+
+    #[test]
+    fn level_weights_are_checked_and_left_out_of_the_architecture() {
+        check_per_level_weights("level_weights", |weights| GraspGenConfig {
+            level_weights: Some(weights),
+            ..GraspGenConfig::default()
+        });
     }
 
     #[test]
@@ -635,26 +644,10 @@ mod tests {
 
     #[test]
     fn rotation_weights_are_checked_and_left_out_of_the_architecture() {
-        let with = |weights: Vec<f64>| GraspGenConfig {
+        check_per_level_weights("rotation_weights", |weights| GraspGenConfig {
             rotation_weights: Some(weights),
             ..GraspGenConfig::default()
-        };
-        let num_steps = GraspGenConfig::default().schedule.num_steps;
-        let mut weights = vec![1.0; num_steps];
-        weights[0] = 4.0;
-        assert!(with(weights.clone()).validate().is_ok());
-        assert_eq!(with(weights).architecture(), GraspGenConfig::default());
-        let mut infinite = vec![1.0; num_steps];
-        infinite[1] = f64::INFINITY;
-        for (weights, named) in [
-            (vec![1.0; num_steps + 1], "rotation_weights has 11 entries"),
-            (infinite, "rotation_weights[1] (level 2)"),
-        ] {
-            let err = with(weights).validate().unwrap_err().to_string();
-            assert!(err.contains(named), "{named}: {err}");
-        }
-        let json = serde_json::to_value(GraspGenConfig::default()).unwrap();
-        assert!(json.get("rotation_weights").is_none());
+        });
     }
 
     #[test]

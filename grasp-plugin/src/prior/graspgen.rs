@@ -1006,6 +1006,30 @@ mod tests {
         .unwrap()
     }
 
+    /// A small ε-network's configuration and its loss on [`tiny_batch`] under a variant of that
+    /// configuration, with the same draws (seed 9) for every variant.
+    fn small_net_loss() -> (GraspGenConfig, impl Fn(&GraspGenConfig) -> f32) {
+        let device = inference_device();
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            ..GraspGenConfig::default()
+        };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let batch = tiny_batch(config.kappa);
+        let schedule = DdpmSchedule::new(&config.schedule);
+        let loss = move |variant: &GraspGenConfig| {
+            net.loss(
+                &batch,
+                variant,
+                &schedule,
+                &mut StdRng::seed_from_u64(9),
+                &device,
+            )
+            .into_scalar::<f32>()
+        };
+        (config, loss)
+    }
+
     /// A fine head copied from the main head ([`EpsNet::with_fine_head`]) leaves the training
     /// loss where it was, local features included (they start with zero weight): the gathered
     /// per-head rows add up to the one-head loss.
@@ -1088,26 +1112,12 @@ mod tests {
         }
         // Level 1's translations (SNR ≈ 10⁴) are all but left out.
         assert!(min_snr_weights(&schedule, 1, Some(5.0))[0] < 1e-3);
-        let device = inference_device();
-        let config = GraspGenConfig {
-            head: vec![32, 32],
-            ..GraspGenConfig::default()
-        };
-        let net = EpsNet::new(&config, 3, &device).unwrap();
-        let batch = tiny_batch(config.kappa);
+        let (config, seeded_loss) = small_net_loss();
         let loss = |gamma| {
-            let config = GraspGenConfig {
+            seeded_loss(&GraspGenConfig {
                 min_snr_gamma: gamma,
                 ..config.clone()
-            };
-            net.loss(
-                &batch,
-                &config,
-                &schedule,
-                &mut StdRng::seed_from_u64(9),
-                &device,
-            )
-            .into_scalar::<f32>()
+            })
         };
         let (plain, huge, small) = (loss(None), loss(Some(1e15)), loss(Some(1.0)));
         assert!((plain - huge).abs() < 1e-6 * plain, "{plain} vs {huge}");
@@ -1144,37 +1154,15 @@ mod tests {
                 );
             }
         }
-        let device = inference_device();
-        let config = GraspGenConfig {
-            head: vec![32, 32],
-            ..GraspGenConfig::default()
-        };
-        let net = EpsNet::new(&config, 3, &device).unwrap();
-        let batch = tiny_batch(config.kappa);
+        let (config, seeded_loss) = small_net_loss();
         let loss = |w: f64| {
-            let config = GraspGenConfig {
+            seeded_loss(&GraspGenConfig {
                 rotation_weights: Some(vec![w; num_steps]),
                 ..config.clone()
-            };
-            net.loss(
-                &batch,
-                &config,
-                &schedule,
-                &mut StdRng::seed_from_u64(9),
-                &device,
-            )
-            .into_scalar::<f32>()
+            })
         };
         let (zero, one, three) = (loss(0.0), loss(1.0), loss(3.0));
-        let unweighted = net
-            .loss(
-                &batch,
-                &config,
-                &schedule,
-                &mut StdRng::seed_from_u64(9),
-                &device,
-            )
-            .into_scalar::<f32>();
+        let unweighted = seeded_loss(&config);
         assert!(
             (one - unweighted).abs() < 1e-6 * unweighted,
             "{one} vs {unweighted}"
