@@ -289,8 +289,8 @@ impl EpsNet {
                 &noisy,
                 &mut out.xt,
             );
-            if config.min_snr_gamma.is_some() || config.rotation_weights.is_some() {
-                out.weights.extend(loss_weights(schedule, t, config));
+            if let Some(weights) = loss_weights(schedule, t, config) {
+                out.weights.extend(weights);
             }
             out.levels.push(t as f64);
             out.objects.push(object);
@@ -351,16 +351,19 @@ fn weighted_squares(diff: Tensor<2>, weights: Vec<f32>, device: &Device) -> Tens
 }
 
 /// Per-dimension weights of level `t`'s ε error: the Min-SNR-γ weight times the rotation
-/// weight ([`min_snr_weights`], [`GraspGenConfig::rotation_weights`]); 1 for every
-/// dimension when neither is set.
-fn loss_weights(schedule: &DdpmSchedule, t: usize, config: &GraspGenConfig) -> [f32; 6] {
+/// weight ([`min_snr_weights`], [`GraspGenConfig::rotation_weights`]). `None` when neither
+/// is set: the unweighted loss, which builds no weight tensor.
+fn loss_weights(schedule: &DdpmSchedule, t: usize, config: &GraspGenConfig) -> Option<[f32; 6]> {
+    if config.min_snr_gamma.is_none() && config.rotation_weights.is_none() {
+        return None;
+    }
     let mut weights = min_snr_weights(schedule, t, config.min_snr_gamma);
     if let Some(rotation) = &config.rotation_weights {
         for w in &mut weights[3..] {
             *w *= rotation[t - 1] as f32;
         }
     }
-    weights
+    Some(weights)
 }
 
 /// Per-dimension Min-SNR-γ weights of level `t`: 1 without `gamma`, else
@@ -1144,7 +1147,7 @@ mod tests {
         };
         for t in 1..=num_steps {
             let snr = min_snr_weights(&schedule, t, Some(5.0));
-            let w = loss_weights(&schedule, t, &config);
+            let w = loss_weights(&schedule, t, &config).expect("weights are set");
             let factor = if t == 2 { 4.0 } else { 1.0 };
             assert_eq!(&w[..3], &snr[..3], "t {t}: translations changed");
             for d in 3..6 {
