@@ -17,6 +17,7 @@
 //! - [`diversity`]: pose distances and mode counts for the τ ablation.
 //! - [`prior_quality`]: how good the learned priors are on held-out objects (plain sampling).
 //! - [`sampler_ceiling`]: what the DDPM sampler itself loses on a smooth grasp density.
+//! - [`denoise_error`]: where a single-arm ε-network loses: its Tweedie error per level.
 //! - [`ablation`]: τ, reward-term, particle-count and schedule sweeps.
 //!
 //! See `docs/eval.md`.
@@ -26,6 +27,7 @@
 pub mod ablation;
 pub mod case;
 pub mod curated;
+pub mod denoise_error;
 pub mod diversity;
 pub mod error;
 pub mod hold;

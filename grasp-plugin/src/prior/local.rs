@@ -19,7 +19,7 @@
 
 use std::collections::HashMap;
 
-use manifolds::{LieGroup, SE3};
+use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +38,15 @@ pub struct LocalFeatureConfig {
     pub control_points: Vec<[f64; 3]>,
     /// Query radius (m).
     pub radius: f64,
+    /// Place the control points around the gripper's origin along the **world** axes instead of
+    /// the gripper's own, and give the offsets in world axes too (`false`, the default and what
+    /// every shipped network uses, is the gripper frame). Such features do not move when only
+    /// the gripper's rotation changes: at the last DDPM levels the translation of a noisy
+    /// sample is known to millimetres while its rotation is still off by tens of degrees, so
+    /// gripper-frame points land on the wrong surface, but world-aligned probes around the
+    /// origin still show where the object lies. See [`LocalFeatureConfig::around_origin`].
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub world_aligned: bool,
 }
 
 impl LocalFeatureConfig {
@@ -57,6 +66,42 @@ impl LocalFeatureConfig {
                 [-half, 0.0, root],
             ],
             radius,
+            world_aligned: false,
+        }
+    }
+
+    /// World-aligned probes around the gripper's origin ([`LocalFeatureConfig::world_aligned`]):
+    /// at each distance, the 6 axis directions and the 8 cube diagonals (14 points), with the
+    /// given query radius.
+    pub fn around_origin(distances: &[f64], radius: f64) -> Self {
+        let diagonal = 1.0 / 3f64.sqrt();
+        let mut directions: Vec<[f64; 3]> = Vec::with_capacity(14);
+        for axis in 0..3 {
+            for sign in [1.0, -1.0] {
+                let mut d = [0.0; 3];
+                d[axis] = sign;
+                directions.push(d);
+            }
+        }
+        for sx in [1.0, -1.0] {
+            for sy in [1.0, -1.0] {
+                for sz in [1.0, -1.0] {
+                    directions.push([sx * diagonal, sy * diagonal, sz * diagonal]);
+                }
+            }
+        }
+        let control_points = distances
+            .iter()
+            .flat_map(|r| {
+                directions
+                    .iter()
+                    .map(move |d| [r * d[0], r * d[1], r * d[2]])
+            })
+            .collect();
+        Self {
+            control_points,
+            radius,
+            world_aligned: true,
         }
     }
 
@@ -96,6 +141,7 @@ pub struct LocalGeometry {
     cells: HashMap<Cell, Vec<u32>>,
     radius: f64,
     control_points: Vec<Vector3<f64>>,
+    world_aligned: bool,
 }
 
 impl LocalGeometry {
@@ -126,6 +172,7 @@ impl LocalGeometry {
             cells,
             radius,
             control_points,
+            world_aligned: config.world_aligned,
         })
     }
 
@@ -156,9 +203,15 @@ impl LocalGeometry {
     /// Appends the features of `pose` (gripper frame in the world) to `out`.
     pub fn push_features(&self, pose: &SE3, out: &mut Vec<f32>) {
         let r2 = self.radius * self.radius;
-        let to_gripper = pose.rotation.inverse();
+        // World-aligned probes ignore the gripper's rotation, for the points and the offsets.
+        let rotation = if self.world_aligned {
+            SO3::identity()
+        } else {
+            pose.rotation
+        };
+        let to_gripper = rotation.inverse();
         for c in &self.control_points {
-            let q = pose.rotation.act(c) + pose.translation;
+            let q = rotation.act(c) + pose.translation;
             let (cx, cy, cz) = cell_of(&q, self.radius);
             let (mut sum, mut weight) = (Vector3::zeros(), 0.0);
             for dx in -1..=1 {
@@ -220,12 +273,12 @@ fn cell_of(p: &Vector3<f64>, side: f64) -> Cell {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use manifolds::SO3;
 
     fn config() -> LocalFeatureConfig {
         LocalFeatureConfig {
             control_points: vec![[0.0, 0.0, 0.1]],
             radius: 0.03,
+            world_aligned: false,
         }
     }
 
@@ -305,5 +358,71 @@ mod tests {
         };
         assert!(none.validate().is_err());
         assert!(LocalGeometry::new(&[[f32::NAN, 0.0, 0.0]], &config()).is_err());
+    }
+
+    #[test]
+    fn world_aligned_probes_ignore_the_rotation_and_gripper_frame_points_do_not() {
+        // A probe 10 cm below the origin along world −z, the origin 11 cm above the plane:
+        // the probe sits 1 cm above it and sees the surface 1 cm below, along world −z.
+        let probe = LocalFeatureConfig {
+            control_points: vec![[0.0, 0.0, -0.1]],
+            world_aligned: true,
+            ..config()
+        };
+        let gripper = LocalFeatureConfig {
+            control_points: vec![[0.0, 0.0, -0.1]],
+            ..config()
+        };
+        let (probe, gripper) = (
+            LocalGeometry::new(&plane(), &probe).unwrap(),
+            LocalGeometry::new(&plane(), &gripper).unwrap(),
+        );
+        let features = |geo: &LocalGeometry, r: SO3| {
+            let mut f = Vec::new();
+            geo.push_features(&SE3::new(r, Vector3::new(0.0, 0.0, 0.11)), &mut f);
+            f
+        };
+        let tilted = SO3::exp(&Vector3::new(0.5, -0.3, 0.9));
+        let (level, turned) = (features(&probe, SO3::identity()), features(&probe, tilted));
+        assert!((level[2] + 1.0 / 3.0).abs() < 1e-3, "{level:?}");
+        assert!(level[3] > 0.99, "{level:?}");
+        for (a, b) in level.iter().zip(&turned) {
+            assert!((a - b).abs() < 1e-6, "{level:?} vs {turned:?}");
+        }
+        // In the gripper frame the same tilt moves the point off the plane's patch near it.
+        assert_eq!(features(&gripper, SO3::identity()), level);
+        let moved = features(&gripper, tilted);
+        assert!((moved[3] - level[3]).abs() > 0.1, "{moved:?} vs {level:?}");
+    }
+
+    #[test]
+    fn probes_around_the_origin_are_unit_directions_at_each_distance() {
+        let c = LocalFeatureConfig::around_origin(&[0.05, 0.09], 0.04);
+        assert!(c.world_aligned);
+        assert_eq!(c.control_points.len(), 28);
+        assert_eq!(c.width(), 28 * FEATURES_PER_POINT);
+        for (k, p) in c.control_points.iter().enumerate() {
+            let r = Vector3::from(*p).norm();
+            let want = if k < 14 { 0.05 } else { 0.09 };
+            assert!((r - want).abs() < 1e-12, "{k}: {p:?}");
+        }
+        // Each shell is symmetric: its directions sum to zero.
+        let sum: Vector3<f64> = c.control_points[..14]
+            .iter()
+            .map(|p| Vector3::from(*p))
+            .sum();
+        assert!(sum.norm() < 1e-12, "{sum:?}");
+        // The flag round-trips, and configurations written without it read as gripper-frame.
+        let back: LocalFeatureConfig =
+            serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
+        let old: LocalFeatureConfig =
+            serde_json::from_str(r#"{"control_points": [[0, 0, 0.1]], "radius": 0.03}"#).unwrap();
+        assert!(!old.world_aligned);
+        assert!(
+            !serde_json::to_string(&old)
+                .unwrap()
+                .contains("world_aligned")
+        );
     }
 }

@@ -4,6 +4,7 @@ mod ablate;
 mod average;
 mod ceiling;
 mod data;
+mod denoise;
 mod eval;
 mod generate;
 mod quality;
@@ -43,6 +44,9 @@ enum Command {
     /// kernel-smoothed densities of the held-out ground truth against DDPM samples driven by
     /// those densities' exact ε, with and without fit steps.
     SamplerCeiling(ceiling::CeilingArgs),
+    /// Measure where the single-arm ε-network loses: the error of its Tweedie estimate at each
+    /// level on noised held-out positives, against the exact ε of those positives.
+    DenoiseError(denoise::DenoiseArgs),
     /// Generate grasps (or grasp pairs) for a scene with a steered prior or a baseline, as a
     /// JSON run record.
     Generate(generate::GenerateArgs),
@@ -62,6 +66,7 @@ fn main() -> ExitCode {
         Command::Average(args) => average::average(args),
         Command::PriorQuality(args) => quality::quality(args),
         Command::SamplerCeiling(args) => ceiling::ceiling(args),
+        Command::DenoiseError(args) => denoise::denoise(args),
         Command::Generate(args) => generate::generate(args),
         Command::Eval(args) => eval::eval(args),
         Command::Render(args) => render::render(args),
