@@ -165,6 +165,15 @@ pub struct GraspGenConfig {
     /// describe) is GraspGen's unweighted ε loss. It does not change the architecture.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation_weights: Option<Vec<f64>>,
+    /// Training only: train the fine head alone. The encoder's and the time embedding's outputs
+    /// are detached before the fine head and the main head's rows are left out of the loss, so
+    /// every parameter but the fine head's keeps its value (used with `--init` to retrain the
+    /// fine head of a trained network; the main head's levels then sample as before). Needs a
+    /// [`GraspGenConfig::fine_head`] and `level_weights` that draw only its levels, so that no
+    /// row of the batch is drawn and then discarded. `false` (the default) trains everything.
+    /// It does not change the architecture.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fine_head_only: bool,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -280,6 +289,7 @@ impl Default for GraspGenConfig {
             level_weights: None,
             min_snr_gamma: None,
             rotation_weights: None,
+            fine_head_only: false,
         }
     }
 }
@@ -348,6 +358,9 @@ impl GraspGenConfig {
         if let Some(weights) = &self.rotation_weights {
             validate_level_weights("rotation_weights", weights, s.num_steps)?;
         }
+        if self.fine_head_only {
+            self.validate_fine_head_only()?;
+        }
         if let Some(gamma) = self.min_snr_gamma
             && !(gamma.is_finite() && gamma > 0.0)
         {
@@ -356,6 +369,38 @@ impl GraspGenConfig {
             )));
         }
         positive_scale(self.kappa)
+    }
+
+    /// [`GraspGenConfig::fine_head_only`] needs a fine head and level weights on its levels only.
+    fn validate_fine_head_only(&self) -> Result<(), PriorError> {
+        let Some(fine) = &self.fine_head else {
+            return Err(PriorError::InvalidConfig(
+                "fine_head_only is set but there is no fine_head to train".into(),
+            ));
+        };
+        let outside = self
+            .level_weights
+            .as_ref()
+            .map_or(Some(fine.levels + 1), |w| {
+                w.iter()
+                    .enumerate()
+                    .find(|(k, w)| *k >= fine.levels && **w > 0.0)
+                    .map(|(k, _)| k + 1)
+            });
+        match outside {
+            None => Ok(()),
+            Some(level) => Err(PriorError::InvalidConfig(format!(
+                "fine_head_only trains levels 1..={} alone, but {} level {level}: set \
+                 level_weights to 0 above level {} so no row is drawn and discarded",
+                fine.levels,
+                if self.level_weights.is_some() {
+                    "level_weights gives weight to"
+                } else {
+                    "without level_weights the loss also draws"
+                },
+                fine.levels
+            ))),
+        }
     }
 
     /// The configuration without its training-only and sampling-only settings: what fixes the
@@ -367,6 +412,7 @@ impl GraspGenConfig {
             level_weights: None,
             min_snr_gamma: None,
             rotation_weights: None,
+            fine_head_only: false,
             ..self.clone()
         }
     }

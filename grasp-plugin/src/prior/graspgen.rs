@@ -181,9 +181,21 @@ impl EpsNet {
         time: Tensor<2>,
         x: Tensor<2>,
     ) -> Tensor<2> {
+        let time = silu(self.time_embed.forward(time));
+        self.forward_embedded(head, object, time, x)
+    }
+
+    /// [`EpsNet::forward_head`] from the time embedding (`silu(time_embed(features))`) instead
+    /// of the time features, so a caller may detach it.
+    fn forward_embedded(
+        &self,
+        head: Head,
+        object: Tensor<2>,
+        time: Tensor<2>,
+        x: Tensor<2>,
+    ) -> Tensor<2> {
         let [n, _] = x.dims();
         let sample = silu(self.sample_embedding(head).forward(x));
-        let time = silu(self.time_embed.forward(time));
         let [_, td] = time.dims();
         let [_, e] = object.dims();
         let time = time.expand([n, td]);
@@ -309,10 +321,14 @@ impl EpsNet {
             let diff = pred - matrix(main.eps, n, 6, device);
             return weighted_squares(diff, main.weights, device).mean();
         }
+        // Training the fine head alone: nothing upstream of it gets a gradient, and the main
+        // head's rows (none, with the level weights its validation asks for) are left out.
+        let frozen = config.fine_head_only;
+        let object = if frozen { object.detach() } else { object };
         let mut sum = Tensor::<1>::zeros([1], device);
         for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
             let m = rows.levels.len();
-            if m == 0 {
+            if m == 0 || (frozen && head == Head::Main) {
                 continue;
             }
             let objects: Vec<i64> = rows.objects.iter().map(|&o| o as i64).collect();
@@ -320,9 +336,15 @@ impl EpsNet {
                 0,
                 Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device),
             );
-            let time = sinusoidal_rows(&rows.levels, config.time_features, device);
+            let time = silu(self.time_embed.forward(sinusoidal_rows(
+                &rows.levels,
+                config.time_features,
+                device,
+            )));
+            let time = if frozen { time.detach() } else { time };
             let x = matrix(rows.xt, m, sample_width(config, head), device);
-            let diff = self.forward_head(head, object, time, x) - matrix(rows.eps, m, 6, device);
+            let diff =
+                self.forward_embedded(head, object, time, x) - matrix(rows.eps, m, 6, device);
             sum = sum + weighted_squares(diff, rows.weights, device).sum();
         }
         sum / (n * 6) as f32
@@ -1031,6 +1053,126 @@ mod tests {
             .into_scalar::<f32>()
         };
         (config, loss)
+    }
+
+    /// Every parameter value of `layers`, weights then biases, in order.
+    fn values(layers: &[&Linear]) -> Vec<f32> {
+        layers
+            .iter()
+            .flat_map(|l| {
+                let mut v = l.weight.val().try_into_vec_as::<f32>().unwrap();
+                if let Some(b) = &l.bias {
+                    v.extend(b.val().try_into_vec_as::<f32>().unwrap());
+                }
+                v
+            })
+            .collect()
+    }
+
+    /// The parameters of an ε-network with a fine head, in four groups: encoder, time
+    /// embedding, main sample embedding and head, fine sample embedding and head.
+    fn parameter_groups(net: &EpsNet) -> [Vec<f32>; 4] {
+        let fine = net.fine.as_ref().expect("the network has a fine head");
+        let mut main = vec![&net.sample_embed];
+        main.extend(&net.head.layers);
+        let mut fine_layers = vec![&fine.sample_embed];
+        fine_layers.extend(&fine.head.layers);
+        [
+            values(&net.encoder.layers.iter().collect::<Vec<_>>()),
+            values(&[&net.time_embed]),
+            values(&main),
+            values(&fine_layers),
+        ]
+    }
+
+    /// One Adam step on [`tiny_batch`] from the same network, with and without
+    /// `fine_head_only`: which parameter groups moved.
+    fn moved_after_one_step(fine_head_only: bool) -> [bool; 4] {
+        use burn::optim::{AdamConfig, GradientsParams};
+        let device = crate::prior::training_device();
+        let mut level_weights = vec![0.0; 10];
+        level_weights[..2].fill(1.0);
+        let config = GraspGenConfig {
+            head: vec![32, 32],
+            fine_head: Some(FineHeadConfig {
+                levels: 2,
+                local: Some(LocalFeatureConfig::franka_hand(0.03)),
+            }),
+            level_weights: Some(level_weights),
+            fine_head_only,
+            ..GraspGenConfig::default()
+        };
+        let net = EpsNet::new(&config, 3, &device).unwrap();
+        let before = parameter_groups(&net);
+        let schedule = DdpmSchedule::new(&config.schedule);
+        let batch = tiny_batch(config.kappa);
+        let loss = net.loss(
+            &batch,
+            &config,
+            &schedule,
+            &mut StdRng::seed_from_u64(9),
+            &device,
+        );
+        let grads = GradientsParams::from_grads(loss.backward(), &net);
+        let after = parameter_groups(&AdamConfig::new().init().step(1e-2, net, grads));
+        std::array::from_fn(|k| before[k] != after[k])
+    }
+
+    #[test]
+    fn training_the_fine_head_alone_moves_only_its_parameters() {
+        // encoder, time embedding, main head, fine head
+        assert_eq!(moved_after_one_step(true), [false, false, false, true]);
+        // Without the flag the same rows (all at the fine head's levels) move the shared
+        // encoder and time embedding too, which is what the flag prevents.
+        assert_eq!(moved_after_one_step(false), [true, true, false, true]);
+    }
+
+    #[test]
+    fn fine_head_only_needs_a_fine_head_and_level_weights_on_its_levels() {
+        let with_fine = GraspGenConfig {
+            fine_head: Some(FineHeadConfig {
+                levels: 2,
+                local: None,
+            }),
+            fine_head_only: true,
+            ..GraspGenConfig::default()
+        };
+        let why = |c: &GraspGenConfig| match c.validate() {
+            Err(PriorError::InvalidConfig(why)) => why,
+            other => panic!("expected a config error, got {other:?}"),
+        };
+        assert!(
+            why(&with_fine).contains("without level_weights"),
+            "{}",
+            why(&with_fine)
+        );
+        let mut weights = vec![0.0; 10];
+        weights[..2].fill(1.0);
+        weights[4] = 0.5;
+        let leaky = GraspGenConfig {
+            level_weights: Some(weights.clone()),
+            ..with_fine.clone()
+        };
+        assert!(why(&leaky).contains("level 5"), "{}", why(&leaky));
+        weights[4] = 0.0;
+        let good = GraspGenConfig {
+            level_weights: Some(weights),
+            ..with_fine.clone()
+        };
+        assert!(good.validate().is_ok());
+        assert_eq!(
+            good.architecture(),
+            GraspGenConfig {
+                level_weights: None,
+                fine_head_only: false,
+                ..good.clone()
+            }
+        );
+        let no_fine = GraspGenConfig {
+            fine_head: None,
+            ..good
+        };
+        assert!(why(&no_fine).contains("no fine_head"), "{}", why(&no_fine));
     }
 
     /// A fine head copied from the main head ([`EpsNet::with_fine_head`]) leaves the training
