@@ -104,8 +104,7 @@ pub fn denoise(args: &DenoiseArgs) -> Result<(), String> {
     let png = args.out.join("denoise_error.png");
     LinePlot::new("Median error of the Tweedie estimate per level")
         .x_label("level t (1 = last DDPM step)")
-        .y_label("median error: mm (translation), degrees (rotation)")
-        .log_y(true)
+        .y_label("median error (mm or degrees)")
         .add(
             Series::new("network, mm", line(&|l| mm(&l.network)))
                 .markers(true)
