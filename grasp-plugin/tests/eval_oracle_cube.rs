@@ -1,13 +1,19 @@
-//! `eval::sampler_ceiling` end to end on one cube with four known holding grasps: without a
-//! kernel every sample set lands on the grasps and holds; a 3 cm translation kernel throws the
-//! exact draws off the cube, and the result is the same for the same seed.
+//! The oracle-based measures end to end on one cube with four known holding grasps.
+//!
+//! * `eval::sampler_ceiling`: without a kernel every sample set lands on the grasps and holds;
+//!   a 3 cm translation kernel throws the exact draws off the cube.
+//! * `eval::denoise_error`: the exact ε puts level-1 estimates back on their grasps, an
+//!   untrained network does not, and objects without a positive are left out.
+//!
+//! Both give the same result for the same seed.
 
 use std::path::PathBuf;
 
 use grasp_plugin::data::training_set::LoadedObject;
+use grasp_plugin::eval::denoise_error::denoise_errors;
 use grasp_plugin::eval::sampler_ceiling::{Bandwidth, sampler_ceiling};
 use grasp_plugin::object::{BoxParams, Object, ObjectSpec, SampleOptions};
-use grasp_plugin::prior::{DdpmSchedule, GraspGenConfig, ObjectGrasps};
+use grasp_plugin::prior::{DdpmSchedule, EpsNet, GraspGenConfig, ObjectGrasps, inference_device};
 use grasp_plugin::robot::Gripper;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
@@ -102,4 +108,53 @@ fn the_sweep_holds_on_the_points_and_loses_exact_draws_to_a_wide_kernel() {
         serde_json::to_string(&again).unwrap(),
         serde_json::to_string(&result).unwrap()
     );
+}
+
+#[test]
+fn the_exact_noise_removes_most_level_one_noise_and_an_untrained_network_does_not() {
+    let mut empty = cube();
+    empty.id = "no positives".into();
+    empty.grasps.labels = vec![false; empty.grasps.grasps.len()];
+    let objects = [cube(), empty];
+    let config = GraspGenConfig {
+        head: vec![32, 32],
+        ..GraspGenConfig::default()
+    };
+    let net = EpsNet::new(&config, 1, &inference_device()).unwrap();
+    let run = |calls: &mut usize| {
+        denoise_errors(&objects, &net, &config, 40, 3, &mut || *calls += 1).unwrap()
+    };
+    let mut calls = 0;
+    let result = run(&mut calls);
+    assert_eq!(
+        calls, 2,
+        "one progress call per object, with or without positives"
+    );
+    assert_eq!((result.objects, result.draws_per_object), (1, 40));
+    assert_eq!(result.levels.len(), config.schedule.num_steps);
+    let first = &result.levels[0];
+    assert_eq!(first.level, 1);
+    // All four grasps share one translation, so the exact ε removes level 1's translation noise
+    // entirely. They are 90° apart in yaw against 30° of noise per rotation component, so
+    // its posterior gives a neighbour some weight and the rotation is off by a few degrees.
+    assert!(first.oracle.median_translation_mm < 0.1, "{first:?}");
+    assert!(first.oracle.median_rotation_deg < 10.0, "{first:?}");
+    // An untrained network removes much less of the rotation noise.
+    assert!(
+        first.network.median_rotation_deg > 3.0 * first.oracle.median_rotation_deg,
+        "{first:?}"
+    );
+    assert!(first.network_worse_in_rotation > 0.9, "{first:?}");
+    // Noise grows with the level, and so does the oracle's error.
+    let last = result.levels.last().unwrap();
+    assert!(
+        last.oracle.median_rotation_deg > 3.0 * first.oracle.median_rotation_deg,
+        "{last:?}"
+    );
+    let again = run(&mut calls);
+    assert_eq!(
+        serde_json::to_string(&again).unwrap(),
+        serde_json::to_string(&result).unwrap()
+    );
+    assert!(denoise_errors(&objects, &net, &config, 0, 3, &mut || ()).is_err());
 }
