@@ -307,7 +307,18 @@ impl EpsNet {
             out.levels.push(t as f64);
             out.objects.push(object);
         }
-        let object = self.encoder.forward(batch.cloud_tensor(device));
+        // Training the fine head alone: the shared parts run without parameter gradients, so
+        // autodiff records nothing upstream of the fine head. (Detaching their outputs instead
+        // would leave the recorded encoder graph unreachable from the loss and never freed.)
+        let frozen = config.fine_head_only;
+        let object = if frozen {
+            self.encoder
+                .clone()
+                .no_grad()
+                .forward(batch.cloud_tensor(device))
+        } else {
+            self.encoder.forward(batch.cloud_tensor(device))
+        };
         let [main, fine] = rows;
         if config.fine_head.is_none() {
             // One head: the rows are in batch order, each object's grasps in a run.
@@ -321,10 +332,13 @@ impl EpsNet {
             let diff = pred - matrix(main.eps, n, 6, device);
             return weighted_squares(diff, main.weights, device).mean();
         }
-        // Training the fine head alone: nothing upstream of it gets a gradient, and the main
-        // head's rows (none, with the level weights its validation asks for) are left out.
-        let frozen = config.fine_head_only;
-        let object = if frozen { object.detach() } else { object };
+        // The main head's rows (none, with the level weights that fine_head_only's validation
+        // asks for) are left out when the fine head trains alone.
+        let time_embed = if frozen {
+            self.time_embed.clone().no_grad()
+        } else {
+            self.time_embed.clone()
+        };
         let mut sum = Tensor::<1>::zeros([1], device);
         for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
             let m = rows.levels.len();
@@ -336,12 +350,11 @@ impl EpsNet {
                 0,
                 Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device),
             );
-            let time = silu(self.time_embed.forward(sinusoidal_rows(
+            let time = silu(time_embed.forward(sinusoidal_rows(
                 &rows.levels,
                 config.time_features,
                 device,
             )));
-            let time = if frozen { time.detach() } else { time };
             let x = matrix(rows.xt, m, sample_width(config, head), device);
             let diff =
                 self.forward_embedded(head, object, time, x) - matrix(rows.eps, m, 6, device);

@@ -5,13 +5,12 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
-use grasp_plugin::data::training_set::{Split, load_folder};
+use super::measure::{load_single_arm, object_bar, split};
 use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::eval::sampler_ceiling::{Bandwidth, CeilingRow, sampler_ceiling};
 use grasp_plugin::plot::line::{LinePlot, Series};
-use grasp_plugin::prior::{DdpmSchedule, EpsNet, Weights};
+use grasp_plugin::prior::DdpmSchedule;
 use grasp_plugin::robot::Gripper;
 
 /// Arguments of `steer2grasp sampler-ceiling`.
@@ -57,25 +56,17 @@ pub fn ceiling(args: &CeilingArgs) -> Result<(), String> {
     if args.samples == 0 {
         return Err("--samples must be at least 1".into());
     }
-    let split = if args.on_training_objects {
-        Split::Train
-    } else {
-        Split::Validation
-    };
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let objects = load_folder(&args.single, split, args.cloud_points, args.seed)
-        .map_err(|e| e.to_string())?;
-    let (_, config) = Weights::from_option(args.graspgen_weights.as_deref())
-        .load::<EpsNet>()
-        .map_err(|e| e.to_string())?;
+    let (objects, _, config) = load_single_arm(
+        &args.single,
+        split(args.on_training_objects),
+        args.cloud_points,
+        args.seed,
+        &args.out,
+        args.graspgen_weights.as_ref(),
+    )?;
     let fit_steps = args.fit_steps.unwrap_or(config.fit_steps);
     let schedule = DdpmSchedule::new(&config.schedule);
-    let bar = ProgressBar::new((bandwidths.len() * objects.len()) as u64);
-    if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} objects [{elapsed_precise}<{eta_precise}]",
-    ) {
-        bar.set_style(style);
-    }
+    let bar = object_bar(bandwidths.len() * objects.len());
     let started = Instant::now();
     let result = sampler_ceiling(
         &objects,

@@ -5,13 +5,11 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 
-use grasp_plugin::data::training_set::{Split, load_folder};
+use super::measure::{load_single_arm, object_bar, split};
 use grasp_plugin::eval::denoise_error::{ErrorSummary, denoise_errors};
 use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::plot::line::{LinePlot, Series};
-use grasp_plugin::prior::{EpsNet, Weights};
 
 /// Arguments of `steer2grasp denoise-error`.
 #[derive(Args)]
@@ -45,23 +43,15 @@ pub fn denoise(args: &DenoiseArgs) -> Result<(), String> {
     if args.draws == 0 {
         return Err("--draws must be at least 1".into());
     }
-    let split = if args.on_training_objects {
-        Split::Train
-    } else {
-        Split::Validation
-    };
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let objects = load_folder(&args.single, split, args.cloud_points, args.seed)
-        .map_err(|e| e.to_string())?;
-    let (net, config) = Weights::from_option(args.graspgen_weights.as_deref())
-        .load::<EpsNet>()
-        .map_err(|e| e.to_string())?;
-    let bar = ProgressBar::new(objects.len() as u64);
-    if let Ok(style) = ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} objects [{elapsed_precise}<{eta_precise}]",
-    ) {
-        bar.set_style(style);
-    }
+    let (objects, net, config) = load_single_arm(
+        &args.single,
+        split(args.on_training_objects),
+        args.cloud_points,
+        args.seed,
+        &args.out,
+        args.graspgen_weights.as_ref(),
+    )?;
+    let bar = object_bar(objects.len());
     let started = Instant::now();
     let result = denoise_errors(&objects, &net, &config, args.draws, args.seed, &mut || {
         bar.inc(1)

@@ -7,6 +7,7 @@ mod data;
 mod denoise;
 mod eval;
 mod generate;
+mod measure;
 mod quality;
 mod render;
 mod train;
