@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::measure::{load_single_arm, object_bar, split};
+use super::measure::{SingleArmSource, object_bar};
 use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::eval::sampler_ceiling::{Bandwidth, CeilingRow, sampler_ceiling};
 use grasp_plugin::plot::line::{LinePlot, Series};
@@ -16,9 +16,9 @@ use grasp_plugin::robot::Gripper;
 /// Arguments of `steer2grasp sampler-ceiling`.
 #[derive(Args)]
 pub struct CeilingArgs {
-    /// Single-arm dataset folder (its `val` objects are used).
-    #[arg(long)]
-    single: PathBuf,
+    /// Dataset objects and ε-network.
+    #[command(flatten)]
+    source: SingleArmSource,
     /// Output folder: sampler_ceiling.json and sampler_ceiling.png.
     #[arg(long, default_value = "sampler_ceiling")]
     out: PathBuf,
@@ -35,19 +35,6 @@ pub struct CeilingArgs {
     /// Fit steps of the third sample set (default: those of the ε-network's configuration).
     #[arg(long)]
     fit_steps: Option<usize>,
-    /// Surface points per object cloud (they set the object frame).
-    #[arg(long, default_value_t = 2048)]
-    cloud_points: usize,
-    /// GraspGen weights whose schedule and κ are used (default: shipped); the network itself
-    /// is not run.
-    #[arg(long)]
-    graspgen_weights: Option<PathBuf>,
-    /// Seed of clouds and samples.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Use the training objects instead of the held-out ones.
-    #[arg(long)]
-    on_training_objects: bool,
 }
 
 /// Runs `steer2grasp sampler-ceiling`.
@@ -56,14 +43,7 @@ pub fn ceiling(args: &CeilingArgs) -> Result<(), String> {
     if args.samples == 0 {
         return Err("--samples must be at least 1".into());
     }
-    let (objects, _, config) = load_single_arm(
-        &args.single,
-        split(args.on_training_objects),
-        args.cloud_points,
-        args.seed,
-        &args.out,
-        args.graspgen_weights.as_ref(),
-    )?;
+    let (objects, _, config) = args.source.load(&args.out)?;
     let fit_steps = args.fit_steps.unwrap_or(config.fit_steps);
     let schedule = DdpmSchedule::new(&config.schedule);
     let bar = object_bar(bandwidths.len() * objects.len());
@@ -76,7 +56,7 @@ pub fn ceiling(args: &CeilingArgs) -> Result<(), String> {
         &bandwidths,
         fit_steps,
         args.samples,
-        args.seed,
+        args.source.seed,
         &mut || bar.inc(1),
     )
     .map_err(|e| e.to_string())?;

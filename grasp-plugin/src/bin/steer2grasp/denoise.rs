@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clap::Args;
 
-use super::measure::{load_single_arm, object_bar, split};
+use super::measure::{SingleArmSource, object_bar};
 use grasp_plugin::eval::denoise_error::{ErrorSummary, denoise_errors};
 use grasp_plugin::eval::error::write_atomic;
 use grasp_plugin::plot::line::{LinePlot, Series};
@@ -14,28 +14,15 @@ use grasp_plugin::plot::line::{LinePlot, Series};
 /// Arguments of `steer2grasp denoise-error`.
 #[derive(Args)]
 pub struct DenoiseArgs {
-    /// Single-arm dataset folder (its `val` objects are used).
-    #[arg(long)]
-    single: PathBuf,
+    /// Dataset objects and ε-network.
+    #[command(flatten)]
+    source: SingleArmSource,
     /// Output folder: denoise_error.json and denoise_error.png.
     #[arg(long, default_value = "denoise_error")]
     out: PathBuf,
     /// Positives drawn (with replacement) and noised per object and level.
     #[arg(long, default_value_t = 200)]
     draws: usize,
-    /// Surface points per object cloud.
-    #[arg(long, default_value_t = 2048)]
-    cloud_points: usize,
-    /// GraspGen ε-network weights (default: shipped).
-    #[arg(long)]
-    graspgen_weights: Option<PathBuf>,
-    /// Seed of clouds, draws and noise.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Use the training objects instead of the held-out ones (the gap to the oracle there is
-    /// what the network has not fitted).
-    #[arg(long)]
-    on_training_objects: bool,
 }
 
 /// Runs `steer2grasp denoise-error`.
@@ -43,19 +30,17 @@ pub fn denoise(args: &DenoiseArgs) -> Result<(), String> {
     if args.draws == 0 {
         return Err("--draws must be at least 1".into());
     }
-    let (objects, net, config) = load_single_arm(
-        &args.single,
-        split(args.on_training_objects),
-        args.cloud_points,
-        args.seed,
-        &args.out,
-        args.graspgen_weights.as_ref(),
-    )?;
+    let (objects, net, config) = args.source.load(&args.out)?;
     let bar = object_bar(objects.len());
     let started = Instant::now();
-    let result = denoise_errors(&objects, &net, &config, args.draws, args.seed, &mut || {
-        bar.inc(1)
-    })
+    let result = denoise_errors(
+        &objects,
+        &net,
+        &config,
+        args.draws,
+        args.source.seed,
+        &mut || bar.inc(1),
+    )
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     println!(

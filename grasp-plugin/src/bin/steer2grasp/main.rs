@@ -43,7 +43,8 @@ enum Command {
     PriorQuality(quality::QualityArgs),
     /// Measure what the single-arm DDPM sampler itself loses: hold-test exact draws from
     /// kernel-smoothed densities of the held-out ground truth against DDPM samples driven by
-    /// those densities' exact ε, with and without fit steps.
+    /// those densities' exact ε, with and without fit steps (of the ε-network's weights only the
+    /// schedule and κ are used).
     SamplerCeiling(ceiling::CeilingArgs),
     /// Measure where the single-arm ε-network loses: the error of its Tweedie estimate at each
     /// level on noised held-out positives, against the exact ε of those positives.
