@@ -11,6 +11,7 @@
 use crate::data::dataset::rows_to_pose;
 use crate::data::pipeline::ArmKind;
 use crate::physics::HoldConfig;
+use crate::prior::Weights;
 use crate::steer::{GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig};
 
 use super::ablation::{AblationOutput, AblationSetting, ConfiguredRunner};
@@ -30,6 +31,10 @@ pub struct SteerRunner {
     pub hold: Option<HoldConfig>,
     /// Which methods `--methods all` means (default: every [`Method`]).
     pub methods: Vec<Method>,
+    /// The single-arm prior's ε-network (default: shipped).
+    pub single_prior: Weights,
+    /// The dual-arm prior's score network (default: shipped).
+    pub dual_prior: Weights,
 }
 
 impl Default for SteerRunner {
@@ -39,6 +44,8 @@ impl Default for SteerRunner {
             dual: SteerConfig::dual_arm(),
             hold: None,
             methods: Method::ALL.to_vec(),
+            single_prior: Weights::Shipped,
+            dual_prior: Weights::Shipped,
         }
     }
 }
@@ -97,6 +104,7 @@ impl SteerRunner {
                     ..self.single.clone()
                 };
                 Steer2Grasp::single(scene.scene.clone())
+                    .prior(self.single_prior.clone())
                     .method(method)
                     .config(config)
                     .run(seed)
@@ -108,6 +116,7 @@ impl SteerRunner {
                     ..self.dual.clone()
                 };
                 Steer2Grasp::dual(scene.scene.clone())
+                    .prior(self.dual_prior.clone())
                     .method(method)
                     .config(config)
                     .run(seed)
@@ -258,8 +267,7 @@ impl ConfiguredRunner for SteerRunner {
         let runner = SteerRunner {
             single: config.clone(),
             dual: config,
-            hold: self.hold.clone(),
-            methods: self.methods.clone(),
+            ..self.clone()
         };
         let record = runner.run_record(scene, Method::Fk, n, seed)?;
         let events: Vec<f64> = record
@@ -341,6 +349,33 @@ mod tests {
         );
         let c = r.ablated(ArmKind::Dual, &AblationSetting::ScheduleSteps(2));
         assert_eq!(c.steps, vec![150, 75]);
+    }
+
+    #[test]
+    fn the_runner_steers_with_the_prior_weights_it_is_given() {
+        let scene = builtin::load("single_arm_shelf").unwrap();
+        let case = EvalScene::from_scene(
+            "shelf",
+            ArmKind::Single,
+            scene,
+            crate::object::DEFAULT_DENSITY,
+        )
+        .unwrap();
+        let shipped = SteerRunner::default();
+        assert!(shipped.run_record(&case, Method::Plain, 2, 3).is_ok());
+        // A file that does not exist reaches the pipeline: the run fails naming it. The
+        // dual-arm weights are not read for a single-arm scene.
+        let missing = SteerRunner {
+            single_prior: Weights::File("/nonexistent/eps".into()),
+            ..SteerRunner::default()
+        };
+        let err = missing.run_record(&case, Method::Plain, 2, 3).unwrap_err();
+        assert!(err.contains("/nonexistent/eps"), "{err}");
+        let other_arm = SteerRunner {
+            dual_prior: Weights::File("/nonexistent/score".into()),
+            ..SteerRunner::default()
+        };
+        assert!(other_arm.run_record(&case, Method::Plain, 2, 3).is_ok());
     }
 
     #[test]

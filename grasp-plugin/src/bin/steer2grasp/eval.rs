@@ -17,6 +17,7 @@ use grasp_plugin::eval::steer_runner::{SteerRunner, SuiteRunner};
 use grasp_plugin::eval::suite::{RunInfo, Shard, merge, run_suite};
 use grasp_plugin::eval::{EvalScene, MethodRunner};
 use grasp_plugin::physics::HoldConfig;
+use grasp_plugin::prior::{EpsNet, ScoreNet, Weights};
 use grasp_plugin::steer::SteerConfig;
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -110,6 +111,13 @@ struct RunArgs {
     /// `generate --config` (`n` and the seed still come from `--n` and `--seed`).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Single-arm ε-network weights for the prior-based methods, FILE.bpk + FILE.json
+    /// (default: shipped). A run directory is not resumed under other weights.
+    #[arg(long)]
+    graspgen_weights: Option<PathBuf>,
+    /// Dual-arm score-network weights, FILE.bpk + FILE.json (default: shipped).
+    #[arg(long)]
+    dagdiff_weights: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -145,8 +153,21 @@ fn run(a: &RunArgs) -> Result<(), String> {
         ArmKind::Dual => 100,
     });
     let hold = a.hold.then(HoldConfig::default);
+    // Weights of one's own are loaded once here, so a bad file fails before any scene runs.
+    if a.graspgen_weights.is_some() {
+        Weights::from_option(a.graspgen_weights.as_deref())
+            .load::<EpsNet>()
+            .map_err(|e| e.to_string())?;
+    }
+    if a.dagdiff_weights.is_some() {
+        Weights::from_option(a.dagdiff_weights.as_deref())
+            .load::<ScoreNet>()
+            .map_err(|e| e.to_string())?;
+    }
     let mut steer = SteerRunner {
         hold: hold.clone(),
+        single_prior: Weights::from_option(a.graspgen_weights.as_deref()),
+        dual_prior: Weights::from_option(a.dagdiff_weights.as_deref()),
         ..SteerRunner::default()
     };
     if let Some(path) = &a.config {
@@ -226,7 +247,12 @@ fn run(a: &RunArgs) -> Result<(), String> {
             )
         }
     };
-    // The title names the steer config file, so a run directory is not resumed under another.
+    // The title names the steer config file and any weights other than the shipped ones, so a
+    // run directory is not resumed under others.
+    let weights = match arm {
+        ArmKind::Single => &a.graspgen_weights,
+        ArmKind::Dual => &a.dagdiff_weights,
+    };
     let info = RunInfo {
         title: format!(
             "{} — {} arm, {robot}, N = {n}",
@@ -240,7 +266,11 @@ fn run(a: &RunArgs) -> Result<(), String> {
             .config
             .as_ref()
             .map(|p| format!(", steer config {}", p.display()))
-            .unwrap_or_default(),
+            .unwrap_or_default()
+            + &weights
+                .as_ref()
+                .map(|p| format!(", prior weights {}", p.display()))
+                .unwrap_or_default(),
         methods,
         n,
         seed: a.seed,
