@@ -351,16 +351,21 @@ mod tests {
         assert_eq!(c.steps, vec![150, 75]);
     }
 
-    #[test]
-    fn the_runner_steers_with_the_prior_weights_it_is_given() {
+    /// The built-in single-arm shelf scene as an evaluation case.
+    fn shelf_case() -> EvalScene {
         let scene = builtin::load("single_arm_shelf").unwrap();
-        let case = EvalScene::from_scene(
+        EvalScene::from_scene(
             "shelf",
             ArmKind::Single,
             scene,
             crate::object::DEFAULT_DENSITY,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    #[test]
+    fn the_runner_steers_with_the_prior_weights_it_is_given() {
+        let case = shelf_case();
         let shipped = SteerRunner::default();
         assert!(shipped.run_record(&case, Method::Plain, 2, 3).is_ok());
         // A file that does not exist reaches the pipeline: the run fails naming it. The
@@ -380,14 +385,7 @@ mod tests {
 
     #[test]
     fn outcomes_carry_the_pipelines_verdicts() {
-        let scene = builtin::load("single_arm_shelf").unwrap();
-        let case = EvalScene::from_scene(
-            "shelf",
-            ArmKind::Single,
-            scene,
-            crate::object::DEFAULT_DENSITY,
-        )
-        .unwrap();
+        let case = shelf_case();
         let runner = SteerRunner::default();
         let record = runner.run_record(&case, Method::Plain, 6, 3).unwrap();
         let out = MethodRunner::run(&runner, &case, "plain", 6, 3).unwrap();
