@@ -41,9 +41,10 @@ impl PoseError {
     pub fn between(estimate: &SE3, truth: &SE3) -> Self {
         Self {
             translation_mm: 1e3 * (estimate.translation - truth.translation).norm(),
-            rotation_deg: (truth.rotation.inverse() * estimate.rotation)
-                .log()
-                .norm()
+            rotation_deg: truth
+                .rotation
+                .between(&estimate.rotation)
+                .angle()
                 .to_degrees(),
         }
     }

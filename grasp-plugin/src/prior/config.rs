@@ -165,8 +165,8 @@ pub struct GraspGenConfig {
     /// describe) is GraspGen's unweighted ε loss. It does not change the architecture.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rotation_weights: Option<Vec<f64>>,
-    /// Training only: train the fine head alone. The encoder's and the time embedding's outputs
-    /// are detached before the fine head and the main head's rows are left out of the loss, so
+    /// Training only: train the fine head alone. The encoder and the time embedding run without
+    /// parameter gradients and the main head's rows are left out of the loss, so
     /// every parameter but the fine head's keeps its value (used with `--init` to retrain the
     /// fine head of a trained network; the main head's levels then sample as before). Needs a
     /// [`GraspGenConfig::fine_head`] and `level_weights` that draw only its levels, so that no

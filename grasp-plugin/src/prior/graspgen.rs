@@ -186,7 +186,7 @@ impl EpsNet {
     }
 
     /// [`EpsNet::forward_head`] from the time embedding (`silu(time_embed(features))`) instead
-    /// of the time features, so a caller may detach it.
+    /// of the time features, so a caller may compute it without parameter gradients.
     fn forward_embedded(
         &self,
         head: Head,
@@ -334,11 +334,8 @@ impl EpsNet {
         }
         // The main head's rows (none, with the level weights that fine_head_only's validation
         // asks for) are left out when the fine head trains alone.
-        let time_embed = if frozen {
-            self.time_embed.clone().no_grad()
-        } else {
-            self.time_embed.clone()
-        };
+        let frozen_time_embed = frozen.then(|| self.time_embed.clone().no_grad());
+        let time_embed = frozen_time_embed.as_ref().unwrap_or(&self.time_embed);
         let mut sum = Tensor::<1>::zeros([1], device);
         for (head, rows) in [(Head::Main, main), (Head::Fine, fine)] {
             let m = rows.levels.len();
