@@ -666,9 +666,12 @@ mod tests {
 
     #[test]
     fn a_quality_weight_steers_towards_confident_grasps() {
-        // The same seeded run with and without the term: with a large weight the returned grasps
-        // are the discriminator's more confident ones (its ranking score), on a shipped scene.
-        let run = |quality_weight| {
+        // The same seeded runs with and without the term, on a shipped scene: with a large
+        // weight the returned grasps are the discriminator's more confident ones (its ranking
+        // score). One run is a noisy witness (resampling on a dominant term can collapse onto
+        // one ancestor), so four seeds are pooled. The term's clearest effect is on the tail:
+        // it removes the grasps the discriminator distrusts.
+        let run = |quality_weight, seed| {
             let config = SteerConfig {
                 quality_weight,
                 ..SteerConfig::single_arm()
@@ -676,16 +679,29 @@ mod tests {
             let out = Steer2Grasp::single(builtin::load("single_arm_shelf").unwrap())
                 .method(Method::Fk)
                 .config(config)
-                .run(0)
+                .run(seed)
                 .unwrap();
-            out.grasps.iter().map(|g| g.quality.unwrap()).sum::<f64>() / out.grasps.len() as f64
+            let confidences: Vec<f64> = out.grasps.iter().map(|g| g.quality.unwrap()).collect();
+            let mean = confidences.iter().sum::<f64>() / confidences.len() as f64;
+            let least = confidences.iter().copied().fold(1.0, f64::min);
+            (mean, least)
         };
-        let (without, with) = (run(0.0), run(4.0));
-        // Measured: 0.949 → 0.989; the prior's own grasps are mostly confident already, so the
-        // test asks for the shortfall from 1 to halve at least.
+        let pooled = |quality_weight| {
+            let runs: Vec<(f64, f64)> = (0..4).map(|seed| run(quality_weight, seed)).collect();
+            let mean = runs.iter().map(|r| r.0).sum::<f64>() / 4.0;
+            let least_shortfall = runs.iter().map(|r| 1.0 - r.1).sum::<f64>() / 4.0;
+            (mean, least_shortfall)
+        };
+        let ((mean_without, tail_without), (mean_with, tail_with)) = (pooled(0.0), pooled(4.0));
+        // Measured with the shipped weights: mean 0.939 → 0.972, and the least confident
+        // grasp's shortfall from 1 falls from 0.56 to 0.10 (every seed at least halves it).
         assert!(
-            1.0 - with < 0.5 * (1.0 - without),
-            "mean confidence {without} → {with}"
+            mean_with > mean_without,
+            "mean confidence {mean_without} → {mean_with}"
+        );
+        assert!(
+            tail_with < 0.5 * tail_without,
+            "shortfall of the least confident grasp {tail_without} → {tail_with}"
         );
     }
 
