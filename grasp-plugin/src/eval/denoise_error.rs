@@ -129,15 +129,10 @@ pub fn tweedie_errors<P: NoisePredictor>(
     x0: &[Vector6<f64>],
     noise: &[Vector6<f64>],
 ) -> Vec<PoseError> {
-    let ab = prior.schedule().alpha_bar(t);
     let states: Vec<_> = x0
         .iter()
         .zip(noise)
-        .map(|(x, e)| {
-            prior.state(Vector6::from_fn(|d, _| {
-                ab[d].sqrt() * x[d] + (1.0 - ab[d]).sqrt() * e[d]
-            }))
-        })
+        .map(|(x, e)| prior.state(prior.schedule().noised(t, x, e)))
         .collect();
     let mut estimates = Vec::with_capacity(states.len());
     prior.denoise(t, &states, &mut estimates);

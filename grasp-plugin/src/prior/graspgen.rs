@@ -286,12 +286,9 @@ impl EpsNet {
                     state
                 }
                 _ => {
-                    let ab = schedule.alpha_bar(t);
-                    Vector6::from_fn(|d, _| {
-                        let e: f64 = StandardNormal.sample(&mut *rng);
-                        out.eps.push(e as f32);
-                        ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
-                    })
+                    let e = Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng));
+                    out.eps.extend(e.iter().map(|&v| v as f32));
+                    schedule.noised(t, &x0, &e)
                 }
             };
             push_sample_input(

@@ -42,11 +42,8 @@ pub fn sampler_state(
     rng: &mut dyn Rng,
 ) -> (Vector6<f64>, Vector6<f64>) {
     let above = t + 1;
-    let ab = schedule.alpha_bar(above);
-    let x_above = Vector6::from_fn(|d, _| {
-        let e: f64 = StandardNormal.sample(&mut *rng);
-        ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * e
-    });
+    let e = Vector6::from_fn(|_, _| StandardNormal.sample(&mut *rng));
+    let x_above = schedule.noised(above, x0, &e);
     let mean = grasps.posterior_mean(above, &x_above);
     let (c0, ct) = schedule.posterior_mean_coefficients(above);
     let std = schedule.posterior_std(above);

@@ -3,6 +3,8 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+use nalgebra::Vector6;
+
 use super::config::{DagDiffConfig, DdpmScheduleConfig};
 
 /// Per-dimension DDPM schedule over the 6-vector grasp chart.
@@ -59,6 +61,13 @@ impl DdpmSchedule {
     /// `ᾱ_t` per dimension (`t` is clamped to `0..=T`).
     pub fn alpha_bar(&self, t: usize) -> [f64; 6] {
         self.alpha_bars[t.min(self.num_steps())]
+    }
+
+    /// The forward process `x_t = √ᾱ_t ⊙ x0 + √(1 − ᾱ_t) ⊙ ε`: the clean chart `x0` noised to
+    /// level `t` with the unit noise `eps` (what the ε-network is trained to recover).
+    pub fn noised(&self, t: usize, x0: &Vector6<f64>, eps: &Vector6<f64>) -> Vector6<f64> {
+        let ab = self.alpha_bar(t);
+        Vector6::from_fn(|d, _| ab[d].sqrt() * x0[d] + (1.0 - ab[d]).sqrt() * eps[d])
     }
 
     /// Standard deviation of the ancestral step from `t` to `t − 1`, per dimension: the square

@@ -686,10 +686,11 @@ mod tests {
             let least = confidences.iter().copied().fold(1.0, f64::min);
             (mean, least)
         };
+        const SEEDS: u64 = 4;
         let pooled = |quality_weight| {
-            let runs: Vec<(f64, f64)> = (0..4).map(|seed| run(quality_weight, seed)).collect();
-            let mean = runs.iter().map(|r| r.0).sum::<f64>() / 4.0;
-            let least_shortfall = runs.iter().map(|r| 1.0 - r.1).sum::<f64>() / 4.0;
+            let runs: Vec<(f64, f64)> = (0..SEEDS).map(|seed| run(quality_weight, seed)).collect();
+            let mean = runs.iter().map(|r| r.0).sum::<f64>() / SEEDS as f64;
+            let least_shortfall = runs.iter().map(|r| 1.0 - r.1).sum::<f64>() / SEEDS as f64;
             (mean, least_shortfall)
         };
         let ((mean_without, tail_without), (mean_with, tail_with)) = (pooled(0.0), pooled(4.0));
