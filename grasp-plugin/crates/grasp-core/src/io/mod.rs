@@ -1,0 +1,9 @@
+//! Readers and writers of the geometry the project takes in: triangle meshes ([`mesh`]: STL,
+//! OBJ) and point clouds ([`cloud`]: PLY, NPY). They serve scenes (Sec. V-B), objects and the
+//! robots' collision meshes alike, so they sit below all three.
+//!
+//! May depend on nalgebra and the standard library only; every error names the file and what is
+//! wrong.
+
+pub mod cloud;
+pub mod mesh;

@@ -1,0 +1,20 @@
+//! The integration tests of `grasp-core`, one module per topic, linked into one test binary.
+
+mod object_errors;
+mod object_kinds;
+mod object_sampling;
+mod reward_dual;
+mod reward_ik_choice;
+mod reward_scenes;
+mod reward_single;
+mod robot_builtin;
+mod robot_errors;
+mod robot_planar;
+mod robot_random_chains;
+mod robot_spheres;
+mod scene_cloud;
+mod scene_curated;
+mod scene_file;
+mod scene_io;
+mod scene_procedural;
+mod scene_sdf;

@@ -1,0 +1,3 @@
+//! The integration tests of `grasp-lab`, one module per topic, linked into one test binary.
+
+mod eval_oracle_cube;

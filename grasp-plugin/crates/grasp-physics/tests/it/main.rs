@@ -1,0 +1,5 @@
+//! The integration tests of `grasp-physics`, one module per topic, linked into one test binary.
+
+mod physics_hold;
+mod physics_inputs;
+mod physics_shapes;

@@ -1,0 +1,330 @@
+//! The one configuration of a steering run, with separate defaults for single and dual arm.
+//!
+//! Levels follow `smc-core`'s convention: level `t` is the state reached *after* a reverse step,
+//! `T − 1, …, 0`, and level 0 is the clean sample. The paper's `𝒯_s ⊆ {1, …, T}` counts the same
+//! levels; a final exact event at level 0 is always added by the engine.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use smc_core::{Schedule, Scheme};
+
+use super::error::SteerError;
+use super::guidance::GuidanceConfig;
+use super::refine::RefineConfig;
+use grasp_core::reward::RewardConfig;
+
+/// Fewest points an object cloud may have: the PointNet encoders max-pool over points, and with
+/// fewer than this the embedding and the BottomKMean object clearance (k = 8) describe a
+/// handful of points rather than an object.
+pub const MIN_CLOUD_POINTS: usize = 32;
+
+/// Number of reverse steps of the single-arm (GraspGen-style) prior.
+pub const SINGLE_ARM_STEPS: usize = 10;
+
+/// Number of reverse steps of the dual-arm (DAGDiff-style) prior.
+pub const DUAL_ARM_STEPS: usize = 225;
+
+/// Everything that configures a run apart from the scene, the weights and the method.
+///
+/// Load a partial TOML file over an arm's defaults with [`SteerConfig::from_toml_str`]: missing
+/// keys keep the defaults of that arm, unknown keys are errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteerConfig {
+    /// Number of grasps (particles) `N`.
+    pub n: usize,
+    /// Temperature `τ` of the tilt `exp(r/τ)` (paper Eq. 2): lower steers harder.
+    pub tau: f64,
+    /// The intermittent steering levels `𝒯_s` (reweight and resample there); may be empty when
+    /// `ess_threshold` is set.
+    pub steps: Vec<usize>,
+    /// ESS-triggered option: reweight at *every* level and resample whenever `ESS/N` falls below
+    /// this threshold (in `(0, 1]`), in addition to the levels of `steps`. `None`: only `steps`.
+    /// Note that reweighting at every level evaluates the reward `T` times.
+    pub ess_threshold: Option<f64>,
+    /// `γ` of the tangent-perturbation rejuvenation `x ⊕ γ σ_t ε` of duplicates (paper Eq. 9).
+    pub gamma: f64,
+    /// Resampling scheme: `multinomial`, `stratified`, `systematic`, `residual` or `ssp`.
+    #[serde(with = "scheme_name")]
+    pub resampling: Scheme,
+    /// `M` of the oversampling baseline: draw `M`, keep the best `N` (needs `M ≥ N`).
+    pub oversample_m: usize,
+    /// Points sampled on the object's surface when the scene carries no cloud (the same cloud
+    /// conditions the prior and scores `d_obj`).
+    pub cloud_points: usize,
+    /// Reward weights and scales (paper Eqs. 14–15).
+    pub reward: RewardConfig,
+    /// Weight `w_q` of a grasp-quality term added to the single-arm steering reward,
+    /// `w_q · (2c − 1)` with `c` the discriminator's confidence in the scored pose. Not in the
+    /// paper's reward, whose terms are embodiment only: 0, the default, leaves it out. The dual
+    /// arm has no such term, and there the value must stay 0.
+    #[serde(default)]
+    pub quality_weight: f64,
+    /// Seed of the prior's noise, resampling, rejuvenation, IK starts and cloud sampling.
+    pub seed: u64,
+    /// Local refinement of [`super::Method::FkLr`] (paper Sec. IV-B).
+    pub refine: RefineConfig,
+    /// Gradient guidance of [`super::Method::Guidance`] (paper Sec. V-A, Eqs. 16–17).
+    pub guidance: GuidanceConfig,
+}
+
+impl SteerConfig {
+    /// Defaults for one arm with the GraspGen-style prior (`T = 10`), and why:
+    /// * `n = 50`, `oversample_m = 150`: the paper's single-arm (N, M) (Sec. V-A).
+    /// * `tau = 0.25`: the paper's temperature ablation finds constraint satisfaction saturating
+    ///   at `τ ≈ 0.25` for single arm while diversity keeps falling below it.
+    /// * `steps = [8, 6, 4, 2]` (+ the final exact event at 0): with only ten levels, steering at
+    ///   every other level leaves one unmodified prior step between events, so the prior can
+    ///   repair what resampling and rejuvenation did, while the population is still reallocated
+    ///   four times before it is clean. Level 9 is skipped: its Tweedie estimate is the clipped
+    ///   first guess and says little about the final grasp.
+    /// * `gamma = 0.5`: duplicates move by half the prior's own per-step noise `σ_t` — enough to
+    ///   separate them, small against the prior's spread so they stay on its modes.
+    /// * systematic resampling: the lowest-variance common scheme, the engine's default.
+    /// * `cloud_points = 2048`: the size of the paper's clouds and of the reward's default.
+    pub fn single_arm() -> Self {
+        SteerConfig {
+            n: 50,
+            tau: 0.25,
+            steps: vec![8, 6, 4, 2],
+            ess_threshold: None,
+            gamma: 0.5,
+            resampling: Scheme::Systematic,
+            oversample_m: 150,
+            cloud_points: 2048,
+            reward: RewardConfig::default(),
+            quality_weight: 0.0,
+            seed: 0,
+            refine: RefineConfig::single_arm(),
+            guidance: GuidanceConfig::default(),
+        }
+    }
+
+    /// Defaults for two arms with the DAGDiff-style prior (`T = 225`), and why:
+    /// * `n = 100`, `oversample_m = 500`: the paper's dual-arm (N, M).
+    /// * `tau = 0.33`: where the paper's ablation sees dual-arm constraint satisfaction saturate.
+    /// * `steps = [200, 175, …, 25]`: every 25 levels of the 200 annealed (noisy) Langevin levels,
+    ///   eight events. A dual reward costs two IK solves per pair, so steering at every level
+    ///   would multiply the run time by ~25 for little gain: between events Langevin dynamics
+    ///   mixes locally anyway. The last event is at 25, where the 25 noise-free levels begin;
+    ///   after that only the final exact event at 0 reweights.
+    /// * `gamma = 0.5`: as for single arm, half the per-step Langevin noise (which is `σ_t`).
+    /// * systematic resampling, 2,048 cloud points: as for single arm.
+    pub fn dual_arm() -> Self {
+        SteerConfig {
+            n: 100,
+            tau: 0.33,
+            steps: vec![200, 175, 150, 125, 100, 75, 50, 25],
+            oversample_m: 500,
+            refine: RefineConfig::dual_arm(),
+            ..Self::single_arm()
+        }
+    }
+
+    /// Checks every value; `num_steps` is the prior's `T` (levels must lie below it).
+    pub fn validate(&self, num_steps: usize) -> Result<(), SteerError> {
+        if self.n == 0 {
+            return Err(SteerError::config("n", "at least 1", 0));
+        }
+        if !(self.tau.is_finite() && self.tau > 0.0) {
+            return Err(SteerError::config("tau", "positive and finite", self.tau));
+        }
+        if !(self.gamma.is_finite() && self.gamma >= 0.0) {
+            return Err(SteerError::config(
+                "gamma",
+                "finite and non-negative",
+                self.gamma,
+            ));
+        }
+        if let Some(t) = self.ess_threshold
+            && !(t > 0.0 && t <= 1.0)
+        {
+            return Err(SteerError::config("ess_threshold", "in (0, 1]", t));
+        }
+        if let Some(&bad) = self.steps.iter().find(|&&l| l >= num_steps) {
+            return Err(SteerError::config(
+                "steps",
+                format!("levels below T = {num_steps}"),
+                bad,
+            ));
+        }
+        if self.steps.is_empty() && self.ess_threshold.is_none() {
+            return Err(SteerError::config(
+                "steps",
+                "non-empty unless ess_threshold is set",
+                "[]",
+            ));
+        }
+        if self.oversample_m < self.n {
+            return Err(SteerError::config(
+                "oversample_m",
+                format!("at least n = {}", self.n),
+                self.oversample_m,
+            ));
+        }
+        if self.cloud_points < MIN_CLOUD_POINTS {
+            return Err(SteerError::config(
+                "cloud_points",
+                format!("at least {MIN_CLOUD_POINTS}"),
+                self.cloud_points,
+            ));
+        }
+        if !(self.quality_weight.is_finite() && self.quality_weight >= 0.0) {
+            return Err(SteerError::config(
+                "quality_weight",
+                "finite and non-negative",
+                self.quality_weight,
+            ));
+        }
+        self.refine.validate()?;
+        self.guidance.validate()?;
+        self.reward
+            .validate()
+            .map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
+    }
+
+    /// The engine schedule: `steps` alone, the ESS trigger alone, or both.
+    pub fn schedule(&self) -> Schedule {
+        match (self.steps.is_empty(), self.ess_threshold) {
+            (_, None) => Schedule::intermittent(self.steps.iter().copied()),
+            (true, Some(t)) => Schedule::ess_triggered(t),
+            (false, Some(t)) => Schedule::intermittent_and_ess(self.steps.iter().copied(), t),
+        }
+    }
+
+    /// Parses a (partial) TOML config over `base`: keys in the text replace those of `base`,
+    /// nested tables (`[reward.weights]`) key by key; unknown keys are errors.
+    pub fn from_toml_str(text: &str, base: &SteerConfig, path: &Path) -> Result<Self, SteerError> {
+        let syntax = |message: String| SteerError::ConfigSyntax {
+            path: path.to_path_buf(),
+            message,
+        };
+        let overlay: toml::Table = toml::from_str(text).map_err(|e| syntax(e.to_string()))?;
+        let toml::Value::Table(mut merged) =
+            toml::Value::try_from(base).map_err(|e| syntax(e.to_string()))?
+        else {
+            return Err(syntax("the base configuration is not a table".into()));
+        };
+        merge(&mut merged, overlay);
+        toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e: toml::de::Error| syntax(e.to_string()))
+    }
+
+    /// Reads a (partial) TOML config file over `base`.
+    pub fn load(path: &Path, base: &SteerConfig) -> Result<Self, SteerError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SteerError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, base, path)
+    }
+}
+
+/// Recursive table merge: tables merge key by key, anything else is replaced.
+fn merge(base: &mut toml::Table, overlay: toml::Table) {
+    for (k, v) in overlay {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Serialises a [`Scheme`] by its name (smc-core keeps serde out of its public types).
+mod scheme_name {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use smc_core::Scheme;
+
+    pub fn serialize<S: Serializer>(scheme: &Scheme, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(scheme.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Scheme, D::Error> {
+        let name = String::deserialize(d)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_defaults_are_valid_for_their_priors() {
+        SteerConfig::single_arm()
+            .validate(SINGLE_ARM_STEPS)
+            .unwrap();
+        SteerConfig::dual_arm().validate(DUAL_ARM_STEPS).unwrap();
+        // The dual levels do not exist in the single-arm prior.
+        let e = SteerConfig::dual_arm()
+            .validate(SINGLE_ARM_STEPS)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("steps") && e.contains("200"), "{e}");
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        type Case = (fn(&mut SteerConfig), &'static str);
+        let cases: [Case; 6] = [
+            (|c| c.n = 0, "n must"),
+            (|c| c.tau = f64::NAN, "tau"),
+            (|c| c.gamma = -1.0, "gamma"),
+            (|c| c.ess_threshold = Some(1.5), "ess_threshold"),
+            (|c| c.oversample_m = 10, "oversample_m"),
+            (|c| c.reward.scales.obj = 0.0, "reward.scales.obj"),
+        ];
+        for (mutate, field) in cases {
+            let mut c = SteerConfig::single_arm();
+            mutate(&mut c);
+            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+    }
+
+    #[test]
+    fn partial_toml_keeps_the_arms_defaults() {
+        let text = "tau = 0.5\nresampling = \"ssp\"\n[reward.weights]\nik = 3.0\n";
+        let c = SteerConfig::from_toml_str(text, &SteerConfig::dual_arm(), Path::new("x.toml"))
+            .unwrap();
+        assert_eq!(c.tau, 0.5);
+        assert_eq!(c.resampling, Scheme::Ssp);
+        assert_eq!(c.reward.weights.ik, 3.0);
+        assert_eq!(c.reward.weights.env, RewardConfig::default().weights.env);
+        assert_eq!(c.n, 100);
+        assert_eq!(c.steps, SteerConfig::dual_arm().steps);
+        let e = SteerConfig::from_toml_str(
+            "bogus = 1\n",
+            &SteerConfig::single_arm(),
+            Path::new("x.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("x.toml") && e.contains("bogus"), "{e}");
+        let e = SteerConfig::from_toml_str(
+            "resampling = \"nope\"\n",
+            &SteerConfig::single_arm(),
+            Path::new("y"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("nope"), "{e}");
+    }
+
+    #[test]
+    fn schedules_follow_the_steps_and_the_ess_option() {
+        let mut c = SteerConfig::single_arm();
+        assert_eq!(c.schedule(), Schedule::intermittent([8, 6, 4, 2]));
+        c.ess_threshold = Some(0.5);
+        assert_eq!(
+            c.schedule(),
+            Schedule::intermittent_and_ess([8, 6, 4, 2], 0.5)
+        );
+        c.steps.clear();
+        assert_eq!(c.schedule(), Schedule::ess_triggered(0.5));
+    }
+}
