@@ -1,4 +1,9 @@
-//! Lie groups and product spaces for steering frozen diffusion models.
+//! Lie groups and product spaces for steering frozen diffusion models. They are the state
+//! spaces of the paper's priors: grasp poses in SE(3) (Sec. III) and pairs in SE(3)×SE(3), in
+//! whose tangent spaces duplicates are perturbed after resampling (Sec. IV-A, Eq. 9).
+//!
+//! May depend on `smc-core` (for the [`smc_core::Manifold`] trait the spaces implement),
+//! nalgebra and rand; never on anything about grasps.
 //!
 //! The crate has two layers:
 //!

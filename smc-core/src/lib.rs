@@ -1,6 +1,12 @@
-//! # smc-core
+//! Feynman–Kac / twisted sequential Monte Carlo steering of frozen diffusion models: the
+//! inference-time reward alignment of paper Sec. IV-A. It implements the reward-tilted target
+//! (Eq. 3), the Tweedie twist (Eq. 5), the difference potential and its alternatives (Eq. 7),
+//! normalised weights and resampling (Eq. 8) and the rejuvenation of duplicates (Eq. 9), over
+//! any prior's reverse step (Eq. 6, [`Prior::step`]) and Tweedie estimate (Sec. III, Eq. 1,
+//! [`Prior::denoise`]).
 //!
-//! Feynman–Kac / twisted sequential Monte Carlo steering of frozen diffusion models.
+//! May depend on rand, rand_distr and thiserror only: no other crate of the workspace, no
+//! geometry and no grasps; `manifolds` and the grasp crates build on it.
 //!
 //! The crate knows nothing about grasps or geometry. A *model* is a [`Prior`] (the frozen reverse
 //! diffusion), a [`Potential`] (a reward on denoised estimates, differentiable or not) and, for

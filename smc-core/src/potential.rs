@@ -4,7 +4,7 @@
 //! rewards into incremental log-potentials `log G` with a temperature `τ` and one of the
 //! [`PotentialForm`]s of FK steering. Whatever the form, the last event applies a correction so
 //! that the product of potentials along every particle's ancestry equals `exp(r_last / τ)`: the
-//! weighted population then targets `p_θ(x) · exp(r(x̂_0)/τ)` at the last event (paper Eq. 4),
+//! weighted population then targets `p_θ(x) · exp(r(x̂_0)/τ)` at the last event (paper Eq. 3),
 //! which is exact when the last event is at `t = 0`.
 
 use std::fmt;
@@ -153,7 +153,7 @@ mod tests {
     }
 
     #[test]
-    fn difference_is_the_papers_eq_6() {
+    fn difference_is_the_papers_eq_7() {
         let mut h = RewardHistory::default();
         assert_eq!(
             PotentialForm::Difference.log_increment(0.4, &mut h, 2.0),

@@ -9,7 +9,7 @@ use smc_core::{
     Manifold, MoveContext, Prior, Rejuvenator, Schedule, Smc, SmcConfig, TangentPerturbation,
 };
 
-/// Applies the paper's Eq. 8 move to `m` copies of `x` (all but the first marked duplicate) and
+/// Applies the paper's Eq. 9 move to `m` copies of `x` (all but the first marked duplicate) and
 /// checks that the tangent displacements are N(0, (γσ)²) per coordinate.
 fn check_perturbation_statistics<M: Manifold + Copy>(space: M, x: M::Point, seed: u64) {
     let (gamma, sigma) = (0.5, 0.1);

@@ -1,6 +1,15 @@
-//! `steer2grasp`: the user command of the grasping plugin. Each command is one file under
+//! `steer2grasp`: the user command of the grasping plugin. It implements no paper section of
+//! its own but puts the paper's pipeline in the user's hands: `generate` runs a steered prior
+//! (Sec. IV) or a baseline (Sec. V-A) on a scene, `render` draws the result, `eval` runs the
+//! scenes of Sec. V-B with the metrics of Sec. V-C (and, as `eval ablate`, the ablations of
+//! Sec. V-D), and `data` and `train` make the priors of Sec. III. Each command is one file under
 //! [`commands`]: its argument struct and a short `exec` that calls the library crates. The
 //! research diagnostics are in `steer2grasp-lab` (crate `grasp-lab`), not here.
+//!
+//! May depend on the library crates (`grasp-core`, `grasp-priors`, `grasp-steer`,
+//! `grasp-train`, `grasp-eval`, `grasp-viz`, and `smc-core` for one error type) and on clap;
+//! never on `grasp-lab`. No algorithm lives here: parsing flags and calling the libraries is
+//! all a command does, and nothing depends on this binary.
 
 mod commands;
 mod prelude;

@@ -2,7 +2,7 @@
 //! and nothing about learning. It implements the embodiment side of the paper: the feasibility
 //! rewards of Sec. IV-C (clearances, Eqs. 11–13; IK residual, Eq. 14's reach term; the single-
 //! and dual-arm rewards, Eqs. 14–15), the damped least-squares step of Sec. IV-B (Eq. 10, in
-//! [`robot::ik`]), and the scenes and objects of Sec. V-B.
+//! [`robot::dls`]), and the scenes and objects of Sec. V-B.
 //!
 //! May depend on `smc-core` (for the [`smc_core::Potential`] trait the rewards implement),
 //! `manifolds` and geometry crates (nalgebra, parry, urdf-rs); never on the priors, physics,

@@ -4,9 +4,9 @@
 use nalgebra::{Isometry3, Translation3};
 
 use super::error::EvalError;
-use grasp_train::data::pipeline::ArmKind;
 use grasp_core::object::{BoxParams, CylinderParams, Object, ObjectSpec, SphereParams};
 use grasp_core::scene::{ObjectGeometry, Scene};
+use grasp_train::data::pipeline::ArmKind;
 
 /// A scene to evaluate methods on.
 #[derive(Debug, Clone)]

@@ -3,9 +3,9 @@
 
 use super::case::EvalScene;
 use super::error::EvalError;
-use grasp_train::data::pipeline::ArmKind;
 use grasp_core::object::DEFAULT_DENSITY;
 use grasp_core::scene::builtin::{self, Arms};
+use grasp_train::data::pipeline::ArmKind;
 
 /// The curated scenes for `arm` and `robot` (`"panda"` or `"ur5e"`), in paper order; the id is
 /// the built-in scene name.

@@ -7,8 +7,8 @@ use nalgebra::Isometry3;
 
 use super::case::EvalScene;
 use super::error::EvalError;
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use grasp_core::robot::Gripper;
+use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 
 /// Runs hold tests for one scene's object.
 #[derive(Debug, Clone)]

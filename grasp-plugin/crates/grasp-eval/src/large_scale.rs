@@ -29,7 +29,6 @@ use super::error::{EvalError, io_err, write_atomic};
 
 use super::sampler::{SamplerConfig, SceneEvaluator, candidates};
 use grasp_core::grasp::antipodal::{AntipodalConfig, SolidObject, sample_grasps};
-use grasp_train::data::pipeline::ArmKind;
 use grasp_core::object::{
     DEFAULT_DENSITY, Object, ObjectSpec, SampleOptions, random_dual_arm, random_single_arm,
 };
@@ -38,6 +37,7 @@ use grasp_core::robot::Gripper;
 use grasp_core::scene::{
     ObjectSpec as SceneObjectSpec, ObstacleSpec, PoseSpec, RobotSpec, Scene, SceneFile, ShapeSpec,
 };
+use grasp_train::data::pipeline::ArmKind;
 
 /// Domain tag of the evaluation object stream (ASCII "s2g-eval").
 pub const EVAL_OBJECT_STREAM: u64 = 0x7332_672d_6576_616c;

@@ -1,4 +1,12 @@
 //! The evaluation suite of paper Sec. V-B/V-C: scenes, metrics, the harness and the ablations.
+//! It builds the large-scale and curated scenes of Sec. V-B, measures the metrics of Sec. V-C
+//! (with the harmonic-mean ranking behind CS@k), runs the methods of Sec. IV and the baselines
+//! of Sec. V-A through one harness, lays out Tables I/II and runs the ablations of Sec. V-D.
+//!
+//! May depend on `grasp-core` (scenes, objects, robots, rewards, grasp quality), `grasp-steer`
+//! (the methods), `grasp-priors` (the weights), `grasp-physics` (the hold test), `grasp-train`
+//! (only the data pipeline's arm kind) and `grasp-viz` (the bar chart of a suite's table);
+//! never on `grasp-lab` or the command line, which build on it.
 //!
 //! - [`outcome`]: [`GraspOutcome`], the per-grasp record every method is adapted to.
 //! - [`ranking`]: the harmonic-mean ranking of min-max normalised quality and feasibility.
@@ -13,6 +21,7 @@
 //! - [`records`]: the append-only `results.jsonl` log, resume and merge.
 //! - [`table`]: the Table I/II markdown layout.
 //! - [`steer_runner`]: the steering pipeline's methods (plain … FK + LR) as a [`MethodRunner`].
+//! - [`plan`]: one evaluation run as the `eval` command describes it ([`plan::EvalPlan`]).
 //! - [`suite`]: the harness (rayon over scenes, progress bar, shards).
 //! - [`diversity`]: pose distances and mode counts for the τ ablation.
 //! - [`ablation`]: τ, reward-term, particle-count and schedule sweeps.
@@ -31,6 +40,7 @@ pub mod large_scale;
 pub mod memory;
 pub mod metrics;
 pub mod outcome;
+pub mod plan;
 pub mod ranking;
 pub mod records;
 pub mod runner;

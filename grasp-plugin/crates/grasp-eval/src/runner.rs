@@ -9,9 +9,9 @@ use super::case::EvalScene;
 use super::hold::HoldOracle;
 use super::outcome::GraspOutcome;
 use super::sampler::{SamplerConfig, SceneEvaluator, candidates};
-use grasp_train::data::pipeline::ArmKind;
-use grasp_physics::HoldConfig;
 use grasp_core::reward::EvaluatorOptions;
+use grasp_physics::HoldConfig;
+use grasp_train::data::pipeline::ArmKind;
 
 /// What one method returned in one scene.
 #[derive(Debug, Clone, PartialEq, Default)]

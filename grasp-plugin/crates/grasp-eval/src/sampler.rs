@@ -14,7 +14,6 @@ use super::error::EvalError;
 use super::outcome::{CollisionFlags, GraspOutcome};
 use grasp_core::grasp::antipodal::{AntipodalConfig, SolidObject, sample_grasps};
 use grasp_core::grasp::pairs::{PairConfig, sample_pairs};
-use grasp_train::data::pipeline::ArmKind;
 use grasp_core::grasp::quality::{QualityModel, grasp_quality};
 use grasp_core::object::SampleOptions;
 use grasp_core::reward::{
@@ -22,6 +21,7 @@ use grasp_core::reward::{
     SingleArmEvaluator,
 };
 use grasp_core::robot::Gripper;
+use grasp_train::data::pipeline::ArmKind;
 
 /// Settings of the candidate sampler.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

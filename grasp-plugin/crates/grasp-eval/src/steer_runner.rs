@@ -9,10 +9,10 @@
 //! total minus nothing: the final verdicts are part of every method's output.
 
 use grasp_core::grasp::dataset::rows_to_pose;
-use grasp_train::data::pipeline::ArmKind;
 use grasp_physics::HoldConfig;
 use grasp_priors::Weights;
 use grasp_steer::{GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig};
+use grasp_train::data::pipeline::ArmKind;
 
 use super::ablation::{AblationOutput, AblationSetting, ConfiguredRunner};
 use super::case::EvalScene;

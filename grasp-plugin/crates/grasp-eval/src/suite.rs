@@ -386,7 +386,9 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn fake_scenes(k: usize) -> Vec<EvalScene> {
-        let base = grasp_core::scene::builtin::curated(grasp_core::scene::builtin::Arms::Single, "panda")[0]
+        let base =
+            grasp_core::scene::builtin::curated(grasp_core::scene::builtin::Arms::Single, "panda")
+                [0]
             .load()
             .unwrap();
         (0..k)

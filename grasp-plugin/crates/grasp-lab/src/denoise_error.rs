@@ -20,10 +20,10 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::Serialize;
 
 use super::prior_quality::object_rng;
-use grasp_train::data::training_set::LoadedObject;
 use grasp_priors::{
     EmpiricalNoise, EpsNet, GraspGenConfig, GraspGenPrior, NoisePredictor, PriorError,
 };
+use grasp_train::data::training_set::LoadedObject;
 use manifolds::{LieGroup, SE3};
 use smc_core::Prior;
 

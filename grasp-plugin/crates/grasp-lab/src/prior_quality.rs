@@ -23,7 +23,7 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 use serde::Serialize;
 
-use grasp_train::data::training_set::LoadedObject;
+use grasp_core::robot::Gripper;
 use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use grasp_priors::graspgen::ConditionedEpsNet;
 use grasp_priors::{
@@ -31,7 +31,7 @@ use grasp_priors::{
     EmpiricalScore, EpsNet, GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError,
     inference_device,
 };
-use grasp_core::robot::Gripper;
+use grasp_train::data::training_set::LoadedObject;
 
 /// Translation tolerance of coverage and of mode clustering (m).
 pub const MATCH_DISTANCE: f64 = 0.02;

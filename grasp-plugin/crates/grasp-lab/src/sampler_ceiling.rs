@@ -19,10 +19,10 @@ use nalgebra::Vector6;
 use serde::Serialize;
 
 use super::prior_quality::{count_holding, hold_body, object_rng};
-use grasp_train::data::training_set::LoadedObject;
+use grasp_core::robot::Gripper;
 use grasp_physics::HoldConfig;
 use grasp_priors::{DdpmSchedule, EmpiricalNoise, GraspGenPrior, ObjectFrame, PriorError};
-use grasp_core::robot::Gripper;
+use grasp_train::data::training_set::LoadedObject;
 use manifolds::SE3;
 
 /// A kernel bandwidth in physical units: the same standard deviation on each translation axis

@@ -1,13 +1,13 @@
 //! Physics hold-test throughput: single-arm hold tests per second on a box, in parallel over
 //! grasps (target ≥ 20 per second on 2 cores), plus one sequential test for the per-test cost.
 //!
-//! Run: `cargo bench -p grasp-plugin --bench physics -- --warm-up-time 1 --measurement-time 5`
+//! Run: `cargo bench -p grasp-physics --bench physics -- --warm-up-time 1 --measurement-time 5`
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_single};
 use grasp_core::robot::Gripper;
+use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_single};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// Grasps across a 4 cm box with small, deterministic offsets and yaw: all of them hold, so

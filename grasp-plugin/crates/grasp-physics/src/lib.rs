@@ -1,4 +1,9 @@
 //! Physics hold test (the paper's SR_hold metric and the dataset labeller), simulated with rapier.
+//! SR_hold is the holding success rate of Sec. V-C, measured here in rapier where the paper
+//! uses MuJoCo; the labels are those of the grasps the priors of Sec. III are trained on.
+//!
+//! May depend on `grasp-core` (the gripper, its errors, triangle meshes), rapier and rayon; never
+//! on the priors, steering, rewards or evaluation, so the test cannot know how a grasp was made.
 //!
 //! # Protocol (paper Sec. V-C)
 //! 1. The object sits at the origin of its own frame (world frame = object frame), free, with
@@ -22,7 +27,8 @@
 //! * [`config`]: [`HoldConfig`], every number of the protocol.
 //! * [`shape`]: [`HoldObject`], object shapes turned into colliders (primitives, convex hulls,
 //!   convex decomposition, compounds), with mass and centre of mass.
-//! * [`gripper_body`]: a [`grasp_core::robot::Gripper`] as a kinematic palm plus two motorised fingers.
+//! * [`gripper_body`]: a [`grasp_core::robot::Gripper`] as a kinematic palm plus two motorised
+//!   fingers.
 //! * [`world`]: building the rapier world for one test.
 //! * [`hold`]: the protocol itself, single grasps, dual-arm pairs and rayon batches.
 //! * [`result`]: [`HoldResult`] and its parts.

@@ -11,9 +11,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_priors::synthetic::box_dataset;
-use grasp_priors::{
-    DagDiffPrior, EpsNet, GraspGenPrior, ScoreNet, Weights,
-};
+use grasp_priors::{DagDiffPrior, EpsNet, GraspGenPrior, ScoreNet, Weights};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 

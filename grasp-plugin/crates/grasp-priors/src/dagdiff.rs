@@ -20,9 +20,9 @@ use burn::prelude::*;
 use burn::tensor::activation::silu;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
+use rand::Rng;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use smc_core::Prior;
 
@@ -30,9 +30,7 @@ use super::config::DagDiffConfig;
 use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 use super::graspgen::read_rows;
-use super::layers::{
-    Mlp, cloud_input, matrix, seeded_linear, sinusoidal_row,
-};
+use super::layers::{Mlp, cloud_input, matrix, seeded_linear, sinusoidal_row};
 use super::local::LocalGeometry;
 use super::pointnet::PointNet;
 use super::schedule::VeSchedule;

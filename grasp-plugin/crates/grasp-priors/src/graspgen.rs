@@ -19,18 +19,16 @@ use burn::prelude::*;
 use burn::tensor::activation::silu;
 use manifolds::SE3;
 use nalgebra::Vector6;
+use rand::Rng;
 use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use smc_core::{Manifold, Prior};
 
 use super::config::{FineHeadConfig, GraspGenConfig, Head};
 use super::error::PriorError;
 use super::frame::ObjectFrame;
-use super::layers::{
-    Mlp, cloud_input, matrix, seeded_linear, sinusoidal_row,
-};
+use super::layers::{Mlp, cloud_input, matrix, seeded_linear, sinusoidal_row};
 use super::local::{LocalFeatureConfig, LocalGeometry};
 use super::pointnet::PointNet;
 use super::schedule::DdpmSchedule;
@@ -240,9 +238,7 @@ impl EpsNet {
             sample.matmul(split.sample_weight.clone()) + shared.expand([n, hidden]),
         )
     }
-
 }
-
 
 /// Widths of a head MLP: the concatenated embeddings in, the hidden widths, ε̂ (6) out.
 fn head_widths(config: &GraspGenConfig) -> Vec<usize> {

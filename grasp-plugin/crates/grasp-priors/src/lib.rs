@@ -1,7 +1,15 @@
-//! Learned grasp priors: the frozen diffusion models that the SMC engine steers.
+//! Learned grasp priors: the frozen diffusion models that the SMC engine steers. They are the
+//! pretrained priors of Sec. III, each an `smc_core::Prior` with its reverse step (Eq. 6) and its
+//! Tweedie estimate (Eq. 1a for the ε-network, Eq. 1b for the score network); the single-arm
+//! prior's chart is also where duplicates are perturbed (Eq. 9), and the discriminator's
+//! confidence ranks single-arm grasps for the CS@k metrics of Sec. V-C.
 //!
-//! Two priors are provided, both trained here in burn on the CPU because no pretrained weights
-//! can be downloaded:
+//! May depend on `smc-core` (the `Prior` and `Manifold` traits), `manifolds` (SO(3), SE(3)) and
+//! burn; not on any other grasp crate: a prior sees an object only as a point cloud, never as a
+//! scene, a robot or a reward.
+//!
+//! Two priors are provided, both written in burn and trained on the CPU (by `grasp-train`)
+//! because no pretrained weights can be downloaded:
 //!
 //! * [`graspgen`]: a GraspGen-style single-arm prior. A grasp is the 6-vector chart
 //!   `[κ·(t − c), Log(R)/π]` around the object centroid `c`; a DDPM with `T = 10` steps and a
@@ -10,10 +18,11 @@
 //! * [`dagdiff`]: a DAGDiff-style dual-arm prior over grasp pairs, a variance-exploding score
 //!   model sampled by annealed Langevin dynamics (`T = 225`).
 //!
-//! A [`discriminator`] scores grasps (object embedding + pose → logit). [`train`](mod@train) holds the
-//! seeded, resumable training loop over a [`batch::GraspDataset`], and [`checkpoint`] saves and
-//! loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors checkpoints of
-//! the same architectures trained elsewhere. Networks compute in `f32`; geometry at the boundary is `f64`.
+//! A [`discriminator`] scores grasps (object embedding + pose → logit). [`batch`] defines the
+//! datasets the training loop of `grasp-train` reads ([`batch::GraspDataset`]); [`checkpoint`]
+//! saves and loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors
+//! checkpoints of the same architectures trained elsewhere; [`shipped`] holds the weights that
+//! come with the crate. Networks compute in `f32`; geometry at the boundary is `f64`.
 
 pub mod batch;
 pub mod checkpoint;

@@ -2,7 +2,7 @@
 //! the smoothed empirical distribution of those grasps perfectly.
 //!
 //! They answer "how good can a learned prior be, through this sampler and this hold test?":
-//! `steer2grasp prior-quality` runs the same samplers with these predictors built from each
+//! `steer2grasp-lab prior-quality` runs the same samplers with these predictors built from each
 //! held-out object's own ground-truth grasps, which gives the ceiling the networks are measured
 //! against (and separates a sampler or protocol problem from a network problem).
 //!

@@ -18,15 +18,15 @@ use super::select::{population_warnings, ranked};
 use super::single::{Generated, QualityTerm};
 use super::{dual, single};
 use grasp_core::grasp::dataset::pose_to_rows;
-use grasp_priors::{
-    ConditionedDiscriminator, DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights,
-};
 use grasp_core::reward::{
     ArmPlacement, CloudSource, DualArmEvaluator, DualPlacement, EvaluatorOptions,
     SingleArmEvaluator, resolve_cloud,
 };
 use grasp_core::robot::Gripper;
 use grasp_core::scene::{PointCloud, RobotSource, Scene, builtin};
+use grasp_priors::{
+    ConditionedDiscriminator, DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights,
+};
 
 /// Entry point of the library API.
 ///

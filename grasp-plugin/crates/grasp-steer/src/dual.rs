@@ -18,9 +18,9 @@ use super::refine::LocalRefinement;
 use super::sampling::{StepHook, sample};
 use super::select::Candidate;
 use super::single::Generated;
+use grasp_core::reward::DualArmEvaluator;
 use grasp_priors::dagdiff::Pair;
 use grasp_priors::{DagDiffPrior, ScorePredictor};
-use grasp_core::reward::DualArmEvaluator;
 
 /// `(R³ × SO(3))²` in the dual prior's own coordinates, for the rejuvenation move (Eq. 9 on
 /// `SE(3) × SE(3)`, 12-d tangent `[t₁, ω₁, t₂, ω₂]`).

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use grasp_priors::PriorError;
 use grasp_core::reward::RewardError;
 use grasp_core::scene::SceneError;
+use grasp_priors::PriorError;
 
 /// Why a run could not start, or its output could not be written.
 ///

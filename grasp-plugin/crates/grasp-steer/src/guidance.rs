@@ -51,12 +51,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use smc_core::Prior;
 
-use grasp_priors::{GraspGenState, ObjectFrame};
 use grasp_core::reward::{
     ArmPlacement, DualArmEvaluator, EvaluatorOptions, RewardError, SingleArmEvaluator,
 };
 use grasp_core::robot::IkConfig;
 use grasp_core::robot::dls::{damped_normal, pose_residual};
+use grasp_priors::{GraspGenState, ObjectFrame};
 
 /// Settings of the gradient guidance. Missing keys take the defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -224,7 +224,6 @@ pub fn tangent_gradient(
     }
     g.iter().all(|v| v.is_finite()).then_some(g)
 }
-
 
 /// The linearised IK map of one arm around an anchor configuration `q*` (module docs).
 #[derive(Debug, Clone)]

@@ -1,4 +1,11 @@
-//! Steering grasp diffusion priors at inference time: the product of the project.
+//! Steering grasp diffusion priors at inference time: the product of the project. It holds the
+//! Feynman–Kac steering of Sec. IV-A (Eqs. 5–9), the local refinement of Sec. IV-B (Eq. 10) and
+//! the baselines of Sec. V-A, among them the dual-arm gradient guidance of Eqs. 16–17, all of
+//! them scored by the feasibility rewards of Sec. IV-C.
+//!
+//! May depend on `smc-core` (the engine), `manifolds` (the pair chart), `grasp-core` (scenes,
+//! robots, rewards, grasp geometry) and `grasp-priors` (the priors and their weights); never on
+//! physics, training, evaluation or plotting, which build on it.
 //!
 //! A run takes a scene (robots, obstacles, object), a learned prior ([`grasp_priors::Weights`]:
 //! the shipped weights or a user's file) and a [`Method`], and returns a [`RunOutput`]: `N`

@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use grasp_core::grasp::antipodal::SolidObject;
 use grasp_core::grasp::labels::close_jaws;
 use grasp_core::grasp::quality::{QualityModel, grasp_quality};
+use grasp_core::io::mesh::box_mesh;
 use grasp_core::object::kinds::{CylinderParams, SphereParams};
 use grasp_core::object::sweep::translate;
 use grasp_core::object::{Object, ObjectSpec};
 use grasp_core::robot::Gripper;
-use grasp_core::io::mesh::box_mesh;
 use grasp_core::scene::{ObjectGeometry, Scene, TriangleMesh};
 
 /// Dual force closure of grasp pairs on a scene's object, as the data module labels pairs: each

@@ -62,13 +62,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use smc_core::{MoveContext, Rejuvenator};
 
-use grasp_priors::{GraspGenState, ObjectFrame};
 use grasp_core::reward::inter_arm::inter_arm_clearance;
 use grasp_core::reward::{
     ArmPlacement, DualArmEvaluator, DualEvaluation, EvaluatorOptions, GraspEvaluation, RewardError,
     SingleArmEvaluator, Verdicts,
 };
 use grasp_core::robot::IkConfig;
+use grasp_priors::{GraspGenState, ObjectFrame};
 
 /// Settings of the local refinement. Missing keys take the single-arm defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -311,7 +311,6 @@ fn keeps_verdicts(p: &Verdicts, c: &Verdicts) -> bool {
 
 /// One damped-Jacobian update (paper Eq. 10), owned by the robot module.
 pub use grasp_core::robot::dls::damped_jacobian_step;
-
 
 /// `pose · Exp(ξ)` with `ξ ~ N(0, diag(σ_t² I₃, σ_R² I₃))`.
 fn perturb_pose(pose: &SE3, sigma_t: f64, sigma_r: f64, rng: &mut StdRng) -> SE3 {

@@ -17,8 +17,8 @@ use super::output::Diagnostics;
 use super::refine::LocalRefinement;
 use super::sampling::{StepHook, sample};
 use super::select::{Candidate, select};
-use grasp_priors::{ConditionedDiscriminator, GraspGenPrior, GraspGenState, NoisePredictor};
 use grasp_core::reward::SingleArmEvaluator;
+use grasp_priors::{ConditionedDiscriminator, GraspGenPrior, GraspGenState, NoisePredictor};
 
 /// The steering reward on single-arm prior states: Eq. 14 of the decoded pose (the Tweedie
 /// estimate's, when the engine scores denoised states) plus the user terms and, when asked for,
@@ -204,9 +204,9 @@ pub(crate) fn generate<P: NoisePredictor>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_priors::{DdpmSchedule, GraspGenConfig, ObjectFrame};
     use grasp_core::reward::{ArmPlacement, EvaluatorOptions};
     use grasp_core::scene::builtin;
+    use grasp_priors::{DdpmSchedule, GraspGenConfig, ObjectFrame};
     use nalgebra::{Vector3, Vector6};
 
     /// The exact noise predictor of Gaussian data `N(μ, s² I)` in the chart:

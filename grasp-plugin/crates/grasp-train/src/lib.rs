@@ -10,13 +10,17 @@
 //!   labels), resumable, one JSON file per object.
 //! - [`loss`]: the three networks' losses behind [`loss::TrainingLoss`].
 //! - [`train`](mod@train): the training loop with held-out loss and checkpoints.
+//! - [`job`]: one training job from a dataset folder, as the `train` command runs it.
 //! - [`average`]: parameter-wise averaging of checkpoints.
 
 pub mod average;
 pub mod data;
+pub mod job;
 pub mod loss;
 pub mod train;
 
+pub use job::{LoadedJob, TrainJob};
 pub use train::{
-    TrainConfig, TrainReport, ValidationLoss, train, train_validated, train_warm_started,
+    LossPoints, TrainConfig, TrainReport, ValidationLoss, train, train_validated,
+    train_warm_started,
 };

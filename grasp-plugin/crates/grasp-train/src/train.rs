@@ -24,9 +24,9 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 use serde::{Deserialize, Serialize};
 
+use crate::loss::TrainingLoss;
 use grasp_priors::batch::{BatchShape, GraspBatch, GraspDataset};
 use grasp_priors::checkpoint::{Checkpoint, io_error, write_json};
-use crate::loss::TrainingLoss;
 use grasp_priors::error::PriorError;
 
 /// Settings of one training run.
@@ -126,7 +126,48 @@ pub struct TrainReport {
     pub median_step_ms: f64,
 }
 
+/// A run's losses as points on an epoch axis, ready to plot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LossPoints {
+    /// Epochs completed in total.
+    pub epochs_done: usize,
+    /// Every step's loss at `epoch + step / steps_per_epoch`.
+    pub steps: Vec<(f64, f64)>,
+    /// Each epoch's mean loss at the epoch's middle.
+    pub epoch_means: Vec<(f64, f64)>,
+    /// The held-out loss at the end of each epoch.
+    pub held_out: Vec<(f64, f64)>,
+}
+
 impl TrainReport {
+    /// The losses as [`LossPoints`]; `None` before any step.
+    pub fn loss_points(&self) -> Option<LossPoints> {
+        if self.history.is_empty() {
+            return None;
+        }
+        let steps_per_epoch = self.history.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
+        let x = |epoch: usize, step: usize| epoch as f64 + step as f64 / steps_per_epoch;
+        Some(LossPoints {
+            epochs_done: self.epochs_done,
+            steps: self
+                .history
+                .iter()
+                .map(|s| (x(s.epoch, s.step), s.loss as f64))
+                .collect(),
+            epoch_means: self
+                .epoch_means()
+                .into_iter()
+                .enumerate()
+                .map(|(e, m)| (e as f64 + 0.5, m))
+                .collect(),
+            held_out: self
+                .validation
+                .iter()
+                .map(|v| (v.epoch as f64 + 1.0, v.loss as f64))
+                .collect(),
+        })
+    }
+
     /// Mean loss of each epoch.
     pub fn epoch_means(&self) -> Vec<f64> {
         let epochs = self.history.iter().map(|s| s.epoch + 1).max().unwrap_or(0);

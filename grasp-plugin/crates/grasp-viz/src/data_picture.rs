@@ -156,8 +156,8 @@ pub fn draw_dataset_file(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use grasp_train::data::generate::{GeneratorConfig, generate_object};
     use grasp_core::object::{BoxParams, Object, ObjectSpec, SampleOptions};
+    use grasp_train::data::generate::{GeneratorConfig, generate_object};
     use rand::SeedableRng;
     use rand::rngs::StdRng;
 

@@ -6,13 +6,13 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use grasp_train::data::pipeline::ArmKind;
 use grasp_eval::ablation::{
     AblationPoint, SweepOptions, particle_sweep, reward_term_ablation, schedule_sweep,
     temperature_sweep,
 };
 use grasp_eval::large_scale::{LargeScaleConfig, generate};
 use grasp_eval::steer_runner::SteerRunner;
+use grasp_train::data::pipeline::ArmKind;
 use grasp_viz::plot::{BarChart, LinePlot};
 
 use crate::prelude::ArmChoice;

@@ -7,10 +7,10 @@ use std::time::Instant;
 use clap::{Args, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use grasp_core::robot::Gripper;
 use grasp_train::data::generate::{GeneratorConfig, HoldTest};
 use grasp_train::data::physics_labels::PhysicsHoldTest;
 use grasp_train::data::pipeline::{self, ArmKind, DatasetPlan};
-use grasp_core::robot::Gripper;
 
 #[derive(Args)]
 struct ShowDataArgs {
@@ -177,7 +177,12 @@ fn generate(args: &DataRunArgs) -> Result<(), String> {
 }
 
 fn show(args: &ShowDataArgs) -> Result<(), String> {
-    grasp_viz::data_picture::draw_dataset_file(&args.file, &args.out, args.points, args.max_grasps)?;
+    grasp_viz::data_picture::draw_dataset_file(
+        &args.file,
+        &args.out,
+        args.points,
+        args.max_grasps,
+    )?;
     println!("wrote {}", args.out.display());
     Ok(())
 }

@@ -9,16 +9,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand, ValueEnum};
 
-use grasp_train::data::pipeline::ArmKind;
-use grasp_eval::curated::curated_scenes;
-use grasp_eval::large_scale::{LargeScaleConfig, generate};
-use grasp_eval::runner::SamplerRunner;
-use grasp_eval::steer_runner::{SteerRunner, SuiteRunner};
-use grasp_eval::suite::{RunInfo, Shard, merge, run_suite};
-use grasp_eval::{EvalScene, MethodRunner};
-use grasp_physics::HoldConfig;
-use grasp_priors::{EpsNet, ScoreNet, Weights};
-use grasp_steer::SteerConfig;
+use grasp_eval::plan::{EvalPlan, Suite, run_plan};
+use grasp_eval::suite::{Shard, merge};
 
 use crate::prelude::ArmChoice;
 
@@ -130,145 +122,35 @@ pub fn exec(args: &EvalArgs) -> Result<(), String> {
 }
 
 fn run(a: &RunArgs) -> Result<(), String> {
-    let arm = a.arm.kind();
-    let robot = match a.robot {
-        RobotChoice::Panda => "panda",
-        RobotChoice::Ur5e => "ur5e",
-    };
     let shard = match &a.shard {
         Some(s) => s.parse::<Shard>().map_err(|e| e.to_string())?,
         None => Shard::ALL,
     };
-    let n = a.n.unwrap_or(match arm {
-        ArmKind::Single => 50,
-        ArmKind::Dual => 100,
-    });
-    let hold = a.hold.then(HoldConfig::default);
-    // Weights of one's own are loaded once here, so a bad file fails before any scene runs.
-    if a.graspgen_weights.is_some() {
-        Weights::from_option(a.graspgen_weights.as_deref())
-            .load::<EpsNet>()
-            .map_err(|e| e.to_string())?;
-    }
-    if a.dagdiff_weights.is_some() {
-        Weights::from_option(a.dagdiff_weights.as_deref())
-            .load::<ScoreNet>()
-            .map_err(|e| e.to_string())?;
-    }
-    let mut steer = SteerRunner {
-        hold: hold.clone(),
-        single_prior: Weights::from_option(a.graspgen_weights.as_deref()),
-        dual_prior: Weights::from_option(a.dagdiff_weights.as_deref()),
-        ..SteerRunner::default()
-    };
-    if let Some(path) = &a.config {
-        let base = match arm {
-            ArmKind::Single => &mut steer.single,
-            ArmKind::Dual => &mut steer.dual,
-        };
-        *base = SteerConfig::load(path, base).map_err(|e| e.to_string())?;
-    }
-    let runner = SuiteRunner {
-        steer,
-        sampler: SamplerRunner {
-            hold,
-            ..SamplerRunner::default()
+    let plan = EvalPlan {
+        suite: match a.suite {
+            SuiteChoice::LargeScale => Suite::LargeScale,
+            SuiteChoice::Curated => Suite::Curated,
         },
-    };
-    let methods = if a.methods == "all" {
-        runner.methods()
-    } else {
-        a.methods
-            .split(',')
-            .map(|s| s.trim().to_string())
-            .filter(|s| !s.is_empty())
-            .collect()
-    };
-    let (scenes, description): (Vec<EvalScene>, String) = match a.suite {
-        SuiteChoice::LargeScale => {
-            let mut config = LargeScaleConfig::paper(arm, a.seed);
-            config.robot = robot.into();
-            config.scenes_per_object = a.scenes;
-            if let Some(o) = a.objects {
-                config.objects = o;
-            }
-            let slots: Vec<_> = config
-                .slots()
-                .into_iter()
-                .enumerate()
-                .filter(|(p, _)| shard.contains(*p))
-                .map(|(_, s)| s)
-                .collect();
-            eprintln!(
-                "generating {} scene slots (shard {}/{}) ...",
-                slots.len(),
-                shard.index,
-                shard.count
-            );
-            let (kept, dropped) =
-                generate(&config, &slots, &a.out.join("scenes")).map_err(|e| e.to_string())?;
-            if !dropped.is_empty() {
-                eprintln!(
-                    "warning: {} slots had no feasible layout in {} attempts: {dropped:?}",
-                    dropped.len(),
-                    config.max_attempts
-                );
-            }
-            let d = format!(
-                "large-scale {} {robot}: {} objects x {} scenes, seed {}",
-                arm.name(),
-                config.objects,
-                config.scenes_per_object,
-                a.seed
-            );
-            (kept.into_iter().map(|(_, c)| c).collect(), d)
+        arm: a.arm.kind(),
+        robot: match a.robot {
+            RobotChoice::Panda => "panda",
+            RobotChoice::Ur5e => "ur5e",
         }
-        SuiteChoice::Curated => {
-            let all = curated_scenes(arm, robot).map_err(|e| e.to_string())?;
-            let picked = all
-                .into_iter()
-                .take(a.scenes)
-                .enumerate()
-                .filter(|(p, _)| shard.contains(*p))
-                .map(|(_, s)| s)
-                .collect();
-            (
-                picked,
-                format!("curated {} {robot}, first {}", arm.name(), a.scenes),
-            )
-        }
-    };
-    // The title names the steer config file and any weights other than the shipped ones, so a
-    // run directory is not resumed under others.
-    let weights = match arm {
-        ArmKind::Single => &a.graspgen_weights,
-        ArmKind::Dual => &a.dagdiff_weights,
-    };
-    let info = RunInfo {
-        title: format!(
-            "{} — {} arm, {robot}, N = {n}",
-            if a.suite == SuiteChoice::Curated {
-                "Curated scenes"
-            } else {
-                "Large-scale scenes"
-            },
-            arm.name()
-        ) + &a
-            .config
-            .as_ref()
-            .map(|p| format!(", steer config {}", p.display()))
-            .unwrap_or_default()
-            + &weights
-                .as_ref()
-                .map(|p| format!(", prior weights {}", p.display()))
-                .unwrap_or_default(),
-        methods,
-        n,
+        .into(),
+        methods: a.methods.clone(),
+        scenes: a.scenes,
+        objects: a.objects,
+        n: a.n,
+        out: a.out.clone(),
+        shard,
         seed: a.seed,
-        scenes: description,
+        hold: a.hold,
+        config: a.config.clone(),
+        graspgen_weights: a.graspgen_weights.clone(),
+        dagdiff_weights: a.dagdiff_weights.clone(),
+        progress: !a.quiet,
     };
-    let summary =
-        run_suite(&info, &scenes, &runner, &a.out, !a.quiet).map_err(|e| e.to_string())?;
+    let summary = run_plan(&plan)?;
     println!(
         "{} runs now ({} failed), {} already done; table: {}",
         summary.ran,

@@ -1,18 +1,13 @@
 //! `steer2grasp train`: fits one of the learned models on a dataset folder.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use grasp_viz::plot::{LinePlot, PlotError, RGBColor, Series};
 
-use grasp_train::data::training_set::{Split, load_folder, suggest_kappa, training_set};
-use grasp_priors::{
-    Checkpoint, DagDiffConfig, Discriminator, DiscriminatorConfig, EpsNet, GraspGenConfig,
-    ScoreNet,
-};
-use grasp_train::loss::TrainingLoss;
-use grasp_train::{TrainConfig, TrainReport, train_validated, train_warm_started};
+use grasp_priors::{Checkpoint, ModelKind};
+use grasp_train::{TrainConfig, TrainJob};
+use grasp_viz::plot::save_loss_curve;
 
 /// Which model to train.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -91,107 +86,22 @@ pub struct TrainArgs {
 /// Runs `steer2grasp train`.
 pub fn exec(args: &TrainArgs) -> Result<(), String> {
     let started = Instant::now();
-    let load = |split| {
-        load_folder(&args.data, split, args.cloud_points, args.seed).map_err(|e| e.to_string())
-    };
-    let train_objects = load(Split::Train)?;
-    let val_objects = load(Split::Validation)?;
-    let train_set = training_set(&train_objects);
-    let val_set = training_set(&val_objects);
-    if train_set.objects.is_empty() {
-        return Err(format!(
-            "{}: no training objects with grasps",
-            args.data.display()
-        ));
-    }
-    let kappa = match args.kappa {
-        Some(k) => k,
-        None => suggest_kappa(&train_set).ok_or_else(|| {
-            format!(
-                "{}: no positive grasp to derive κ from",
-                args.data.display()
-            )
-        })?,
-    };
+    let job = args.job();
+    let loaded = job.load()?;
     println!(
-        "{} training objects, {} held out; κ = {kappa} /m; loaded in {:.1} s",
-        train_set.objects.len(),
-        val_set.objects.len(),
+        "{} training objects, {} held out; κ = {} /m; loaded in {:.1} s",
+        loaded.train_objects(),
+        loaded.held_out_objects(),
+        loaded.kappa,
         started.elapsed().as_secs_f64()
     );
-    let run = TrainConfig {
-        seed: args.seed,
-        epochs: args.epochs,
-        steps_per_epoch: args.steps_per_epoch,
-        objects_per_batch: args.objects_per_batch,
-        points_per_cloud: args.points,
-        grasps_per_object: args.grasps_per_object,
-        learning_rate: args.lr,
-        checkpoint_every: 1,
-        progress: !args.quiet,
-        yaw_augmentation: !args.no_augmentation,
-        cosine_decay: !args.constant_lr,
-        validation_batches: if val_set.objects.is_empty() { 0 } else { 4 },
-    };
-    let run_dir = args
-        .run_dir
-        .clone()
-        .unwrap_or_else(|| args.out.with_extension("run"));
-    let validation: Option<&dyn grasp_priors::GraspDataset> = if val_set.objects.is_empty() {
-        None
-    } else {
-        Some(&val_set)
-    };
-    let report = match args.prior {
-        PriorChoice::Graspgen => {
-            let config = GraspGenConfig {
-                kappa,
-                ..read_config(args.config.as_deref())?
-            };
-            fit::<EpsNet>(
-                &train_set,
-                validation,
-                &config,
-                &run,
-                &run_dir,
-                &args.out,
-                args.init.as_deref(),
-            )?
-        }
-        PriorChoice::Discriminator => {
-            let config = DiscriminatorConfig {
-                kappa,
-                ..read_config(args.config.as_deref())?
-            };
-            fit::<Discriminator>(
-                &train_set,
-                validation,
-                &config,
-                &run,
-                &run_dir,
-                &args.out,
-                args.init.as_deref(),
-            )?
-        }
-        PriorChoice::Dagdiff => {
-            let config = DagDiffConfig {
-                kappa,
-                ..read_config(args.config.as_deref())?
-            };
-            fit::<ScoreNet>(
-                &train_set,
-                validation,
-                &config,
-                &run,
-                &run_dir,
-                &args.out,
-                args.init.as_deref(),
-            )?
-        }
-    };
+    let report = loaded.fit()?;
     let means = report.epoch_means();
     let plot = args.out.with_extension("loss.png");
-    draw_loss(&report, &plot)?;
+    if let Some(p) = report.loss_points() {
+        save_loss_curve(&plot, p.epochs_done, &p.steps, &p.epoch_means, &p.held_out)
+            .map_err(|e| e.to_string())?;
+    }
     println!(
         "trained {} epochs ({} in this run) in {:.0} s, median step {:.0} ms; loss {:.4} → {:.4}{}",
         report.epochs_done,
@@ -210,87 +120,41 @@ pub fn exec(args: &TrainArgs) -> Result<(), String> {
         "wrote {} (+ .json), loss curve {} and {}/loss.csv",
         Checkpoint::at(&args.out).weights.display(),
         plot.display(),
-        run_dir.display()
+        job.run_dir().display()
     );
     Ok(())
 }
 
-fn fit<M: TrainingLoss>(
-    train_set: &dyn grasp_priors::GraspDataset,
-    validation: Option<&dyn grasp_priors::GraspDataset>,
-    config: &M::Config,
-    run: &TrainConfig,
-    run_dir: &Path,
-    out: &Path,
-    init: Option<&Path>,
-) -> Result<TrainReport, String> {
-    let (model, report) = match init {
-        Some(init) => train_warm_started::<M>(
-            train_set,
-            validation,
-            config,
-            run,
-            run_dir,
-            &Checkpoint::at(init),
-        ),
-        None => train_validated::<M>(train_set, validation, config, run, run_dir),
-    }
-    .map_err(|e| e.to_string())?;
-    Checkpoint::at(out)
-        .save(&model, config)
-        .map_err(|e| e.to_string())?;
-    Ok(report)
-}
-
-fn read_config<C: serde::de::DeserializeOwned + Default>(path: Option<&Path>) -> Result<C, String> {
-    let Some(path) = path else {
-        return Ok(C::default());
-    };
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// The loss curve on a log scale: every step's loss (grey), epoch means (blue) and the
-/// held-out loss (orange), with title, axis labels and legend; the CSV has the numbers.
-fn draw_loss(report: &TrainReport, path: &Path) -> Result<(), String> {
-    let steps_per_epoch = report.history.iter().map(|s| s.step + 1).max().unwrap_or(1) as f64;
-    let x = |epoch: usize, step: usize| epoch as f64 + step as f64 / steps_per_epoch;
-    if report.history.is_empty() {
-        return Ok(());
-    }
-    // Non-positive or non-finite losses cannot sit on the log axis; LinePlot leaves them out.
-    let steps = report
-        .history
-        .iter()
-        .map(|s| (x(s.epoch, s.step), s.loss as f64));
-    let means = report
-        .epoch_means()
-        .into_iter()
-        .enumerate()
-        .map(|(e, m)| (e as f64 + 0.5, m));
-    let held_out = report
-        .validation
-        .iter()
-        .map(|v| (v.epoch as f64 + 1.0, v.loss as f64));
-    let plot = LinePlot::new(&format!("training loss ({} epochs)", report.epochs_done))
-        .x_label("epoch")
-        .y_label("loss")
-        .log_y(true)
-        .add(Series::new("train", steps).colour(RGBColor(170, 170, 170)))
-        .add(
-            Series::new("epoch mean", means)
-                .colour(RGBColor(0, 90, 200))
-                .width(2)
-                .markers(true),
-        )
-        .add(
-            Series::new("held-out", held_out)
-                .colour(RGBColor(230, 120, 0))
-                .width(2)
-                .markers(true),
-        );
-    match plot.save(path, (800, 500)) {
-        Ok(_) | Err(PlotError::Empty { .. }) => Ok(()),
-        Err(e) => Err(e.to_string()),
+impl TrainArgs {
+    /// The library's job for these arguments.
+    fn job(&self) -> TrainJob {
+        TrainJob {
+            model: match self.prior {
+                PriorChoice::Graspgen => ModelKind::GraspGen,
+                PriorChoice::Discriminator => ModelKind::Discriminator,
+                PriorChoice::Dagdiff => ModelKind::DagDiff,
+            },
+            data: self.data.clone(),
+            out: self.out.clone(),
+            run_dir: self.run_dir.clone(),
+            config: self.config.clone(),
+            init: self.init.clone(),
+            kappa: self.kappa,
+            cloud_points: self.cloud_points,
+            run: TrainConfig {
+                seed: self.seed,
+                epochs: self.epochs,
+                steps_per_epoch: self.steps_per_epoch,
+                objects_per_batch: self.objects_per_batch,
+                points_per_cloud: self.points,
+                grasps_per_object: self.grasps_per_object,
+                learning_rate: self.lr,
+                checkpoint_every: 1,
+                progress: !self.quiet,
+                yaw_augmentation: !self.no_augmentation,
+                cosine_decay: !self.constant_lr,
+                validation_batches: 0,
+            },
+        }
     }
 }

@@ -4,8 +4,9 @@
 //! ([`labels`]), grasp pairs for two arms ([`pairs`]) and the dataset file format
 //! ([`dataset`]).
 //!
-//! May depend on [`crate::io`], [`crate::robot`] (the gripper) and [`crate::scene`] (parry
-//! conversions); not on rewards or anything learned.
+//! May depend on [`crate::io`], [`crate::object`] (object specs in dataset files),
+//! [`crate::robot`] (the gripper) and [`crate::scene`] (parry conversions); not on rewards or
+//! anything learned.
 
 pub mod antipodal;
 pub mod dataset;

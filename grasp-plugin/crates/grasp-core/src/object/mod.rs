@@ -1,6 +1,12 @@
 //! The object library: procedural graspable objects, user meshes, mass properties and
 //! surface point clouds (full and partial views), for generating ACRONYM-style grasp data
-//! without downloading any dataset.
+//! without downloading any dataset. The objects stand in for the ACRONYM (single-arm) and
+//! DG16M (dual-arm) objects of Sec. V-B and for the training objects of the Sec. III priors;
+//! their clouds are what a prior conditions on and what the arm–object clearance of Eq. 12b is
+//! measured against.
+//!
+//! May depend on [`crate::io`] (meshes and clouds) only, besides nalgebra, rand and serde; not
+//! on scenes, robots, rewards or grasp geometry, which all build on objects.
 //!
 //! - [`sweep`]: the watertight mesh builder (a generalised lathe).
 //! - [`kinds`]: parametric kinds ([`ObjectSpec`], tagged by `kind` in TOML/JSON).

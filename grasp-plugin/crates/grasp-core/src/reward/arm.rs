@@ -6,11 +6,11 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::RewardConfig;
 use super::error::RewardError;
+use super::options::{EvaluatorOptions, IkChoice};
 use super::self_collision::{SelfCollisionModel, default_ignored_links, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
-use super::RewardConfig;
-use super::options::{EvaluatorOptions, IkChoice};
 use crate::robot::{Frame, IkConfig, KinScratch, Robot, so3_log};
 use crate::scene::{CloudIndex, PointCloud, Scene};
 
@@ -517,7 +517,5 @@ pub(crate) fn scene_context(
 /// The object cloud an evaluator would use for `scene` under `options` (for inspection and
 /// plotting).
 pub fn resolve_cloud(scene: &Scene, options: &EvaluatorOptions) -> Result<PointCloud, RewardError> {
-    options
-        .cloud
-        .resolve(scene, mix(options.seed ^ 0xC10D))
+    options.cloud.resolve(scene, mix(options.seed ^ 0xC10D))
 }

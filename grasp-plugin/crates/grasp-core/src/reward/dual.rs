@@ -12,8 +12,8 @@ use super::arm::{
 };
 use super::error::RewardError;
 use super::evaluator::robot_for_placement;
-use super::options::EvaluatorOptions;
 use super::inter_arm::inter_arm_clearance;
+use super::options::EvaluatorOptions;
 use super::terms::{clearance_score, dual_arm_total};
 use crate::robot::Robot;
 use crate::scene::Scene;

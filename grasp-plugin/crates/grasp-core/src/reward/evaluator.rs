@@ -7,8 +7,8 @@ use rayon::prelude::*;
 
 use super::RewardConfig;
 use super::arm::{ArmModel, GraspEvaluation, SceneContext, scene_context};
-use super::options::EvaluatorOptions;
 use super::error::RewardError;
+use super::options::EvaluatorOptions;
 use super::self_collision::SelfCollisionModel;
 use crate::robot::{IkConfig, Robot, builtin};
 use crate::scene::{RobotPlacement, RobotSource, Scene};
@@ -231,4 +231,3 @@ impl SingleArmEvaluator {
         self.ctx.config.single_arm_bound()
     }
 }
-

@@ -1,6 +1,13 @@
 #![warn(missing_docs)]
 
-//! Grasp feasibility rewards (paper Sec. IV-C, Eqs. 11–15).
+//! Grasp feasibility rewards (paper Sec. IV-C, Eqs. 11–15): the potentials the steering of
+//! Sec. IV-A scores Tweedie estimates with, and the verdicts behind the Reach and Coll metrics
+//! of Sec. V-C.
+//!
+//! May depend on [`crate::robot`] (IK, FK, collision spheres), [`crate::scene`] (obstacles, the
+//! cloud index), [`crate::object`] (sampling the object's cloud) and [`crate::weighted`], and on
+//! `smc-core` (the [`smc_core::Potential`] trait) and `manifolds` (SE(3) states); not on grasp
+//! geometry or on anything learned.
 //!
 //! A grasp pose (the gripper-base frame in the world, GraspGen convention) is resolved to a joint
 //! configuration by multi-start IK; at that configuration the collision spheres give the
@@ -22,8 +29,8 @@
 //! ([`GraspEvaluation`], [`DualEvaluation`]) with binary verdicts ([`Verdicts`]) and implement
 //! [`smc_core::Potential`]. See `docs/rewards.md`.
 //!
-//! Equation numbers count the numbered equations of `steer2grasp.tex` in order (the scene and
-//! robot modules' docs are one lower: their "Eq. 10"/"Eq. 11b" are Eqs. 11/12b here).
+//! Equation numbers count the numbered equations of `steer2grasp.tex` in order, as in the scene
+//! and robot modules and in the equation index of `docs/design.md`.
 //!
 //! # Example
 //! ```
@@ -43,8 +50,8 @@ pub mod config;
 mod dual;
 mod error;
 mod evaluator;
-mod options;
 pub mod inter_arm;
+mod options;
 mod potential;
 pub mod self_collision;
 pub mod terms;

@@ -2,7 +2,15 @@
 
 //! Robot arms for grasp steering: URDF kinematic chains, batch forward kinematics, the
 //! world-frame geometric Jacobian, multi-start damped-least-squares IK, collision spheres and
-//! parallel-jaw grippers.
+//! parallel-jaw grippers. This is the embodiment the paper's Sec. IV works with: the damped
+//! least-squares step of Eq. 10 ([`dls`]), which the IK solver ([`ik`]) iterates and the local
+//! refinement of Sec. IV-B takes once, and the two things the reachability and collision
+//! rewards of Sec. IV-C are computed from, the IK residual `e_IK` and the collision spheres
+//! ([`spheres`]).
+//!
+//! May depend on [`crate::io`] (the link meshes spheres are fitted to) and `manifolds` (the
+//! SO(3) logarithm); not on scenes, objects or rewards: the world reaches a robot only as a
+//! base pose and IK targets.
 //!
 //! # Frames
 //! * **World**: the scene frame. Each robot is placed by a *base pose* `T_world_base`, passed to

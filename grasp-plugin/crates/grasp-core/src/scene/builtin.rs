@@ -27,10 +27,19 @@ const SCENES: &[(&str, &str)] = &[
         "single_partition",
         include_str!("../../../../scenes/single_partition.toml"),
     ),
-    ("dual_table", include_str!("../../../../scenes/dual_table.toml")),
-    ("dual_wall", include_str!("../../../../scenes/dual_wall.toml")),
+    (
+        "dual_table",
+        include_str!("../../../../scenes/dual_table.toml"),
+    ),
+    (
+        "dual_wall",
+        include_str!("../../../../scenes/dual_wall.toml"),
+    ),
     ("dual_box", include_str!("../../../../scenes/dual_box.toml")),
-    ("dual_shelf", include_str!("../../../../scenes/dual_shelf.toml")),
+    (
+        "dual_shelf",
+        include_str!("../../../../scenes/dual_shelf.toml"),
+    ),
     (
         "single_corridor_ur5e",
         include_str!("../../../../scenes/single_corridor_ur5e.toml"),

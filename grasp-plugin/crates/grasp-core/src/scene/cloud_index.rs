@@ -11,8 +11,8 @@ use std::collections::BinaryHeap;
 
 use nalgebra::Point3;
 
-use crate::io::cloud::PointCloud;
 use super::sdf::ClearanceError;
+use crate::io::cloud::PointCloud;
 
 /// Points per leaf: small enough to prune well, large enough to keep the tree shallow.
 const LEAF_SIZE: usize = 12;

@@ -1,4 +1,12 @@
-//! Scenes: the scene file format, obstacles, signed distances, meshes and point clouds.
+//! Scenes: the scene file format, obstacles, signed distances, meshes and point clouds. A scene
+//! is the setting of one evaluation in Sec. V-B (obstacles around an object, the arms' bases,
+//! the curated scenes shipped in [`builtin`]), and it supplies the geometry of the clearance
+//! rewards of Sec. IV-C: the signed distances of Eq. 11 and the cloud clearance of
+//! Eqs. 12a–12b.
+//!
+//! May depend on [`crate::io`] (mesh and cloud files, re-exported here as `mesh_io` and
+//! `cloud_io`) and [`crate::object`] (a scene's object); not on robots or rewards, which use
+//! scenes and not the other way round.
 //!
 //! - [`file`](mod@file): the TOML/JSON schema ([`SceneFile`]) and its validation.
 //! - [`model`]: the compiled [`Scene`] (robot placements, obstacles, object, cloud).

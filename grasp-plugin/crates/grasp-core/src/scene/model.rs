@@ -7,12 +7,12 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::shape::{Ball, Cuboid, Cylinder, Shape, TriMesh};
 
 use super::cloud_index::CloudIndex;
-use crate::io::cloud::{PointCloud, load_cloud};
 use super::error::SceneError;
 use super::file::{SceneFile, ShapeSpec};
-use crate::io::mesh::{TriangleMesh, load_mesh};
 use super::obstacle::{Obstacle, ObstacleError, to_dvec, to_pose};
 use super::sdf::{self, Clearance, ClearanceError};
+use crate::io::cloud::{PointCloud, load_cloud};
+use crate::io::mesh::{TriangleMesh, load_mesh};
 
 /// How far (metres) the object may penetrate an obstacle before the scene is rejected; resting
 /// contact (an object on a table) shows up as a tiny negative distance from round-off.

@@ -3,10 +3,10 @@
 
 use std::f64::consts::{PI, TAU};
 
+use grasp_core::io::mesh::TriangleMesh;
 use grasp_core::object::random::{DUAL_ARM_EXTENT, SINGLE_ARM_EXTENT};
 use grasp_core::object::sweep::{SweepEnds, SweepLoop, sweep};
 use grasp_core::object::*;
-use grasp_core::io::mesh::TriangleMesh;
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;

@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
+use grasp_core::io::mesh::{self, TriangleMesh};
 use grasp_core::object::*;
 use grasp_core::scene::Obstacle;
-use grasp_core::io::mesh::{self, TriangleMesh};
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;

@@ -13,7 +13,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 /// became aliases of the curated scenes.
 fn scene_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/scenes")
+        .join("tests/it/scenes")
         .join(format!("legacy_{name}.toml"))
 }
 

@@ -94,7 +94,7 @@ fn shipped_sphere_files_round_trip_through_serde() {
 
 #[test]
 fn loading_from_a_file_path_matches_the_embedded_robot() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda.urdf");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/panda.urdf");
     let r = Robot::from_urdf_file(path, "panda_link0", "panda_link8").unwrap();
     let p = builtin::panda();
     assert_eq!(r.chain().source(), path);

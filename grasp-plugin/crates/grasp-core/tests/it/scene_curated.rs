@@ -78,7 +78,7 @@ fn feasibility(c: &CuratedScene) -> (usize, usize, bool) {
             );
             let e = ev.evaluate(&poses);
             let feasible = e.iter().filter(|g| g.verdicts.feasible).count();
-            // `CURATED_DEBUG=1 cargo test --test scene_curated -- --nocapture`: which verdict fails.
+            // `CURATED_DEBUG=1 cargo test -p grasp-core --test it scene_curated -- --nocapture`: which verdict fails.
             if std::env::var("CURATED_DEBUG").is_ok() {
                 let count = |f: &dyn Fn(&grasp_core::reward::Verdicts) -> bool| {
                     e.iter().filter(|g| f(&g.verdicts)).count()

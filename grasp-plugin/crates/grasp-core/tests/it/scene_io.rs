@@ -113,11 +113,7 @@ fn ply_round_trips_are_exact() {
             let c = cloud(normals);
             let p = tmp(&format!("c_{name}_{normals}.ply"));
             cloud::save_ply(&c, &p, enc).unwrap();
-            assert_eq!(
-                cloud::load_ply(&p).unwrap(),
-                c,
-                "{enc:?} normals={normals}"
-            );
+            assert_eq!(cloud::load_ply(&p).unwrap(), c, "{enc:?} normals={normals}");
             assert_eq!(cloud::load_cloud(&p).unwrap(), c);
         }
     }

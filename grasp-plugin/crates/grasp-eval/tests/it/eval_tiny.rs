@@ -1,7 +1,6 @@
 //! A tiny end-to-end evaluation: two generated large-scale scenes, the real sampling-baseline
 //! runner with hold tests, the harness writing results.jsonl and table.md, and a resume.
 
-use grasp_train::data::pipeline::ArmKind;
 use grasp_eval::MethodRunner;
 use grasp_eval::large_scale::{LargeScaleConfig, generate};
 use grasp_eval::records::{RESULTS_FILE, read_records};
@@ -9,6 +8,7 @@ use grasp_eval::runner::SamplerRunner;
 use grasp_eval::sampler::SamplerConfig;
 use grasp_eval::suite::{RunInfo, run_suite};
 use grasp_physics::HoldConfig;
+use grasp_train::data::pipeline::ArmKind;
 
 #[test]
 fn tiny_suite_runs_end_to_end_and_resumes() {

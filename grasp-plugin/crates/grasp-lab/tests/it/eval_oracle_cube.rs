@@ -9,12 +9,12 @@
 
 use std::path::PathBuf;
 
-use grasp_train::data::training_set::LoadedObject;
+use grasp_core::object::{BoxParams, Object, ObjectSpec, SampleOptions};
+use grasp_core::robot::Gripper;
 use grasp_lab::denoise_error::denoise_errors;
 use grasp_lab::sampler_ceiling::{Bandwidth, sampler_ceiling};
-use grasp_core::object::{BoxParams, Object, ObjectSpec, SampleOptions};
 use grasp_priors::{DdpmSchedule, EpsNet, GraspGenConfig, ObjectGrasps, inference_device};
-use grasp_core::robot::Gripper;
+use grasp_train::data::training_set::LoadedObject;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
 use rand::SeedableRng;

@@ -3,11 +3,11 @@
 
 use std::f64::consts::PI;
 
+use grasp_core::robot::Gripper;
 use grasp_physics::{
     FailureReason, HoldConfig, HoldObject, HoldResult, ObjectShape, PullDirection, hold_test_dual,
     hold_test_single,
 };
-use grasp_core::robot::Gripper;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// Gripper pose whose finger centres (mid-length of the pads) sit at `p`, approaching along +z.

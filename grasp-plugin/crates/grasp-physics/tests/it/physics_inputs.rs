@@ -1,11 +1,11 @@
 //! Hold-test inputs: bad input gives errors (never panics), results are deterministic and the
 //! parallel batch matches the sequential runs, configs and results round-trip through serde.
 
+use grasp_core::robot::Gripper;
 use grasp_physics::{
     FailureReason, HoldConfig, HoldObject, HoldResult, PhysicsError, Placement, hold_test,
     hold_test_batch, hold_test_batch_dual, hold_test_single,
 };
-use grasp_core::robot::Gripper;
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 fn cube() -> HoldObject {

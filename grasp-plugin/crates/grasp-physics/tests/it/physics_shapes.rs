@@ -4,11 +4,11 @@
 use std::f64::consts::PI;
 use std::time::Instant;
 
+use grasp_core::io::mesh::{TriangleMesh, box_mesh};
+use grasp_core::robot::Gripper;
 use grasp_physics::{
     DecompositionParams, HoldConfig, HoldObject, MeshMode, ObjectShape, hold_test_single,
 };
-use grasp_core::robot::Gripper;
-use grasp_core::io::mesh::{TriangleMesh, box_mesh};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 /// A U-shaped channel: the polygon below (x, z) extruded along y over `[−hy, hy]`. Walls of

@@ -153,8 +153,8 @@ fn state_dict_pickle(entries: &[Entry], key: Option<&str>) -> Vec<u8> {
 /// A PyTorch 1.6+ zip checkpoint: `archive/data.pkl` plus one raw storage per tensor.
 fn write_pth(path: &Path, entries: &[Entry], key: Option<&str>) {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
-    let stored = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Stored);
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     zip.start_file("archive/data.pkl", stored).unwrap();
     zip.write_all(&state_dict_pickle(entries, key)).unwrap();
     zip.start_file("archive/byteorder", stored).unwrap();
@@ -235,8 +235,7 @@ fn safetensors_in_pytorch_naming_and_layout_reproduce_the_model() {
     let path = temp_dir("st").join("eps.safetensors");
     write_safetensors(&path, &entries);
 
-    let loaded: EpsNet =
-        load_foreign(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap();
+    let loaded: EpsNet = load_foreign(&path, &tiny_graspgen(), &ForeignOptions::default()).unwrap();
     assert_eq!(eps_output(&loaded), eps_output(&net));
     // And a freshly initialised network differs, so the comparison above can fail.
     let other = EpsNet::new(&tiny_graspgen(), 8, &crate::inference_device()).unwrap();

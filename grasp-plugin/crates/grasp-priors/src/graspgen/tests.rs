@@ -137,8 +137,7 @@ fn levels_reach_their_own_head() {
     let net = EpsNet::new(&config, 3, &device).unwrap();
     let cloud = box_dataset(1, 256, 4, 0).objects[0].cloud.clone();
     let frame = ObjectFrame::of_cloud(&cloud, config.kappa).unwrap();
-    let with_fine =
-        ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
+    let with_fine = ConditionedEpsNet::new(net.clone(), &config, frame, &cloud, &device).unwrap();
     let main_only = GraspGenConfig {
         fine_head: None,
         ..config.clone()

@@ -1,9 +1,9 @@
 //! Unit tests of the parent module.
 
 use super::*;
+use crate::refine::tests::{OBJ, grazing_scene, top_grasp};
 use grasp_core::reward::DualPlacement;
 use grasp_core::scene::builtin;
-use crate::refine::tests::{OBJ, grazing_scene, top_grasp};
 
 fn frame() -> ObjectFrame {
     ObjectFrame {
@@ -106,12 +106,9 @@ fn guidance_is_deterministic_and_skips_unusable_states() {
 #[test]
 fn dual_arm_step_decreases_the_joint_cost() {
     let scene = builtin::load("dual_arm_box").unwrap();
-    let ev = DualArmEvaluator::from_scene(
-        &scene,
-        DualPlacement::Scene,
-        &EvaluatorOptions::default(),
-    )
-    .unwrap();
+    let ev =
+        DualArmEvaluator::from_scene(&scene, DualPlacement::Scene, &EvaluatorOptions::default())
+            .unwrap();
     let pair: [SE3; 2] = std::array::from_fn(|k| {
         SE3::from_isometry(&ev.robot(k).fk_tool(ev.base(k), ev.robot(k).home()).unwrap())
     });

@@ -171,10 +171,7 @@ fn a_grazing_grasp_becomes_feasible() {
     let parent = ev.evaluate_one(&top_grasp().to_isometry());
     let v = parent.verdicts;
     assert!(
-        !v.collision_free_env
-            && v.reachable
-            && v.collision_free_object
-            && v.collision_free_self,
+        !v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self,
         "{parent:?}"
     );
     let viol = arm_violation(&parent, ev.ik_config());
@@ -207,10 +204,7 @@ fn a_deep_collision_is_not_near_feasible_and_stays() {
     let parent = ev.evaluate_one(&top_grasp().to_isometry());
     let v = parent.verdicts;
     assert!(
-        !v.collision_free_env
-            && v.reachable
-            && v.collision_free_object
-            && v.collision_free_self,
+        !v.collision_free_env && v.reachable && v.collision_free_object && v.collision_free_self,
         "{parent:?}"
     );
     let viol = arm_violation(&parent, ev.ik_config());
@@ -408,6 +402,5 @@ fn jacobian_step_moves_towards_the_target() {
 }
 
 fn residual_norm(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
-    (a.translation.vector - b.translation.vector).norm()
-        + 0.1 * a.rotation.angle_to(&b.rotation)
+    (a.translation.vector - b.translation.vector).norm() + 0.1 * a.rotation.angle_to(&b.rotation)
 }

@@ -4,8 +4,8 @@ use nalgebra::Isometry3;
 
 use super::generate::HoldTest;
 use grasp_core::object::Object;
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use grasp_core::robot::Gripper;
+use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 
 /// Labels grasps by simulating them (`physics::hold_test_*`); a grasp whose simulation could not
 /// be set up (an invalid pose, say) counts as a failure.

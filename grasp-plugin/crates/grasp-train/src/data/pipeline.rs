@@ -15,8 +15,8 @@ use rand::rngs::StdRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use grasp_core::grasp::dataset::{DatasetError, ObjectDataset};
 use super::generate::{GeneratorConfig, HoldTest, generate_object};
+use grasp_core::grasp::dataset::{DatasetError, ObjectDataset};
 use grasp_core::object::{random_dual_arm, random_single_arm};
 use grasp_core::robot::Gripper;
 

@@ -1,5 +1,5 @@
-//! The ε-prediction loss of the single-arm GraspGen-style network (paper Sec. III, Eq. 1:
-//! the network learns the noise whose Tweedie estimate the DDPM sampler and the steering use).
+//! The ε-prediction loss of the single-arm GraspGen-style network (paper Sec. III, Eq. 1a: the
+//! network learns the noise whose Tweedie estimate the DDPM sampler and the steering use).
 //!
 //! May depend on the network's public parts ([`grasp_priors::EpsNet`], its layers and
 //! schedule); the model file itself knows nothing about training.
@@ -7,8 +7,8 @@
 use burn::prelude::*;
 use burn::tensor::activation::silu;
 use nalgebra::Vector6;
-use rand::rngs::StdRng;
 use rand::RngExt;
+use rand::rngs::StdRng;
 use rand_distr::{Distribution, StandardNormal};
 
 use grasp_core::weighted::draw_index;
@@ -120,14 +120,10 @@ pub fn eps_loss(
             0,
             Tensor::<1, Int>::from_data(TensorData::new(objects, [m]), device),
         );
-        let time = silu(time_embed.forward(sinusoidal_rows(
-            &rows.levels,
-            config.time_features,
-            device,
-        )));
+        let time =
+            silu(time_embed.forward(sinusoidal_rows(&rows.levels, config.time_features, device)));
         let x = matrix(rows.xt, m, sample_width(config, head), device);
-        let diff =
-            net.forward_embedded(head, object, time, x) - matrix(rows.eps, m, 6, device);
+        let diff = net.forward_embedded(head, object, time, x) - matrix(rows.eps, m, 6, device);
         sum = sum + weighted_squares(diff, rows.weights, device).sum();
     }
     sum / (n * 6) as f32
@@ -217,7 +213,7 @@ fn sampler_state_denoisers(
 #[cfg(test)]
 mod tests {
     use super::*;
-    
+
     use burn::nn::Linear;
     use grasp_priors::batch::{BatchContent, BatchShape};
     use grasp_priors::config::FineHeadConfig;
@@ -323,7 +319,7 @@ mod tests {
         let schedule = DdpmSchedule::new(&config.schedule);
         let batch = tiny_batch(config.kappa);
         let loss = eps_loss(
-                &net,
+            &net,
             &batch,
             &config,
             &schedule,
@@ -566,4 +562,3 @@ mod tests {
         }
     }
 }
-

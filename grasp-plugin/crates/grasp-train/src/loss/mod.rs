@@ -1,6 +1,6 @@
 //! The training losses of the three networks, kept out of the model files so that a network's
-//! file reads like its diagram: the ε-prediction loss ([`eps`], Sec. III Eq. 1), denoising score
-//! matching ([`score`], Eq. 2) and the discriminator's cross-entropy ([`discriminator`]).
+//! file reads like its diagram: the ε-prediction loss ([`eps`], Sec. III Eq. 1a), denoising score
+//! matching ([`score`], Eq. 1b) and the discriminator's cross-entropy ([`discriminator`]).
 //! [`TrainingLoss`] gives the training loop one entry point for all three.
 //!
 //! May depend on `grasp-priors` (the networks and their inputs) and `grasp-core`.

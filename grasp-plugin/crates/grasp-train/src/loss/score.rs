@@ -1,5 +1,5 @@
-//! The denoising score-matching loss of the dual-arm DAGDiff-style score network (paper
-//! Sec. III, Eq. 2: the score whose Tweedie estimate the Langevin sampler and the steering use).
+//! The denoising score-matching loss of the dual-arm DAGDiff-style score network (paper Sec. III,
+//! Eq. 1b: the score whose Tweedie estimate the Langevin sampler and the steering use).
 //!
 //! May depend on the network's public parts ([`grasp_priors::ScoreNet`], its pair features and
 //! schedule); the model file itself knows nothing about training.

@@ -1,5 +1,11 @@
 //! Plots as PNG files with text: line plots (loss curves, τ sweeps) and grouped bar charts
 //! (methods × metrics), drawn with plotters' bitmap backend and this crate's own bitmap font.
+//! They picture the results of Sec. V-D: the methods' Table I/II metrics (Sec. V-C) as bars, the
+//! τ ablation as lines, and the training loss of the Sec. III priors.
+//!
+//! May depend on plotters and the standard library only, never on `grasp-core` or
+//! [`crate::render`]: a plot knows nothing of grasps, and the renderers and the evaluation draw
+//! through it, not the other way round.
 //!
 //! The workspace builds plotters without font support (to stay free of system libraries), so
 //! plotters' own captions and axis labels are unavailable; [`font`] supplies titles, tick
@@ -18,6 +24,7 @@ pub mod axis;
 pub mod bar;
 pub mod font;
 pub mod line;
+pub mod loss;
 
 use std::path::{Path, PathBuf};
 
@@ -26,6 +33,7 @@ use plotters::prelude::*;
 pub use bar::BarChart;
 pub use font::{Anchor, TextStyle, draw_text, text_size};
 pub use line::{LinePlot, Series};
+pub use loss::save_loss_curve;
 pub use plotters::style::RGBColor;
 
 /// Why a plot could not be drawn or written.

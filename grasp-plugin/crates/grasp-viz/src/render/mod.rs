@@ -1,7 +1,13 @@
 //! Software rendering of a grasping scene to PNG: obstacles, the object and its point cloud,
 //! grippers at grasp poses coloured by verdict, and robot arms as their collision spheres, in
 //! four orthographic views (iso, top, front, side) on a 2×2 grid, or a chosen subset of them.
-//! [`run`] draws the run records of `steer2grasp generate`.
+//! [`run`] draws the run records of `steer2grasp generate`. The pictures show the scenes of
+//! Sec. V-B and the grasps of the methods of Secs. IV and V-A, coloured by the reachability and
+//! collision verdicts that the Reach and Coll metrics of Sec. V-C count.
+//!
+//! May depend on [`crate::plot`] (PNG writing, the font), `grasp-core` (scenes, robots,
+//! grippers, the object's cloud), `grasp-steer` (the run-record schema, in [`run`] only) and
+//! plotters; not on the priors, physics or evaluation.
 //!
 //! Rendering is a painter's algorithm on flat-shaded primitives: every face, sphere, cloud
 //! point and line is projected, sorted far to near and drawn with plotters, so near things
@@ -43,9 +49,9 @@ pub use plotters::style::RGBColor;
 
 use crate::plot::font::{Anchor, TextStyle, draw_text, text_size};
 use crate::plot::{PlotError, write_rgb_png};
+use geometry::{Prim, gripper_prims, object_prims, obstacle_prims, plane_grid};
 use grasp_core::robot::{Gripper, Robot};
 use grasp_core::scene::{ObstacleGeometry, Scene};
-use geometry::{Prim, gripper_prims, object_prims, obstacle_prims, plane_grid};
 pub use view::{Projection, View};
 
 /// Opacity of obstacle faces.

@@ -24,8 +24,8 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Point3};
 
 use super::{ARM_COLOUR, RenderError, RenderReport, SceneRender, Verdict, View};
-use grasp_core::grasp::dataset::rows_to_pose;
 use crate::plot::write_rgb_png;
+use grasp_core::grasp::dataset::rows_to_pose;
 use grasp_core::reward::CloudSource;
 use grasp_core::robot::{Gripper, Robot, builtin};
 use grasp_core::scene::Scene;

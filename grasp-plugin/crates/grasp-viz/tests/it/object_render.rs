@@ -5,14 +5,14 @@
 //! `S2G_RENDER_DOCS=1` to write `docs/objects/single_arm.png` and `docs/objects/dual_arm.png`:
 //!
 //! ```text
-//! S2G_RENDER_DOCS=1 cargo test -p grasp-plugin --release --test object_render
+//! S2G_RENDER_DOCS=1 cargo test -p grasp-viz --release --test it object_render
 //! ```
 
 use std::path::{Path, PathBuf};
 
+use grasp_core::io::mesh::TriangleMesh;
 use grasp_core::object::*;
 use grasp_viz::plot::write_rgb_png;
-use grasp_core::io::mesh::TriangleMesh;
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -180,7 +180,7 @@ fn render(specs: &[ObjectSpec], path: &Path) -> Canvas {
 
 fn out_dir() -> PathBuf {
     if std::env::var_os("S2G_RENDER_DOCS").is_some() {
-        let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/objects");
+        let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../docs/objects");
         std::fs::create_dir_all(&d).unwrap();
         d
     } else {

@@ -5,9 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
+use grasp_steer::{Method, Steer2Grasp, SteerConfig, load_scene};
 use grasp_viz::render::run::{RunPicture, RunRenderError, RunRenderOptions, load_run};
 use grasp_viz::render::{ARM_COLOUR, Verdict, View};
-use grasp_steer::{Method, Steer2Grasp, SteerConfig, load_scene};
 use nalgebra::{Matrix4, Point3};
 
 fn temp_dir(tag: &str) -> PathBuf {

@@ -6,19 +6,19 @@
 //! `docs/scenes/<name>.png`:
 //!
 //! ```text
-//! S2G_RENDER_DOCS=1 cargo test -p grasp-plugin --release --test scene_render
+//! S2G_RENDER_DOCS=1 cargo test -p grasp-viz --release --test it scene_render
 //! ```
 
 use std::path::{Path, PathBuf};
 
-use grasp_viz::render::{ARM_COLOUR, SceneRender, Verdict, grasp_pose};
 use grasp_core::robot::{Gripper, IkConfig, Robot, builtin};
 use grasp_core::scene::{self, RobotSource, Scene};
+use grasp_viz::render::{ARM_COLOUR, SceneRender, Verdict, grasp_pose};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 fn out_dir() -> PathBuf {
     let d = if std::env::var_os("S2G_RENDER_DOCS").is_some() {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/scenes")
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../docs/scenes")
     } else {
         std::env::temp_dir().join(format!("s2g-scene-render-{}", std::process::id()))
     };

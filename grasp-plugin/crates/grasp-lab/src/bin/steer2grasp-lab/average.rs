@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use grasp_train::average::average_checkpoints;
 use grasp_priors::checkpoint::LearnedModel;
 use grasp_priors::{Checkpoint, Discriminator, EpsNet, ScoreNet, training_device};
+use grasp_train::average::average_checkpoints;
 
 use crate::PriorChoice;
 

@@ -7,11 +7,11 @@ use std::time::Instant;
 use clap::Args;
 
 use super::measure::{SingleArmSource, object_bar};
+use grasp_core::robot::Gripper;
 use grasp_eval::error::write_atomic;
 use grasp_lab::sampler_ceiling::{Bandwidth, CeilingRow, sampler_ceiling};
-use grasp_viz::plot::line::{LinePlot, Series};
 use grasp_priors::DdpmSchedule;
-use grasp_core::robot::Gripper;
+use grasp_viz::plot::line::{LinePlot, Series};
 
 /// Arguments of `steer2grasp-lab sampler-ceiling`.
 #[derive(Args)]

@@ -7,8 +7,8 @@ use std::time::Instant;
 use clap::Args;
 
 use super::measure::{SingleArmSource, object_bar};
-use grasp_lab::denoise_error::{ErrorSummary, denoise_errors};
 use grasp_eval::error::write_atomic;
+use grasp_lab::denoise_error::{ErrorSummary, denoise_errors};
 use grasp_viz::plot::line::{LinePlot, Series};
 
 /// Arguments of `steer2grasp-lab denoise-error`.

@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
 use grasp_priors::{EpsNet, GraspGenConfig, Weights};
+use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
 
 /// The dataset objects and the ε-network a single-arm measurement reads.
 #[derive(Args)]

@@ -9,14 +9,12 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 
 use grasp_core::grasp::dataset::{GraspRecord, ObjectDataset, pose_to_rows};
-use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
+use grasp_core::robot::Gripper;
 use grasp_eval::error::write_atomic;
 use grasp_lab::prior_quality::{dual_arm_quality, single_arm_quality};
-use grasp_physics::{
-    HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual,
-};
+use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use grasp_priors::{DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights};
-use grasp_core::robot::Gripper;
+use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
 
 /// Arguments of `steer2grasp-lab prior-quality`.
 #[derive(Args)]
