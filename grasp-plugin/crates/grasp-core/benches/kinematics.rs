@@ -2,7 +2,7 @@
 //! multi-start IK throughput on reachable random Panda targets (target ≥ 20,000 targets/s on
 //! 2 cores).
 //!
-//! Run: `cargo bench -p grasp-core --bench kinematics -- --warm-up-time 1 --measurement-time 3`
+//! Run: `cargo bench -p grasp-core --features bench --bench kinematics -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
 

@@ -9,7 +9,7 @@
 //! they are reachable by construction (as a diffusion prior's grasps mostly are) while their
 //! collision status varies.
 //!
-//! Run: `cargo bench -p grasp-core --bench reward -- --warm-up-time 1 --measurement-time 3`
+//! Run: `cargo bench -p grasp-core --features bench --bench reward -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
 

@@ -1,7 +1,7 @@
 //! Physics hold-test throughput: single-arm hold tests per second on a box, in parallel over
 //! grasps (target ≥ 20 per second on 2 cores), plus one sequential test for the per-test cost.
 //!
-//! Run: `cargo bench -p grasp-physics --bench physics -- --warm-up-time 1 --measurement-time 5`
+//! Run: `cargo bench -p grasp-physics --features bench --bench physics -- --warm-up-time 1 --measurement-time 5`
 
 use std::hint::black_box;
 

@@ -1,6 +1,6 @@
 //! End-to-end steering runs through the library API (weights load, prior conditioning, FK
 //! steering, final evaluation and quality), FK and FK + LR, with the shipped weights.
-//! `cargo bench -p grasp-steer --bench steer`; figures in docs/performance.md.
+//! `cargo bench -p grasp-steer --features bench --bench steer`; figures in docs/performance.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use grasp_core::scene::builtin;

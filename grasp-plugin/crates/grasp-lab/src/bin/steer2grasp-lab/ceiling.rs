@@ -9,7 +9,7 @@ use clap::Args;
 use super::measure::{SingleArmSource, object_bar};
 use grasp_core::robot::Gripper;
 use grasp_eval::error::write_atomic;
-use grasp_lab::sampler_ceiling::{Bandwidth, CeilingRow, sampler_ceiling};
+use grasp_lab::sampler_ceiling::{CeilingRow, bandwidths, sampler_ceiling, sweep_axis};
 use grasp_priors::DdpmSchedule;
 use grasp_viz::plot::line::{LinePlot, Series};
 
@@ -115,92 +115,4 @@ pub fn exec(args: &CeilingArgs) -> Result<(), String> {
         .map_err(|e| format!("{}: {e}", png.display()))?;
     println!("wrote {}", png.display());
     Ok(())
-}
-
-/// The picture's x axis: the kernel size when one number describes every sweep point (both
-/// parts equal, or one part zero throughout), else the sweep point's index.
-fn sweep_axis(translation_mm: &[f64], rotation_deg: &[f64]) -> (&'static str, Vec<f64>) {
-    if translation_mm == rotation_deg {
-        (
-            "kernel: mm per axis = degrees per component",
-            translation_mm.to_vec(),
-        )
-    } else if rotation_deg.iter().all(|r| *r == 0.0) {
-        (
-            "kernel: translation, mm per axis (no rotation kernel)",
-            translation_mm.to_vec(),
-        )
-    } else if translation_mm.iter().all(|t| *t == 0.0) {
-        (
-            "kernel: rotation, degrees per component (no translation kernel)",
-            rotation_deg.to_vec(),
-        )
-    } else {
-        (
-            "sweep point (kernels in the order given)",
-            (0..translation_mm.len()).map(|i| i as f64).collect(),
-        )
-    }
-}
-
-/// Pairs the two lists into bandwidths; their lengths must match and every entry must be a
-/// finite, non-negative number.
-fn bandwidths(translation_mm: &[f64], rotation_deg: &[f64]) -> Result<Vec<Bandwidth>, String> {
-    if translation_mm.len() != rotation_deg.len() {
-        return Err(format!(
-            "--translation-mm has {} entries and --rotation-deg {}; they are paired, so give as many of each",
-            translation_mm.len(),
-            rotation_deg.len()
-        ));
-    }
-    if translation_mm.is_empty() {
-        return Err("give at least one bandwidth (--translation-mm and --rotation-deg)".into());
-    }
-    for (flag, values) in [
-        ("--translation-mm", translation_mm),
-        ("--rotation-deg", rotation_deg),
-    ] {
-        if let Some(v) = values.iter().find(|v| !v.is_finite() || **v < 0.0) {
-            return Err(format!("{flag}: {v} is not a finite number ≥ 0"));
-        }
-    }
-    Ok(translation_mm
-        .iter()
-        .zip(rotation_deg)
-        .map(|(t, r)| Bandwidth {
-            translation_m: t * 1e-3,
-            rotation_rad: r.to_radians(),
-        })
-        .collect())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn bandwidth_lists_must_pair_and_be_non_negative() {
-        assert!(
-            bandwidths(&[1.0, 2.0], &[1.0])
-                .unwrap_err()
-                .contains("paired")
-        );
-        assert!(bandwidths(&[], &[]).is_err());
-        assert!(
-            bandwidths(&[1.0], &[-2.0])
-                .unwrap_err()
-                .contains("--rotation-deg: -2")
-        );
-        let b = bandwidths(&[5.0], &[180.0]).unwrap();
-        assert!((b[0].translation_m - 0.005).abs() < 1e-15);
-        assert!((b[0].rotation_rad - std::f64::consts::PI).abs() < 1e-15);
-    }
-
-    #[test]
-    fn the_picture_uses_one_kernel_size_where_one_describes_the_sweep() {
-        assert_eq!(sweep_axis(&[1.0, 2.0], &[1.0, 2.0]).1, vec![1.0, 2.0]);
-        assert_eq!(sweep_axis(&[1.0, 2.0], &[0.0, 0.0]).1, vec![1.0, 2.0]);
-        assert_eq!(sweep_axis(&[0.0, 0.0], &[3.0, 4.0]).1, vec![3.0, 4.0]);
-        assert_eq!(sweep_axis(&[0.0, 5.0], &[5.0, 0.0]).1, vec![0.0, 1.0]);
-    }
 }

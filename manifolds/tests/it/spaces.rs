@@ -1,9 +1,8 @@
 //! `Manifold` laws for every space, including products and powers, plus the chart-specific
 //! formulas (coupled SE(3) vs decoupled R³×SO(3)) and componentwise behaviour of products.
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use manifolds::{
     Euclidean, EuclideanDyn, LieGroup, Manifold, Power, Product, R3xSO3, SE3, SE3Space, SO3,
     SO3Space,
@@ -33,7 +32,7 @@ impl SpaceCase for SO3Space {
         group_point(kind, rng)
     }
     fn dist(&self, a: &SO3, b: &SO3) -> f64 {
-        common::dist(a, b)
+        crate::common::dist(a, b)
     }
     fn size(&self, _: &SO3) -> f64 {
         1.0
@@ -49,7 +48,7 @@ impl SpaceCase for SE3Space {
         group_point(kind, rng)
     }
     fn dist(&self, a: &SE3, b: &SE3) -> f64 {
-        common::dist(a, b)
+        crate::common::dist(a, b)
     }
     fn size(&self, a: &SE3) -> f64 {
         se3_size(a)
@@ -61,7 +60,7 @@ impl SpaceCase for R3xSO3 {
         group_point(kind, rng)
     }
     fn dist(&self, a: &SE3, b: &SE3) -> f64 {
-        common::dist(a, b)
+        crate::common::dist(a, b)
     }
     fn size(&self, a: &SE3) -> f64 {
         se3_size(a)
@@ -295,7 +294,7 @@ proptest! {
         let c = R3xSO3::to_vector(&x);
         prop_assert!(c.fixed_rows::<3>(0) == x.translation.fixed_rows::<3>(0));
         let back = R3xSO3::from_vector(&c);
-        prop_assert!(common::dist(&back, &x) < 1e-13 * (1.0 + x.translation.amax()));
+        prop_assert!(crate::common::dist(&back, &x) < 1e-13 * (1.0 + x.translation.amax()));
         let base = SE3::from_translation(Vector3::zeros());
         let w = local_vec(&R3xSO3, &base, &x);
         prop_assert!(vdist(&w, c.as_slice()) < 1e-13 * (1.0 + x.translation.amax()));
@@ -363,6 +362,6 @@ fn se3_space_and_r3xso3_agree_at_identity_rotation_for_pure_translation() {
     let v = [0.1, -0.2, 0.3, 0.0, 0.0, 0.0];
     let a = SE3Space.retract(&x, &v);
     let b = R3xSO3.retract(&x, &v);
-    assert!(common::dist(&a, &b) < 1e-15);
+    assert!(crate::common::dist(&a, &b) < 1e-15);
     assert!(a.rotation.approx_eq(&SO3::identity(), 0.0));
 }

@@ -1,11 +1,10 @@
 //! Conversions from and to nalgebra types, their error paths, the quaternion double cover, the
 //! uniform sampler's distribution, and the documented edge cases (θ = π, θ → 2π).
 
-mod common;
 
 use std::f64::consts::PI;
 
-use common::*;
+use crate::common::*;
 use manifolds::{ConversionError, LieGroup, SE3, SO3};
 use nalgebra::{
     Isometry3, Matrix3, Matrix4, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,

@@ -2,11 +2,10 @@
 //! (jaxlie style): each check is a generic function, and `group_tests!` instantiates all of them
 //! for one group under proptest.
 
-mod common;
 
 use std::f64::consts::PI;
 
-use common::*;
+use crate::common::*;
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::{DMatrix, Matrix3};
 use proptest::prelude::*;

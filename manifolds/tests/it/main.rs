@@ -1,0 +1,6 @@
+//! The integration tests of `manifolds`, one module per topic, linked into one test binary.
+
+mod common;
+mod conversions;
+mod groups;
+mod spaces;
