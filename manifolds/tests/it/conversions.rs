@@ -1,7 +1,6 @@
 //! Conversions from and to nalgebra types, their error paths, the quaternion double cover, the
 //! uniform sampler's distribution, and the documented edge cases (θ = π, θ → 2π).
 
-
 use std::f64::consts::PI;
 
 use crate::common::*;

@@ -2,7 +2,6 @@
 //! (jaxlie style): each check is a generic function, and `group_tests!` instantiates all of them
 //! for one group under proptest.
 
-
 use std::f64::consts::PI;
 
 use crate::common::*;

@@ -1,7 +1,6 @@
 //! `Manifold` laws for every space, including products and powers, plus the chart-specific
 //! formulas (coupled SE(3) vs decoupled R³×SO(3)) and componentwise behaviour of products.
 
-
 use crate::common::*;
 use manifolds::{
     Euclidean, EuclideanDyn, LieGroup, Manifold, Power, Product, R3xSO3, SE3, SE3Space, SO3,

@@ -40,11 +40,39 @@ pub(crate) fn io_err(path: &std::path::Path) -> impl Fn(std::io::Error) -> EvalE
 }
 
 /// Writes `bytes` to `path` atomically: a sibling temporary file, then a rename, so a reader
-/// never sees a half-written table.
+/// never sees a half-written table ([`grasp_core::io::atomic::write_atomic`]: a symbolic link
+/// or a non-regular file at `path` is refused, not replaced).
 pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), EvalError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
+    grasp_core::io::atomic::write_atomic(path, bytes).map_err(|e| EvalError::Io {
+        path: path.to_path_buf(),
+        message: e.reason(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn write_atomic_refuses_a_directory_and_names_it() {
+        let dir = std::env::temp_dir().join(format!("s2g_eval_atomic_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("table.md")).unwrap();
+        let e = write_atomic(&dir.join("table.md"), b"x").unwrap_err();
+        assert!(matches!(e, EvalError::Io { .. }), "{e:?}");
+        let text = e.to_string();
+        assert!(
+            text.contains("table.md") && text.contains("a directory, not a regular file"),
+            "{text}"
+        );
+        write_atomic(&dir.join("ok.md"), b"| a |\n").unwrap();
+        assert_eq!(std::fs::read(dir.join("ok.md")).unwrap(), b"| a |\n");
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["ok.md", "table.md"]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

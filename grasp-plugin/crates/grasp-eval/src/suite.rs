@@ -246,7 +246,9 @@ pub fn run_suite(
     Ok(summary)
 }
 
-/// Writes `<out>/table.md` and the bar chart `<out>/metrics.png` from records.
+/// Writes `<out>/table.md` and the bar chart `<out>/metrics.png` from records. When every
+/// record is a failure there is nothing to plot: the error then gives the first failure (by
+/// scene id, then method) and points at `results.jsonl` for the others.
 pub fn write_table(
     info: &RunInfo,
     records: &BTreeMap<(String, String), Record>,
@@ -255,7 +257,27 @@ pub fn write_table(
     let rows = table::rows(&info.methods, records);
     let text = table::render(&info.title, &rows);
     write_atomic(&out.join("table.md"), text.as_bytes())?;
+    if let Some(first) = every_run_failed(records) {
+        return Err(EvalError::Input(format!(
+            "every one of the {} run(s) failed; the first, scene {} / method {}: {} (each \
+             run's error is in {})",
+            records.len(),
+            first.scene,
+            first.method,
+            first.error.as_deref().unwrap_or_default(),
+            out.join(RESULTS_FILE).display()
+        )));
+    }
     write_metrics_plot(&info.title, &rows, &out.join("metrics.png"))
+}
+
+/// The first failed record when there are records and every one of them failed.
+fn every_run_failed(records: &BTreeMap<(String, String), Record>) -> Option<&Record> {
+    if records.values().all(|r| r.error.is_some()) {
+        records.values().next()
+    } else {
+        None
+    }
 }
 
 /// One group of bars per method: Reach, Coll, CS@10, CS@all and SR_hold in percent (an
@@ -495,6 +517,34 @@ pub(crate) mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("unknown method `nope`"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_run_whose_every_scene_fails_reports_the_first_error() {
+        let scenes = fake_scenes(1);
+        let dir = tmp("all_fail");
+        let broken = FakeRunner {
+            calls: AtomicUsize::new(0),
+            fail_scene: Some("s00".into()),
+        };
+        let e = run_suite(&info(), &scenes, &broken, &dir, false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("every one of the 2 run(s) failed")
+                && e.contains("scene s00 / method bad: boom")
+                && e.contains(RESULTS_FILE)
+                && !e.contains("nothing to plot"),
+            "{e}"
+        );
+        // The records are kept, so a fixed runner resumes them.
+        let fixed = FakeRunner {
+            calls: AtomicUsize::new(0),
+            fail_scene: None,
+        };
+        let s = run_suite(&info(), &scenes, &fixed, &dir, false).unwrap();
+        assert_eq!((s.ran, s.failed), (2, 0));
         std::fs::remove_dir_all(&dir).ok();
     }
 

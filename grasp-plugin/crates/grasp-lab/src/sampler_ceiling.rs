@@ -221,7 +221,6 @@ mod tests {
         }
     }
 
-
     #[test]
     fn bandwidth_lists_must_pair_and_be_non_negative() {
         assert!(

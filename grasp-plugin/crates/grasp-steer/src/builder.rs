@@ -64,14 +64,26 @@ impl Steer2Grasp {
     }
 }
 
-/// A scene given by file path, or by built-in name when no such file exists.
+/// A scene given by file path, or by built-in name when no such file exists. A `spec` that
+/// looks like a path (it has a `/` or ends in `.toml` or `.json`) is always read as a file, so
+/// a missing file is reported as such, not as an unknown built-in scene.
 pub fn load_scene(spec: &str) -> Result<Scene, SteerError> {
     let path = Path::new(spec);
-    if path.is_file() {
+    if path.is_file() || looks_like_path(spec) {
         Ok(Scene::load(path)?)
     } else {
         Ok(builtin::load(spec)?)
     }
+}
+
+/// Whether a scene spec names a file rather than a built-in scene (built-in names are plain
+/// identifiers such as `single_arm_shelf`).
+fn looks_like_path(spec: &str) -> bool {
+    let lower = spec.to_ascii_lowercase();
+    spec.contains('/')
+        || spec.contains(std::path::MAIN_SEPARATOR)
+        || lower.ends_with(".toml")
+        || lower.ends_with(".json")
 }
 
 /// Settings shared by both arms.
@@ -326,7 +338,7 @@ impl SingleArm {
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<EpsNet>()?;
         let prior = GraspGenPrior::new(&net, &net_config, &cloud)?;
-        config.validate(smc_core::Prior::num_steps(&prior))?;
+        config.validate_for(c.method, smc_core::Prior::num_steps(&prior))?;
         // The discriminator always ranks the grasps at the end; it joins the steering reward
         // only when asked for, and is then loaded and conditioned once for both.
         let condition = || -> Result<ConditionedDiscriminator, SteerError> {
@@ -420,7 +432,7 @@ impl DualArm {
         let cloud = c.network_cloud(&options)?;
         let (net, net_config) = c.prior.load::<ScoreNet>()?;
         let prior = DagDiffPrior::new(&net, &net_config, &cloud)?;
-        config.validate(smc_core::Prior::num_steps(&prior))?;
+        config.validate_for(c.method, smc_core::Prior::num_steps(&prior))?;
         if config.quality_weight != 0.0 {
             return Err(SteerError::config(
                 "quality_weight",
@@ -576,6 +588,42 @@ mod tests {
             e.contains("no_such_scene") && e.contains("single_arm_shelf"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_missing_scene_file_is_reported_as_a_missing_file() {
+        for spec in [
+            "/x/nonexistent.toml",
+            "scenes/nonexistent.json",
+            "nonexistent.TOML",
+        ] {
+            let e = load_scene(spec).unwrap_err().to_string();
+            assert!(
+                e.contains(spec) && e.contains("cannot read scene file") && !e.contains("built-in"),
+                "{e}"
+            );
+        }
+        // A path with another extension says so rather than looking up a built-in.
+        let e = load_scene("/x/scene.yaml").unwrap_err().to_string();
+        assert!(e.contains("unsupported scene file extension"), "{e}");
+    }
+
+    #[test]
+    fn oversample_m_below_n_stops_only_the_oversample_method() {
+        let config = SteerConfig {
+            n: 4,
+            oversample_m: 2,
+            ..SteerConfig::single_arm()
+        };
+        let run = Steer2Grasp::single(shelf()).config(config);
+        let out = run.clone().method(Method::Plain).run(0).unwrap();
+        assert_eq!(out.grasps.len(), 4);
+        let e = run
+            .method(Method::Oversample)
+            .run(0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("oversample_m must be at least n = 4"), "{e}");
     }
 
     #[test]

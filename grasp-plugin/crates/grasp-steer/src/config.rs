@@ -11,6 +11,7 @@ use smc_core::{Schedule, Scheme};
 
 use super::error::SteerError;
 use super::guidance::GuidanceConfig;
+use super::method::Method;
 use super::refine::RefineConfig;
 use grasp_core::reward::RewardConfig;
 
@@ -18,6 +19,12 @@ use grasp_core::reward::RewardConfig;
 /// fewer than this the embedding and the BottomKMean object clearance (k = 8) describe a
 /// handful of points rather than an object.
 pub const MIN_CLOUD_POINTS: usize = 32;
+
+/// Smallest temperature `τ` a run accepts. The rewards are bounded by a few units, so at
+/// `τ ≥ 1e-6` the log weights `r/τ` stay below ~1e7 and every log-space sum (and the run
+/// record's `log_normalizer`) stays finite; below it the tilt `exp(r/τ)` is an argmax anyway,
+/// and at subnormal `τ` the weights overflow.
+pub const MIN_TAU: f64 = 1e-6;
 
 /// Number of reverse steps of the single-arm (GraspGen-style) prior.
 pub const SINGLE_ARM_STEPS: usize = 10;
@@ -36,8 +43,9 @@ pub struct SteerConfig {
     pub n: usize,
     /// Temperature `τ` of the tilt `exp(r/τ)` (paper Eq. 2): lower steers harder.
     pub tau: f64,
-    /// The intermittent steering levels `𝒯_s` (reweight and resample there); may be empty when
-    /// `ess_threshold` is set.
+    /// The intermittent steering levels `𝒯_s` (reweight and resample there), strictly
+    /// decreasing and each in `1..=T − 1` (level 0 is the final event, always added); may be
+    /// empty when `ess_threshold` is set.
     pub steps: Vec<usize>,
     /// ESS-triggered option: reweight at *every* level and resample whenever `ESS/N` falls below
     /// this threshold (in `(0, 1]`), in addition to the levels of `steps`. `None`: only `steps`.
@@ -48,7 +56,9 @@ pub struct SteerConfig {
     /// Resampling scheme: `multinomial`, `stratified`, `systematic`, `residual` or `ssp`.
     #[serde(with = "scheme_name")]
     pub resampling: Scheme,
-    /// `M` of the oversampling baseline: draw `M`, keep the best `N` (needs `M ≥ N`).
+    /// `M` of the oversampling baseline: draw `M`, keep the best `N`. Only
+    /// [`Method::Oversample`] reads it, and only that method needs `M ≥ N`
+    /// ([`SteerConfig::validate_for`]); the other methods ignore it, whatever `n` is.
     pub oversample_m: usize,
     /// Points sampled on the object's surface when the scene carries no cloud (the same cloud
     /// conditions the prior and scores `d_obj`).
@@ -122,13 +132,24 @@ impl SteerConfig {
         }
     }
 
-    /// Checks every value; `num_steps` is the prior's `T` (levels must lie below it).
+    /// Checks every value that all methods read; `num_steps` is the prior's `T` (levels must lie
+    /// below it). `oversample_m` is checked by [`SteerConfig::validate_for`], for the one
+    /// method that reads it.
     pub fn validate(&self, num_steps: usize) -> Result<(), SteerError> {
         if self.n == 0 {
             return Err(SteerError::config("n", "at least 1", 0));
         }
-        if !(self.tau.is_finite() && self.tau > 0.0) {
-            return Err(SteerError::config("tau", "positive and finite", self.tau));
+        if !(self.tau.is_finite() && self.tau >= MIN_TAU) {
+            return Err(SteerError::config(
+                "tau",
+                format!("positive, finite and at least {MIN_TAU:e}"),
+                // Scientific for extremes, so that a subnormal τ does not print 320 digits.
+                if self.tau != 0.0 && !(1e-3..1e6).contains(&self.tau.abs()) {
+                    format!("{:e}", self.tau)
+                } else {
+                    self.tau.to_string()
+                },
+            ));
         }
         if !(self.gamma.is_finite() && self.gamma >= 0.0) {
             return Err(SteerError::config(
@@ -142,11 +163,21 @@ impl SteerConfig {
         {
             return Err(SteerError::config("ess_threshold", "in (0, 1]", t));
         }
-        if let Some(&bad) = self.steps.iter().find(|&&l| l >= num_steps) {
+        if let Some(&bad) = self.steps.iter().find(|&&l| l == 0 || l >= num_steps) {
             return Err(SteerError::config(
                 "steps",
-                format!("levels below T = {num_steps}"),
+                format!(
+                    "levels in 1..={} (T = {num_steps}; level 0 is the final event, always added)",
+                    num_steps.saturating_sub(1)
+                ),
                 bad,
+            ));
+        }
+        if self.steps.windows(2).any(|w| w[0] <= w[1]) {
+            return Err(SteerError::config(
+                "steps",
+                "strictly decreasing levels (each once, from high to low, e.g. 8,6,4,2)",
+                format!("{:?}", self.steps),
             ));
         }
         if self.steps.is_empty() && self.ess_threshold.is_none() {
@@ -154,13 +185,6 @@ impl SteerConfig {
                 "steps",
                 "non-empty unless ess_threshold is set",
                 "[]",
-            ));
-        }
-        if self.oversample_m < self.n {
-            return Err(SteerError::config(
-                "oversample_m",
-                format!("at least n = {}", self.n),
-                self.oversample_m,
             ));
         }
         if self.cloud_points < MIN_CLOUD_POINTS {
@@ -182,6 +206,25 @@ impl SteerConfig {
         self.reward
             .validate()
             .map_err(|e| SteerError::config(format!("reward.{}", e.field), e.expected, e.value))
+    }
+
+    /// [`SteerConfig::validate`], plus the checks of what only `method` reads: the
+    /// oversampling baseline draws `oversample_m` samples to keep `n`, so it needs
+    /// `oversample_m ≥ n`.
+    pub fn validate_for(&self, method: Method, num_steps: usize) -> Result<(), SteerError> {
+        self.validate(num_steps)?;
+        if method == Method::Oversample && self.oversample_m < self.n {
+            return Err(SteerError::config(
+                "oversample_m",
+                format!(
+                    "at least n = {} for the oversample method, which keeps the best n of \
+                     oversample_m draws (raise oversample_m, e.g. --oversample-m)",
+                    self.n
+                ),
+                self.oversample_m,
+            ));
+        }
+        Ok(())
     }
 
     /// The engine schedule: `steps` alone, the ESS trigger alone, or both.
@@ -281,8 +324,78 @@ mod tests {
         for (mutate, field) in cases {
             let mut c = SteerConfig::single_arm();
             mutate(&mut c);
-            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            let e = c
+                .validate_for(Method::Oversample, SINGLE_ARM_STEPS)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(field), "{e}");
+        }
+    }
+
+    #[test]
+    fn oversample_m_binds_only_the_oversample_method() {
+        // `generate --n 151` with the default M = 150: every other method runs.
+        let c = SteerConfig {
+            n: 151,
+            ..SteerConfig::single_arm()
+        };
+        c.validate(SINGLE_ARM_STEPS).unwrap();
+        for method in Method::ALL {
+            let checked = c.validate_for(method, SINGLE_ARM_STEPS);
+            if method == Method::Oversample {
+                let e = checked.unwrap_err().to_string();
+                assert!(
+                    e.contains("oversample_m must be at least n = 151") && e.contains("150"),
+                    "{e}"
+                );
+            } else {
+                checked.unwrap_or_else(|e| panic!("{method}: {e}"));
+            }
+        }
+    }
+
+    #[test]
+    fn tau_must_be_at_least_the_stated_bound() {
+        for tau in [-1.0, 0.0, 1e-320, 1e-7, f64::INFINITY] {
+            let c = SteerConfig {
+                tau,
+                ..SteerConfig::single_arm()
+            };
+            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            assert!(
+                e.contains("tau must be") && e.contains("1e-6") && e.len() < 120,
+                "{tau}: {e}"
+            );
+        }
+        let c = SteerConfig {
+            tau: MIN_TAU,
+            ..SteerConfig::single_arm()
+        };
+        c.validate(SINGLE_ARM_STEPS).unwrap();
+    }
+
+    #[test]
+    fn steps_must_strictly_decrease_inside_the_prior() {
+        for (steps, shown) in [
+            (vec![8, 8, 8], "[8, 8, 8]"),
+            (vec![2, 8, 4], "[2, 8, 4]"),
+            (vec![2, 4, 6, 8], "[2, 4, 6, 8]"),
+            (vec![8, 6, 0], "got 0"),
+            (vec![10, 6], "got 10"),
+        ] {
+            let c = SteerConfig {
+                steps,
+                ..SteerConfig::single_arm()
+            };
+            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            assert!(e.contains("steps must be") && e.contains(shown), "{e}");
+        }
+        for steps in [vec![9, 1], vec![5], vec![9, 8, 7, 6, 5, 4, 3, 2, 1]] {
+            let c = SteerConfig {
+                steps,
+                ..SteerConfig::single_arm()
+            };
+            c.validate(SINGLE_ARM_STEPS).unwrap();
         }
     }
 

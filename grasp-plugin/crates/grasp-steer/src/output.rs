@@ -20,7 +20,6 @@
 //! ([`RunOutput::to_json`] with `with_timing = false`, the CLI's `--no-timing`).
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -248,31 +247,14 @@ impl RunOutput {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary sibling and a rename.
+/// Writes `bytes` to `path` through a temporary sibling and a rename
+/// ([`grasp_core::io::atomic::write_atomic`]): only a regular file or a new path is written;
+/// a symbolic link, a directory or a device is refused.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), SteerError> {
-    let io = |message: String| SteerError::Io {
+    grasp_core::io::atomic::write_atomic(path, bytes).map_err(|e| SteerError::Io {
         path: path.to_path_buf(),
-        message,
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io("not a file path".into()))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e.to_string()));
-    }
-    Ok(())
+        message: e.reason(),
+    })
 }
 
 impl Summary {
@@ -327,6 +309,37 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("missing"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// `generate --out` a symlink or a non-regular file: refused, and the target is untouched.
+    #[cfg(unix)]
+    #[test]
+    fn atomic_write_refuses_links_and_non_regular_files() {
+        let dir = std::env::temp_dir().join(format!("steer-out-refuse-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let real = dir.join("real.json");
+        std::fs::write(&real, b"old").unwrap();
+        let link = dir.join("link.json");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let e = write_atomically(&link, b"new").unwrap_err().to_string();
+        assert!(
+            e.starts_with(&link.display().to_string()) && e.contains("symbolic link"),
+            "{e}"
+        );
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&real).unwrap(), b"old");
+        let sub = dir.join("sub.json");
+        std::fs::create_dir(&sub).unwrap();
+        let e = write_atomically(&sub, b"new").unwrap_err().to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        assert!(sub.is_dir());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

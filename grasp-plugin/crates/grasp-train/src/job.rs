@@ -27,7 +27,9 @@ pub struct TrainJob {
     pub out: PathBuf,
     /// The run folder (checkpoints, optimiser state, loss history); default `FILE.run`.
     pub run_dir: Option<PathBuf>,
-    /// A JSON model configuration; default: the built-in one.
+    /// A JSON model configuration; default: the built-in one. Its `kappa`, if it has one, must
+    /// be a positive number, and the run uses [`TrainJob::kappa`] (or the derived κ) in its
+    /// place.
     pub config: Option<PathBuf>,
     /// Trained weights to start a new run from (fine-tuning).
     pub init: Option<PathBuf>,
@@ -159,11 +161,54 @@ impl LoadedJob {
     }
 }
 
-/// The model configuration in the JSON file at `path`, or the default one.
+/// The model configuration in the JSON file at `path`, or the default one. The job replaces
+/// the file's κ, so a `kappa` that no model could use is refused here rather than dropped.
 fn read_config<C: serde::de::DeserializeOwned + Default>(path: Option<&Path>) -> Result<C, String> {
     let Some(path) = path else {
         return Ok(C::default());
     };
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    let config = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    if let Some(kappa) = value.get("kappa")
+        && !kappa.as_f64().is_some_and(|k| k > 0.0 && k.is_finite())
+    {
+        return Err(format!(
+            "{}: kappa must be a positive, finite number (1/m), got {kappa}",
+            path.display()
+        ));
+    }
+    Ok(config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_config_kappa_that_no_model_can_use_is_refused_by_name() {
+        let dir = std::env::temp_dir().join(format!("s2g-job-kappa-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("graspgen.json");
+        let base = serde_json::to_value(GraspGenConfig::default()).unwrap();
+        for bad in [serde_json::json!(-5.0), serde_json::json!(0)] {
+            let mut v = base.clone();
+            v["kappa"] = bad;
+            std::fs::write(&path, v.to_string()).unwrap();
+            match read_config::<GraspGenConfig>(Some(&path)) {
+                Ok(c) => panic!("accepted kappa {}", c.kappa),
+                Err(e) => assert!(e.contains("graspgen.json") && e.contains("kappa"), "{e}"),
+            }
+        }
+        // A valid κ still reads (the job replaces it, as before).
+        let mut v = base.clone();
+        v["kappa"] = serde_json::json!(4.0);
+        std::fs::write(&path, v.to_string()).unwrap();
+        assert_eq!(
+            read_config::<GraspGenConfig>(Some(&path)).unwrap().kappa,
+            4.0
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

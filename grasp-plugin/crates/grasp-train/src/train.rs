@@ -34,11 +34,14 @@ use grasp_priors::error::PriorError;
 pub struct TrainConfig {
     /// Seed of the weight initialisation and of every epoch's batches and noise.
     pub seed: u64,
-    /// Total number of epochs (a resumed run continues up to this count).
+    /// Total number of epochs (a resumed run continues up to this count); at least 1.
     pub epochs: usize,
     /// Optimiser steps per epoch.
     pub steps_per_epoch: usize,
-    /// Objects per batch.
+    /// Objects per batch. Objects are drawn with replacement, and a batch draws at most as many
+    /// objects as the data set holds: a larger value is capped at the data set's object count
+    /// (a batch's memory grows with its objects, and further draws only repeat objects), so
+    /// asking for more objects than there are trains on batches of that many.
     pub objects_per_batch: usize,
     /// Points sampled per cloud.
     pub points_per_cloud: usize,
@@ -267,6 +270,11 @@ fn run<M: TrainingLoss>(
             "steps_per_epoch must be positive and the learning rate positive".into(),
         ));
     }
+    if train.epochs == 0 {
+        return Err(PriorError::InvalidConfig(
+            "epochs must be at least 1: a run of 0 epochs trains nothing and has no loss".into(),
+        ));
+    }
     fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     let files = RunFiles::in_dir(dir);
     let device = grasp_priors::training_device();
@@ -319,7 +327,7 @@ fn run<M: TrainingLoss>(
     };
 
     let shape = BatchShape {
-        objects: train.objects_per_batch,
+        objects: batch_objects(train.objects_per_batch, dataset),
         points: train.points_per_cloud,
         grasps_per_object: train.grasps_per_object,
         yaw_augmentation: train.yaw_augmentation,
@@ -378,6 +386,13 @@ fn run<M: TrainingLoss>(
             median_step_ms,
         },
     ))
+}
+
+/// Objects drawn per batch: `objects_per_batch`, capped at the data set's object count (more
+/// draws with replacement only repeat objects, and a batch's memory grows with its objects). The
+/// held-out batches use the same count.
+fn batch_objects(objects_per_batch: usize, dataset: &dyn GraspDataset) -> usize {
+    objects_per_batch.min(dataset.num_objects().max(1))
 }
 
 /// The step size at optimiser step `k` of `total`.

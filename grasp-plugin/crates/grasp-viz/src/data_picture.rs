@@ -116,8 +116,13 @@ pub fn draw_grasps(
             }
         }
     }
-    root.present()
-        .map_err(|e| format!("{}: {e}", path.display()))
+    root.present().map_err(|e| {
+        format!(
+            "cannot write {}: {}",
+            path.display(),
+            crate::plot::plain_backend_message(&e.to_string())
+        )
+    })
 }
 
 /// Draws the dataset file `file` into a PNG at `out`: `points` surface points of its object and
@@ -181,5 +186,14 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         std::fs::remove_file(&path).ok();
+        // A missing folder: the path and the operating system's words, not Debug text.
+        let missing =
+            std::env::temp_dir().join(format!("s2g_picture_missing_{}/x.png", std::process::id()));
+        let e = draw_grasps(&data, cloud.points(), &g, &missing).unwrap_err();
+        assert!(e.contains(&missing.display().to_string()), "{e}");
+        assert!(
+            e.contains("No such file or directory") && !e.contains("Os {"),
+            "{e}"
+        );
     }
 }

@@ -6,15 +6,18 @@ use std::sync::Arc;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use grasp_core::reward::RewardError;
 use grasp_priors::Weights;
 use grasp_steer::output::Arm;
 use grasp_steer::{Method, RunOutput, Steer2Grasp, SteerConfig, SteerError, load_scene};
 
 /// Arguments of `steer2grasp generate`. Every configuration knob can come from `--config` and be
-/// overridden by its own option.
+/// overridden by its own option. Numeric options take negative numbers as values (`--tau -1`),
+/// so that the configuration check, not the flag parser, says what is wrong with them.
 #[derive(Args)]
 pub struct GenerateArgs {
-    /// A scene file (.toml/.json) or a built-in scene name (single_arm_shelf, dual_arm_box).
+    /// A scene file (.toml/.json) or a built-in scene name (single_arm_shelf, dual_arm_box);
+    /// anything with a `/` or a .toml/.json ending is read as a file.
     #[arg(long)]
     scene: String,
     /// One arm (GraspGen-style prior) or two (DAGDiff-style prior).
@@ -36,31 +39,32 @@ pub struct GenerateArgs {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Number of grasps N.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     n: Option<usize>,
     /// Seed (prior noise, resampling, rejuvenation, IK starts, cloud sampling).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     seed: Option<u64>,
-    /// Temperature τ.
-    #[arg(long)]
+    /// Temperature τ (at least 1e-6).
+    #[arg(long, allow_negative_numbers = true)]
     tau: Option<f64>,
     /// Rejuvenation size γ.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     gamma: Option<f64>,
-    /// Steering levels 𝒯_s, comma-separated (e.g. 8,6,4,2); `none` for ESS-triggered only.
-    #[arg(long)]
+    /// Steering levels 𝒯_s, comma-separated and strictly decreasing, each in 1..=T−1 (T = 10
+    /// for one arm, 225 for two; e.g. 8,6,4,2); `none` for ESS-triggered only.
+    #[arg(long, allow_negative_numbers = true)]
     steps: Option<String>,
     /// Also resample whenever ESS/N falls below this (reweights at every level).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     ess_threshold: Option<f64>,
     /// Resampling scheme: multinomial, stratified, systematic, residual, ssp.
     #[arg(long)]
     resampling: Option<String>,
-    /// M of the oversampling baseline.
-    #[arg(long)]
+    /// M of the oversampling baseline (at least N; only `--method oversample` reads it).
+    #[arg(long, allow_negative_numbers = true)]
     oversample_m: Option<usize>,
     /// Surface points when the scene has no cloud.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     cloud_points: Option<usize>,
     /// A TOML reward config (weights, scales, bottom_k) replacing the config's `reward`.
     #[arg(long)]
@@ -132,6 +136,29 @@ fn config(args: &GenerateArgs) -> Result<SteerConfig, SteerError> {
     Ok(c)
 }
 
+/// The library's robot-count error advises `ArmPlacement` / `DualPlacement`; on the command
+/// line the way out is `--arm` or a scene with the other number of robots.
+fn command_line_advice(e: SteerError) -> SteerError {
+    match e {
+        SteerError::Reward(RewardError::PlacementCount {
+            evaluator,
+            expected,
+            found,
+            ..
+        }) => SteerError::Reward(RewardError::PlacementCount {
+            evaluator,
+            expected,
+            found,
+            hint: if expected == 1 {
+                "; use --arm dual for a scene with two robots, or give a scene with one robot"
+            } else {
+                "; use --arm single for a scene with one robot, or give a scene with two robots"
+            },
+        }),
+        e => e,
+    }
+}
+
 /// Runs `steer2grasp generate`.
 pub fn exec(args: &GenerateArgs) -> Result<(), String> {
     run(args).map_err(|e| e.to_string())
@@ -168,13 +195,15 @@ fn run(args: &GenerateArgs) -> Result<(), SteerError> {
             .method(args.method)
             .config(config)
             .on_step(hook)
-            .run(seed)?,
+            .run(seed)
+            .map_err(command_line_advice)?,
         Arm::Dual => Steer2Grasp::dual(scene)
             .prior(Weights::from_option(args.weights.as_deref()))
             .method(args.method)
             .config(config)
             .on_step(hook)
-            .run(seed)?,
+            .run(seed)
+            .map_err(command_line_advice)?,
     };
     bar.finish_and_clear();
     out.write(&args.out, !args.no_timing)?;
@@ -196,4 +225,95 @@ fn run(args: &GenerateArgs) -> Result<(), SteerError> {
         args.out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+    use grasp_steer::SINGLE_ARM_STEPS;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: GenerateArgs,
+    }
+
+    /// `steer2grasp generate ARGS…` as the command line parses it.
+    fn parse(args: &[&str]) -> Result<GenerateArgs, clap::Error> {
+        Cli::try_parse_from(std::iter::once("generate").chain(args.iter().copied())).map(|c| c.args)
+    }
+
+    fn shelf(extra: &[&str]) -> GenerateArgs {
+        let mut args = vec!["--scene", "single_arm_shelf", "--out", "unused.json"];
+        args.extend_from_slice(extra);
+        parse(&args).unwrap_or_else(|e| panic!("{extra:?}: {e}"))
+    }
+
+    #[test]
+    fn negative_numbers_are_values_that_the_config_check_refuses() {
+        for (extra, field) in [
+            (&["--tau", "-1"][..], "tau must be"),
+            (&["--tau", "1e-320"][..], "tau must be"),
+            (&["--gamma", "-0.5"][..], "gamma must be"),
+            (&["--ess-threshold", "-1"][..], "ess_threshold must be"),
+        ] {
+            let c = config(&shelf(extra)).unwrap();
+            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            assert!(e.contains(field), "{extra:?}: {e}");
+        }
+        assert_eq!(config(&shelf(&["--tau", "-1"])).unwrap().tau, -1.0);
+        // An unsigned count given a negative number is a value error, not an unknown flag.
+        let e = parse(&["--scene", "x", "--out", "y", "--n", "-3"])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("-3") && e.contains("--n"), "{e}");
+        assert!(!e.contains("unexpected argument"), "{e}");
+    }
+
+    #[test]
+    fn steps_that_do_not_strictly_decrease_are_refused_by_name() {
+        for steps in ["8,8,8", "2,8,4", "8,6,4,2,0", "12,8"] {
+            let c = config(&shelf(&["--steps", steps])).unwrap();
+            let e = c.validate(SINGLE_ARM_STEPS).unwrap_err().to_string();
+            assert!(e.contains("steps must be"), "{steps}: {e}");
+        }
+        let c = config(&shelf(&["--steps", "9,5,1"])).unwrap();
+        c.validate(SINGLE_ARM_STEPS).unwrap();
+    }
+
+    #[test]
+    fn n_above_the_default_m_is_fine_unless_the_method_oversamples() {
+        let c = config(&shelf(&["--n", "151", "--method", "plain"])).unwrap();
+        c.validate_for(Method::Plain, SINGLE_ARM_STEPS).unwrap();
+        let e = c
+            .validate_for(Method::Oversample, SINGLE_ARM_STEPS)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("oversample_m") && e.contains("--oversample-m"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_robot_count_that_does_not_fit_the_arm_names_the_flag() {
+        let dir = std::env::temp_dir().join(format!("s2g-generate-arm-{}", std::process::id()));
+        let out = dir.join("never.json");
+        let out_arg = out.to_str().unwrap();
+        for (scene, arm, advice) in [
+            ("dual_arm_box", "single", "--arm dual"),
+            ("single_arm_shelf", "dual", "--arm single"),
+        ] {
+            let args =
+                parse(&["--scene", scene, "--arm", arm, "--quiet", "--out", out_arg]).unwrap();
+            let e = run(&args).unwrap_err().to_string();
+            assert!(
+                e.contains(advice) && !e.contains("Placement"),
+                "{scene} --arm {arm}: {e}"
+            );
+        }
+        assert!(!out.exists());
+    }
 }

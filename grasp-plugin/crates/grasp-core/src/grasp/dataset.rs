@@ -26,12 +26,28 @@ pub fn pose_to_rows(pose: &Isometry3<f64>) -> Pose4 {
     std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
 }
 
-/// Reads a row-major 4×4 rigid transform back, checking that it is one.
+/// Largest translation (m) a stored pose may have, `|t| ≤ MAX_POSE_TRANSLATION`: far beyond any
+/// scene a robot works in, and small enough that a picture or a search fitted around the pose
+/// stays bounded (a grasp at 1e9 m made `render` run for minutes and take gigabytes).
+pub const MAX_POSE_TRANSLATION: f64 = 1000.0;
+
+/// Reads a row-major 4×4 rigid transform back, checking that it is one and that its translation
+/// is at most [`MAX_POSE_TRANSLATION`] from the origin.
 pub fn rows_to_pose(rows: &Pose4) -> Result<Isometry3<f64>, String> {
     let m = Matrix4::from_fn(|r, c| rows[r][c]);
-    manifolds::SE3::from_matrix4(&m)
+    let pose = manifolds::SE3::from_matrix4(&m)
         .map(|x| x.to_isometry())
-        .map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())?;
+    let t = pose.translation.vector;
+    // `amax` first: the norm of a vector with a 1e300 entry overflows.
+    if !(t.amax() <= MAX_POSE_TRANSLATION && t.norm() <= MAX_POSE_TRANSLATION) {
+        return Err(format!(
+            "translation ({:e}, {:e}, {:e}) m is farther than the limit of {MAX_POSE_TRANSLATION} m \
+             from the origin (|t| must be at most {MAX_POSE_TRANSLATION} m)",
+            t.x, t.y, t.z
+        ));
+    }
+    Ok(pose)
 }
 
 /// Which object a file describes.
@@ -126,19 +142,18 @@ pub enum DatasetError {
 }
 
 impl ObjectDataset {
-    /// Writes the file atomically: to `path.tmp`, then renamed over `path`.
+    /// Writes the file atomically: to a temporary sibling, then renamed over `path`
+    /// ([`crate::io::atomic::write_atomic`]; a symbolic link or a non-regular file at `path` is
+    /// refused).
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
-        let io = |e: std::io::Error| DatasetError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
         let text = serde_json::to_string(self).map_err(|e| DatasetError::Invalid {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        crate::io::atomic::write_atomic(path, text.as_bytes()).map_err(|e| DatasetError::Io {
+            path: path.to_path_buf(),
+            message: e.reason(),
+        })
     }
 
     /// Reads and checks a file: version, finite numbers, rigid poses.
@@ -248,14 +263,45 @@ mod tests {
     #[test]
     fn round_trip_is_identical() {
         let dir = std::env::temp_dir().join(format!("s2g_dataset_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("box_0001.json");
         let data = sample();
         data.save(&path).unwrap();
         assert!(!path.with_extension("json.tmp").exists());
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["box_0001.json"], "no temporary is left");
         assert_eq!(ObjectDataset::load(&path).unwrap(), data);
         let back = rows_to_pose(&data.grasps[0].pose).unwrap();
         assert_eq!(pose_to_rows(&back), data.grasps[0].pose);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn poses_beyond_the_translation_limit_are_refused() {
+        let mut rows = pose_to_rows(&Isometry3::identity());
+        rows[0][3] = MAX_POSE_TRANSLATION;
+        assert!(rows_to_pose(&rows).is_ok(), "the limit itself is accepted");
+        for big in [1e300, -1e9, 1000.5] {
+            rows[0][3] = big;
+            let e = rows_to_pose(&rows).unwrap_err();
+            assert!(e.contains("limit of 1000 m"), "{e}");
+        }
+        rows[0][3] = 800.0;
+        rows[1][3] = 800.0;
+        assert!(rows_to_pose(&rows).is_err(), "|t| counts, not each entry");
+        // A dataset file with such a grasp names the field.
+        let dir = std::env::temp_dir().join(format!("s2g_dataset_far_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("far.json");
+        let mut data = sample();
+        data.grasps[0].pose[2][3] = 1e300;
+        data.save(&path).unwrap();
+        let e = ObjectDataset::load(&path).unwrap_err().to_string();
+        assert!(e.contains("grasps[0].pose") && e.contains("1000 m"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }
 

@@ -13,6 +13,19 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SceneError;
 
+/// Smallest size (box edge, cylinder radius or height, sphere radius) of an object or obstacle
+/// primitive, in metres: below it a shape is far thinner than the robot's collision spheres and
+/// the cloud spacing, and is almost certainly a unit mistake.
+pub const MIN_DIMENSION: f64 = 1e-4;
+
+/// Largest size of an object or obstacle primitive, in metres: a scene is a robot's workspace,
+/// and a shape larger than this swallows the robot or the scene (a floor is a `plane`).
+pub const MAX_DIMENSION: f64 = 100.0;
+
+/// Largest coordinate of any pose's translation (robot bases, obstacles, the object, the
+/// cloud's frame), in metres from the world origin.
+pub const MAX_POSITION: f64 = 1000.0;
+
 /// A whole scene file: robots, obstacles, the object and an optional observed point cloud.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -95,7 +108,7 @@ impl PoseSpec {
     }
 
     fn validate(&self, v: &mut Validator, path: &str) -> Result<(), SceneError> {
-        v.finite_slice(&format!("{path}.xyz"), &self.xyz)?;
+        v.position_slice(&format!("{path}.xyz"), &self.xyz)?;
         if let Some(rpy) = &self.rpy {
             v.finite_slice(&format!("{path}.rpy"), rpy)?;
         }
@@ -105,6 +118,9 @@ impl PoseSpec {
             let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
             if norm < 1e-9 {
                 return Err(v.invalid(&qp, "quaternion must be non-zero".into()));
+            }
+            if !norm.is_finite() {
+                return Err(v.invalid(&qp, "quaternion is too large to normalise".into()));
             }
             if self.rpy.is_some() {
                 return Err(v.invalid(path, "give either `rpy` or `quat_xyzw`, not both".into()));
@@ -227,8 +243,8 @@ impl ShapeSpec {
     fn validate(&self, v: &mut Validator, path: &str) -> Result<(), SceneError> {
         match self {
             ShapeSpec::Box { size, half_extents } => match (size, half_extents) {
-                (Some(s), None) => v.positive_slice(&format!("{path}.size"), s),
-                (None, Some(h)) => v.positive_slice(&format!("{path}.half_extents"), h),
+                (Some(s), None) => v.dimension_slice(&format!("{path}.size"), s, 1.0),
+                (None, Some(h)) => v.dimension_slice(&format!("{path}.half_extents"), h, 0.5),
                 (Some(_), Some(_)) => Err(v.invalid(
                     path,
                     "give either `size` or `half_extents`, not both".into(),
@@ -239,17 +255,21 @@ impl ShapeSpec {
                 if let Some(n) = normal {
                     let np = format!("{path}.normal");
                     v.finite_slice(&np, n)?;
-                    if n.iter().map(|c| c * c).sum::<f64>().sqrt() < 1e-12 {
+                    let norm = n.iter().map(|c| c * c).sum::<f64>().sqrt();
+                    if norm < 1e-12 {
                         return Err(v.invalid(&np, "normal must be non-zero".into()));
+                    }
+                    if !norm.is_finite() {
+                        return Err(v.invalid(&np, "normal is too large to normalise".into()));
                     }
                 }
                 Ok(())
             }
             ShapeSpec::Cylinder { radius, height } => {
-                v.positive(&format!("{path}.radius"), *radius)?;
-                v.positive(&format!("{path}.height"), *height)
+                v.dimension(&format!("{path}.radius"), *radius, 1.0)?;
+                v.dimension(&format!("{path}.height"), *height, 1.0)
             }
-            ShapeSpec::Sphere { radius } => v.positive(&format!("{path}.radius"), *radius),
+            ShapeSpec::Sphere { radius } => v.dimension(&format!("{path}.radius"), *radius, 1.0),
             ShapeSpec::Mesh { file, scale } => {
                 if file.trim().is_empty() {
                     return Err(v.invalid(&format!("{path}.file"), "must not be empty".into()));
@@ -626,67 +646,65 @@ impl Validator<'_> {
             .enumerate()
             .try_for_each(|(i, &x)| self.positive(&format!("{path}[{i}]"), x))
     }
+
+    /// A primitive's size: positive, and within [`MIN_DIMENSION`, `MAX_DIMENSION`] scaled by
+    /// `factor` (0.5 for half extents).
+    fn dimension(&self, path: &str, value: f64, factor: f64) -> Result<(), SceneError> {
+        self.positive(path, value)?;
+        let (lo, hi) = (MIN_DIMENSION * factor, MAX_DIMENSION * factor);
+        if (lo..=hi).contains(&value) {
+            return Ok(());
+        }
+        let what = if factor == 1.0 {
+            ""
+        } else {
+            " (half of a size)"
+        };
+        Err(self.invalid(
+            path,
+            format!(
+                "must be between {lo} and {hi} m{what} for an object or obstacle, got {} m",
+                metres(value)
+            ),
+        ))
+    }
+
+    fn dimension_slice(&self, path: &str, values: &[f64], factor: f64) -> Result<(), SceneError> {
+        values
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, &x)| self.dimension(&format!("{path}[{i}]"), x, factor))
+    }
+
+    /// A translation coordinate: finite and within [`MAX_POSITION`] of the origin.
+    fn position_slice(&self, path: &str, values: &[f64]) -> Result<(), SceneError> {
+        values.iter().enumerate().try_for_each(|(i, &x)| {
+            let p = format!("{path}[{i}]");
+            self.finite(&p, x)?;
+            if x.abs() <= MAX_POSITION {
+                Ok(())
+            } else {
+                Err(self.invalid(
+                    &p,
+                    format!(
+                        "must be within {MAX_POSITION} m of the world origin, got {} m",
+                        metres(x)
+                    ),
+                ))
+            }
+        })
+    }
+}
+
+/// A length for an error message: plain for everyday magnitudes, scientific otherwise (so
+/// that `1e300` does not print as 301 digits).
+fn metres(value: f64) -> String {
+    if value != 0.0 && !(1e-3..1e4).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    const MINIMAL: &str = r#"
-[[robots]]
-name = "arm"
-model = "panda"
-
-[object]
-shape = { type = "sphere", radius = 0.03 }
-pose = { xyz = [0.5, 0, 0.1] }
-"#;
-
-    #[test]
-    fn minimal_scene_parses() {
-        let s = SceneFile::from_toml_str(MINIMAL, "m.toml").unwrap();
-        assert_eq!(s.robots[0].model.as_deref(), Some("panda"));
-        assert_eq!(s.object.shape, ShapeSpec::Sphere { radius: 0.03 });
-    }
-
-    #[test]
-    fn unknown_key_inside_tagged_shape_is_rejected() {
-        let text = MINIMAL.replace("radius = 0.03", "radius = 0.03, colour = 1");
-        let e = SceneFile::from_toml_str(&text, "m.toml")
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.starts_with("m.toml: object.shape: ") && e.contains("colour"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn rpy_follows_ros_convention() {
-        let (r, p, y) = (0.3, -0.7, 1.9);
-        let pose = PoseSpec {
-            xyz: [0.0; 3],
-            rpy: Some([r, p, y]),
-            quat_xyzw: None,
-        }
-        .to_isometry();
-        let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), y);
-        let ry = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), p);
-        let rx = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r);
-        assert!(pose.rotation.angle_to(&(rz * ry * rx)) < 1e-12);
-    }
-
-    #[test]
-    fn quaternion_is_xyzw_and_normalized() {
-        // 90 degrees about Z, scaled by 2.
-        let h = std::f64::consts::FRAC_1_SQRT_2 * 2.0;
-        let pose = PoseSpec {
-            xyz: [0.0; 3],
-            rpy: None,
-            quat_xyzw: Some([0.0, 0.0, h, h]),
-        }
-        .to_isometry();
-        let v = pose * nalgebra::Point3::new(1.0, 0.0, 0.0);
-        assert!((v - nalgebra::Point3::new(0.0, 1.0, 0.0)).norm() < 1e-12);
-    }
-}
+mod tests;

@@ -280,9 +280,12 @@ pub fn run(
         path: manifest_path.clone(),
         message: e.to_string(),
     })?;
-    let tmp = manifest_path.with_extension("json.tmp");
-    std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, &manifest_path).map_err(io_err(&manifest_path))?;
+    grasp_core::io::atomic::write_atomic(&manifest_path, text.as_bytes()).map_err(|e| {
+        PipelineError::Io {
+            path: manifest_path.clone(),
+            message: e.reason(),
+        }
+    })?;
     Ok(summary)
 }
 

@@ -422,7 +422,7 @@ mod tests {
         let schedule = DdpmSchedule::new(&config.schedule);
         let loss = |net: &EpsNet, config: &GraspGenConfig| {
             eps_loss(
-                &net,
+                net,
                 &batch,
                 config,
                 &schedule,

@@ -316,3 +316,50 @@ fn a_warm_started_run_begins_where_its_weights_left_off() {
             .unwrap_err();
     assert!(err.to_string().contains("model.json"), "{err}");
 }
+
+#[test]
+fn zero_epochs_are_refused() {
+    let data = box_dataset(2, 256, 32, 3);
+    let dir = scratch("zero-epochs");
+    let err = train::<EpsNet>(&data, &small_graspgen(), &tiny_run(0), &dir)
+        .map(|(_, report)| report.history.len())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("epochs must be at least 1"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn objects_per_batch_is_capped_at_the_dataset_and_results_stay_unchanged() {
+    // Four objects: asking for a billion per batch trains exactly as asking for all four (it
+    // used to allocate the billion slots); every value up to the data set's size is untouched.
+    let data = box_dataset(4, 256, 32, 4);
+    let history = |objects_per_batch: usize| {
+        let dir = scratch(&format!("cap-{objects_per_batch}"));
+        let run = TrainConfig {
+            steps_per_epoch: 3,
+            objects_per_batch,
+            ..tiny_run(1)
+        };
+        let (_, report) = train::<EpsNet>(&data, &small_graspgen(), &run, &dir).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        report.history
+    };
+    // As in the resume test, equal runs agree to float rounding of the parallel kernels.
+    let same = |a: &[grasp_train::train::StepLoss], b: &[grasp_train::train::StepLoss]| {
+        a.len() == b.len()
+            && a.iter().zip(b).all(|(a, b)| {
+                (a.epoch, a.step) == (b.epoch, b.step)
+                    && (a.loss - b.loss).abs() <= 1e-5 * (1.0 + a.loss.abs())
+            })
+    };
+    let all = history(4);
+    assert_eq!(all.len(), 3);
+    let capped = history(1_000_000_000);
+    assert!(same(&capped, &all), "{capped:?} vs {all:?}");
+    let fewer = history(3);
+    assert!(
+        !same(&fewer, &all),
+        "values below the data set's size keep their meaning"
+    );
+}

@@ -131,7 +131,54 @@ pub(crate) fn check_size((width, height): (u32, u32)) -> Result<(), PlotError> {
 
 /// Converts a plotters drawing error into ours.
 pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError::Draw(e.to_string())
+    PlotError::Draw(plain_backend_message(&e.to_string()))
+}
+
+/// A plotters backend error in plain words. The bitmap backend's errors print as Debug text
+/// (`Drawing backend error: ImageError(IoError(Os { code: 2, kind: NotFound, message: "No such
+/// file or directory" }))`); this keeps what the operating system said (`No such file or
+/// directory (os error 2)`) and passes other messages through without plotters' prefixes.
+pub(crate) fn plain_backend_message(text: &str) -> String {
+    let mut t = text.trim();
+    while let Some(rest) = ["backend error: ", "Drawing backend error: "]
+        .iter()
+        .find_map(|p| t.strip_prefix(p))
+    {
+        t = rest.trim();
+    }
+    /// The quoted string after `key` (which ends in `"`), up to the closing quote.
+    fn quoted<'a>(t: &'a str, key: &str) -> Option<&'a str> {
+        let start = t.find(key)? + key.len();
+        let len = t[start..].find('"')?;
+        Some(&t[start..start + len])
+    }
+    let code = || {
+        let start = t.find("code: ")? + "code: ".len();
+        let digits: String = t[start..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || *c == '-')
+            .collect();
+        digits.parse::<i32>().ok()
+    };
+    if let Some(message) = quoted(t, "message: \"") {
+        return match code() {
+            Some(c) => format!("{message} (os error {c})"),
+            None => message.to_string(),
+        };
+    }
+    if let Some(error) = quoted(t, "error: \"") {
+        return error.to_string();
+    }
+    if t == "InvalidBuffer" {
+        return "the pixel buffer does not match the picture size".into();
+    }
+    if let Some(start) = t.find("Kind(") {
+        let kind = &t[start + "Kind(".len()..];
+        if let Some(end) = kind.find(')') {
+            return format!("input/output error: {}", &kind[..end]);
+        }
+    }
+    t.to_string()
 }
 
 /// Screen pixels per font pixel for labels on a picture of this size; titles use one more.
@@ -173,16 +220,18 @@ pub fn write_rgb_png(
             got: rgb.len(),
         });
     }
-    // Straight to the backend: one blit instead of a drawing call per pixel.
-    let mut backend = BitMapBackend::new(path, (width, height));
     let write = |message: String| PlotError::Write {
         path: path.to_path_buf(),
         message,
     };
+    // Straight to the backend: one blit instead of a drawing call per pixel.
+    let mut backend = BitMapBackend::new(path, (width, height));
     backend
         .blit_bitmap((0, 0), (width, height), rgb)
-        .map_err(|e| write(e.to_string()))?;
-    backend.present().map_err(|e| write(e.to_string()))
+        .map_err(|e| write(plain_backend_message(&e.to_string())))?;
+    backend
+        .present()
+        .map_err(|e| write(plain_backend_message(&e.to_string())))
 }
 
 #[cfg(test)]
@@ -237,6 +286,42 @@ mod tests {
         assert!(
             err.to_string().contains("/nonexistent-dir-s2g/x.png"),
             "{err}"
+        );
+    }
+
+    /// Write failures said `ImageError(IoError(Os { code: 2, … }))`: now the path and the
+    /// operating system's words.
+    #[test]
+    fn write_failures_name_the_path_in_plain_words() {
+        let dir = std::env::temp_dir().join(format!("s2g_png_errors_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let rgb = vec![255u8; 3 * 30 * 20];
+        let missing = dir.join("no/such/folder/x.png");
+        let text = write_rgb_png(&missing, (30, 20), &rgb)
+            .unwrap_err()
+            .to_string();
+        assert!(text.contains(&missing.display().to_string()), "{text}");
+        assert!(text.contains("No such file or directory"), "{text}");
+        assert!(
+            !text.contains("Os {") && !text.contains("IoError"),
+            "{text}"
+        );
+        // A directory in the way.
+        let text = write_rgb_png(&dir, (30, 20), &rgb).unwrap_err().to_string();
+        assert!(text.contains(&dir.display().to_string()), "{text}");
+        assert!(!text.contains("Os {"), "{text}");
+        std::fs::remove_dir_all(&dir).ok();
+        // What plotters' bitmap backend prints for an I/O failure, in plain words.
+        let debug = "Drawing backend error: ImageError(IoError(Os { code: 28, kind: \
+                     StorageFull, message: \"No space left on device\" }))";
+        assert_eq!(
+            plain_backend_message(debug),
+            "No space left on device (os error 28)"
+        );
+        assert_eq!(
+            plain_backend_message("backend error: Drawing backend error: InvalidBuffer"),
+            "the pixel buffer does not match the picture size"
         );
     }
 }

@@ -68,6 +68,31 @@ pub const GRID_COLOUR: RGBColor = RGBColor(205, 205, 205);
 pub const ARM_COLOUR: RGBColor = RGBColor(120, 120, 200);
 /// Smallest accepted picture side; below it the four panels are too small to read.
 pub const MIN_SIDE: u32 = 160;
+/// Largest accepted picture side.
+pub const MAX_SIDE: u32 = 8192;
+/// Largest accepted picture area in pixels (40 megapixels: a 120 MB RGB buffer).
+pub const MAX_PIXELS: u64 = 40_000_000;
+
+/// Checks a requested render size against [`MIN_SIDE`], [`MAX_SIDE`] and [`MAX_PIXELS`] before
+/// anything is allocated for it.
+fn check_size((width, height): (u32, u32)) -> Result<(), RenderError> {
+    if width < MIN_SIDE || height < MIN_SIDE {
+        return Err(RenderError::Size {
+            width,
+            height,
+            min: MIN_SIDE,
+        });
+    }
+    if width > MAX_SIDE || height > MAX_SIDE || width as u64 * height as u64 > MAX_PIXELS {
+        return Err(RenderError::TooLarge {
+            width,
+            height,
+            max_side: MAX_SIDE,
+            max_pixels: MAX_PIXELS,
+        });
+    }
+    Ok(())
+}
 
 /// The outcome of a grasp, which picks its gripper's colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -137,6 +162,20 @@ pub enum RenderError {
         height: u32,
         /// Minimum side.
         min: u32,
+    },
+    /// The picture is too large to hold in memory.
+    #[error(
+        "render size {width}x{height} is too large (at most {max_side} pixels a side and {max_pixels} pixels in all, e.g. 1000x800 or 4000x3000); ask for a smaller size"
+    )]
+    TooLarge {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// [`MAX_SIDE`].
+        max_side: u32,
+        /// [`MAX_PIXELS`].
+        max_pixels: u64,
     },
     /// Drawing or writing failed.
     #[error(transparent)]
@@ -390,13 +429,7 @@ impl<'a> SceneRender<'a> {
         prims: &[Prim],
         (w, h): (u32, u32),
     ) -> Result<Vec<Projection>, RenderError> {
-        if w < MIN_SIDE || h < MIN_SIDE {
-            return Err(RenderError::Size {
-                width: w,
-                height: h,
-                min: MIN_SIDE,
-            });
-        }
+        check_size((w, h))?;
         let s = text_scale((w, h));
         let top = if self.title.is_empty() {
             0
@@ -505,13 +538,7 @@ impl<'a> SceneRender<'a> {
 
     /// Renders into a row-major RGB buffer of `size` (`3 * w * h` bytes).
     pub fn render_rgb(&self, size: (u32, u32)) -> Result<(Vec<u8>, RenderReport), RenderError> {
-        if size.0 < MIN_SIDE || size.1 < MIN_SIDE {
-            return Err(RenderError::Size {
-                width: size.0,
-                height: size.1,
-                min: MIN_SIDE,
-            });
-        }
+        check_size(size)?;
         let mut buf = vec![255u8; 3 * size.0 as usize * size.1 as usize];
         let report = {
             let area = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();

@@ -26,6 +26,7 @@ use nalgebra::{Isometry3, Point3};
 use super::{ARM_COLOUR, RenderError, RenderReport, SceneRender, Verdict, View};
 use crate::plot::write_rgb_png;
 use grasp_core::grasp::dataset::rows_to_pose;
+use grasp_core::io::atomic::{check_writable, write_atomic_with};
 use grasp_core::reward::CloudSource;
 use grasp_core::robot::{Gripper, Robot, builtin};
 use grasp_core::scene::Scene;
@@ -443,27 +444,18 @@ impl RunPicture {
         out: &Path,
         options: &RunRenderOptions,
     ) -> Result<RunRenderSummary, RunRenderError> {
-        let (rgb, summary) = self.render_rgb(options)?;
-        let write = |message: String| RunRenderError::Write {
+        let write_error = |e: grasp_core::io::atomic::AtomicWriteError| RunRenderError::Write {
             path: out.to_path_buf(),
-            message,
+            message: e.reason(),
         };
-        let name = out
-            .file_name()
-            .ok_or_else(|| write("not a file path".into()))?;
-        // Keep the .png extension: the PNG encoder picks the format from it.
-        let tmp = out.with_file_name(format!(
-            ".{}.tmp{}.png",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let result = write_rgb_png(&tmp, options.size, &rgb)
-            .map_err(|e| e.to_string())
-            .and_then(|()| std::fs::rename(&tmp, out).map_err(|e| e.to_string()));
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(write(e));
-        }
+        // Before the render: a folder that is missing or a link in the way fails at once.
+        check_writable(out).map_err(write_error)?;
+        let (rgb, summary) = self.render_rgb(options)?;
+        // The temporary ends in .png: the PNG encoder picks the format from the extension.
+        write_atomic_with(out, ".png", |tmp: &Path| {
+            write_rgb_png(tmp, options.size, &rgb)
+        })
+        .map_err(write_error)?;
         Ok(summary)
     }
 }

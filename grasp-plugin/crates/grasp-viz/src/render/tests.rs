@@ -217,6 +217,42 @@ fn bad_inputs_are_skipped_with_warnings() {
     assert!(matches!(err, RenderError::Size { width: 100, .. }), "{err}");
 }
 
+/// `render --size 100000x100000` asked for a 30 GB buffer and aborted the process: sizes beyond
+/// the limits are errors that state them, before anything is allocated.
+#[test]
+fn huge_sizes_are_refused_with_the_limits_before_allocating() {
+    let scene = scenes::load("single_arm_shelf").unwrap();
+    let render = SceneRender::new(&scene);
+    for size in [
+        (100_000, 100_000),
+        (MAX_SIDE + 1, 400),
+        (400, u32::MAX),
+        (8000, 8000),
+    ] {
+        let err = render.layout(size).unwrap_err();
+        assert!(
+            matches!(err, RenderError::TooLarge { .. }),
+            "{size:?}: {err}"
+        );
+        let text = err.to_string();
+        assert!(
+            text.contains("8192 pixels a side") && text.contains("40000000 pixels"),
+            "{text}"
+        );
+        assert!(matches!(
+            render.render_rgb(size).unwrap_err(),
+            RenderError::TooLarge { .. }
+        ));
+    }
+    let path = temp_png("render_huge");
+    let err = render.save(&path, (100_000, 100_000)).unwrap_err();
+    assert!(err.to_string().contains("100000x100000"), "{err}");
+    assert!(!path.exists());
+    // The limits themselves are accepted (only laid out here, not drawn).
+    assert!(render.layout((MAX_SIDE, 4000)).is_ok());
+    assert!(render.layout((MAX_SIDE, 160)).is_ok());
+}
+
 #[test]
 fn verdicts_have_distinct_colours_and_follow_the_checks() {
     let c: Vec<_> = Verdict::ALL.iter().map(|v| v.colour()).collect();

@@ -5,7 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use grasp_steer::{Method, Steer2Grasp, SteerConfig, load_scene};
+use grasp_steer::{
+    Arm, GraspRecord, Method, RunOutput, Steer2Grasp, SteerConfig, Summary, load_scene,
+};
 use grasp_viz::render::run::{RunPicture, RunRenderError, RunRenderOptions, load_run};
 use grasp_viz::render::{ARM_COLOUR, Verdict, View};
 use nalgebra::{Matrix4, Point3};
@@ -249,6 +251,98 @@ fn bad_records_are_clear_errors() {
         )
         .unwrap_err();
     assert!(matches!(e, RunRenderError::Write { .. }), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A one-grasp record built by hand: the grasp at `x = grasp_x`, the robot base at `x = base_x`.
+fn far_record(grasp_x: f64, base_x: f64) -> RunOutput {
+    use grasp_steer::output::{Diagnostics, RewardRecord, RobotInfo, SceneInfo, VerdictRecord};
+    let mut pose = [[0.0; 4]; 4];
+    for (i, row) in pose.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    let mut base = pose;
+    pose[0][3] = grasp_x;
+    base[0][3] = base_x;
+    let grasps = vec![GraspRecord {
+        rank: 1,
+        poses: vec![pose],
+        joints: Vec::new(),
+        reward: RewardRecord {
+            total: 0.0,
+            arms: Vec::new(),
+            inter: None,
+            extra: Default::default(),
+        },
+        verdicts: VerdictRecord {
+            reachable: false,
+            collision_free_env: true,
+            collision_free_self: true,
+            collision_free_object: true,
+            collision_free_inter: None,
+            feasible: false,
+            arms: Vec::new(),
+        },
+        quality: None,
+    }];
+    RunOutput {
+        schema: grasp_steer::SCHEMA.into(),
+        scene: SceneInfo {
+            name: "single_arm_shelf".into(),
+            robots: vec![RobotInfo {
+                name: "arm".into(),
+                model: "panda".into(),
+                base,
+            }],
+        },
+        arm: Arm::Single,
+        method: Method::Plain,
+        prior: "shipped".into(),
+        config: SteerConfig::single_arm(),
+        requested: 1,
+        sampled: 1,
+        summary: Summary::of(&grasps),
+        grasps,
+        diagnostics: Diagnostics {
+            steps: Vec::new(),
+            resample_events: 0,
+            unique_founders: 0,
+            log_normalizer: 0.0,
+            refine: None,
+        },
+        warnings: Vec::new(),
+        timing: None,
+    }
+}
+
+/// A grasp translated by 1e300 m made `render` run for minutes, one at 1e9 m took 17 GB: such
+/// records are refused at load, naming the field and the limit.
+#[test]
+fn records_with_far_poses_are_refused_naming_the_field_and_the_limit() {
+    let dir = temp_dir("far");
+    let p = dir.join("far.json");
+    // A sane record of the same shape loads.
+    far_record(0.5, 0.0).write(&p, false).unwrap();
+    RunPicture::load(&p, None).unwrap();
+    for far in [1e300, 1e9, 2000.0] {
+        far_record(far, 0.0).write(&p, false).unwrap();
+        let e = RunPicture::load(&p, None).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(&e, RunRenderError::Field { field, .. } if field == "grasps[0].poses[0]"),
+            "{text}"
+        );
+        assert!(
+            text.contains("far.json") && text.contains("1000 m"),
+            "{text}"
+        );
+    }
+    far_record(0.5, -5e8).write(&p, false).unwrap();
+    let e = RunPicture::load(&p, None).unwrap_err();
+    assert!(
+        matches!(&e, RunRenderError::Field { field, .. } if field == "scene.robots[0].base"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
