@@ -28,8 +28,9 @@ pub fn pose_to_rows(pose: &Isometry3<f64>) -> Pose4 {
 
 /// Largest translation (m) a stored pose may have, `|t| ≤ MAX_POSE_TRANSLATION`: far beyond any
 /// scene a robot works in, and small enough that a picture or a search fitted around the pose
-/// stays bounded (a grasp at 1e9 m made `render` run for minutes and take gigabytes).
-pub const MAX_POSE_TRANSLATION: f64 = 1000.0;
+/// stays bounded (a grasp at 1e9 m made `render` run for minutes and take gigabytes). The same
+/// bound as a scene file's positions ([`crate::scene::file::MAX_POSITION`]).
+pub const MAX_POSE_TRANSLATION: f64 = crate::scene::file::MAX_POSITION;
 
 /// Reads a row-major 4×4 rigid transform back, checking that it is one and that its translation
 /// is at most [`MAX_POSE_TRANSLATION`] from the origin.

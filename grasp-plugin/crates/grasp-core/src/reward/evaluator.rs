@@ -75,7 +75,7 @@ fn placement_base(
 ///
 /// Construction precomputes everything that does not depend on the grasp: the self-collision
 /// pair set, sphere radii, the object cloud and its k-d tree. Each evaluation then runs
-/// multi-start IK for the pose, chooses a configuration among the starts ([`IkChoice`]: by
+/// multi-start IK for the pose, chooses a configuration among the starts ([`IkChoice`](super::IkChoice): by
 /// default the reachable start with the most clearance), and at the chosen configuration the
 /// residuals (recomputed from FK),
 /// `d_env`, `d_obj`, `d_self`, the terms and the verdicts.

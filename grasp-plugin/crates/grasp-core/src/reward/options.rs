@@ -43,7 +43,7 @@ pub struct EvaluatorOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IkChoice {
     /// The first start that meets the IK tolerances, else the smallest residual (the choice of
-    /// [`Robot::ik`]).
+    /// [`Robot::ik`](crate::robot::Robot::ik)).
     Residual,
     /// Among the starts that end reachable (`reach_pos`/`reach_rot`), the one with the largest
     /// minimum clearance `min(d_env, d_obj_min, d_self)`; the search stops at the first
