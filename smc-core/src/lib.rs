@@ -48,6 +48,7 @@
 
 #![warn(missing_docs)]
 
+mod draws;
 pub mod engine;
 pub mod exact;
 pub mod manifold;
@@ -56,6 +57,7 @@ pub mod prior;
 pub mod rejuvenate;
 pub mod resample;
 pub mod schedule;
+mod vexp;
 pub mod weights;
 
 pub use engine::{ResampleEvent, Smc, SmcConfig, SmcError, SmcOutput, StepDiagnostics};

@@ -13,7 +13,9 @@ use std::fmt;
 use std::str::FromStr;
 
 use rand::{Rng, RngExt};
+use rand_distr::{Distribution, Exp1};
 
+use crate::draws::{WORDS, Words};
 use crate::weights::LogWeights;
 
 /// A resampling scheme usable by the engine.
@@ -125,33 +127,112 @@ impl FromStr for Scheme {
     }
 }
 
-/// Multinomial resampling in O(N + n): the `n` order statistics of uniforms are generated in
-/// decreasing order (`u₍ₖ₎ = u₍ₖ₊₁₎ · V^{1/k}`), so one backward sweep of the cumulative weights
-/// suffices and no sort is needed.
+/// Multinomial resampling: `n` independent draws from the categorical distribution `W`.
+///
+/// The draws are made in sorted order without sorting, by exponential spacings: with
+/// `E_1, …, E_{n+1}` independent `Exp(1)` and `S_k = E_1 + … + E_k`, the ratios `S_k / S_{n+1}`
+/// are distributed as the order statistics of `n` uniforms. One pass draws the `S_k`, one merge
+/// pass against the cumulative weights turns them into ancestors (in increasing order).
 pub fn multinomial(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
-    categorical_sorted(weights.normalized(), 1.0, n, rng, ancestors);
+    let w = weights.normalized();
+    categorical_sorted_by(w.len(), 1.0, n, rng, ancestors, |i| w[i]);
 }
 
 /// Stratified resampling: `u_i = (i + V_i) / n` with independent `V_i ~ U[0, 1)`.
+///
+/// Each particle writes its index over the output positions it owns, from the number of points
+/// below the cumulative weight `C_{j−1}` on. Point `i` lies in `[i/n, (i+1)/n)`, so that count is
+/// `⌊n C_{j−1}⌋` corrected by comparing the (at most three) points around it, which are drawn in
+/// order into a small ring. No data-dependent branch, the same `n` uniforms in the same order
+/// and the same ancestors as a point-by-point inversion of the cumulative weights.
 pub fn stratified(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
-    let inv = 1.0 / n as f64;
-    invert_increasing(
-        weights.normalized(),
-        n,
-        |i| (i as f64 + rng.random::<f64>()) * inv,
-        ancestors,
-    );
+    let w = weights.normalized();
+    if w.is_empty() || n == 0 {
+        return;
+    }
+    let last = last_positive(w);
+    ancestors.resize(n + COPIES, 0);
+    let mut points = Strata::new(n, rng);
+    let mut cumulative = 0.0;
+    let mut start = 0usize;
+    for (j, &wj) in w[..=last].iter().enumerate() {
+        cumulative += wj;
+        let next = if j == last {
+            n
+        } else {
+            points.count_below(cumulative)
+        };
+        put_copies(ancestors, start, j, next - start, n);
+        start = next;
+    }
+    points.draw_through(n - 1);
+    ancestors.truncate(n);
+}
+
+/// The points `u_i = (i + V_i) / n` of [`stratified`], drawn in order on demand; the last
+/// [`Strata::RING`] of them are kept.
+struct Strata<'a> {
+    n: usize,
+    nf: f64,
+    inv: f64,
+    drawn: usize,
+    ring: [f64; Strata::RING],
+    words: Words<'a>,
+}
+
+impl<'a> Strata<'a> {
+    /// Points kept: a power of two, more than [`WORDS`] + 2.
+    const RING: usize = 64;
+
+    fn new(n: usize, rng: &'a mut dyn Rng) -> Self {
+        Strata {
+            n,
+            nf: n as f64,
+            inv: 1.0 / n as f64,
+            drawn: 0,
+            ring: [0.0; Strata::RING],
+            words: Words::new(rng),
+        }
+    }
+
+    /// Draws the points up to and including index `hi` (`< n`), a batch at a time.
+    fn draw_through(&mut self, hi: usize) {
+        while self.drawn <= hi {
+            let stop = (self.drawn + WORDS).min(self.n);
+            self.words.fetch(stop - self.drawn);
+            for i in self.drawn..stop {
+                self.ring[i % Self::RING] = (i as i64 as f64 + self.words.uniform()) * self.inv;
+            }
+            self.drawn = stop;
+        }
+    }
+
+    /// `#{i : u_i < c}` for `c ≥ 0`. Every point below index `⌊n c⌋ − 1` is below `c` and every
+    /// point above `⌊n c⌋ + 1` is not (round-off moves `n c` by far less than one stratum), so
+    /// only those three are compared.
+    #[inline(always)]
+    fn count_below(&mut self, c: f64) -> usize {
+        let lo = floor_index(c * self.nf).saturating_sub(1).min(self.n - 1);
+        let hi = (lo + 2).min(self.n - 1);
+        if hi >= self.drawn {
+            self.draw_through(hi);
+        }
+        let mut count = lo;
+        for i in lo..lo + 3 {
+            count += (i <= hi && self.ring[i % Self::RING] < c) as usize;
+        }
+        count
+    }
 }
 
 /// Systematic resampling: `u_i = (i + V) / n` with one `V ~ U[0, 1)`.
 ///
 /// Particle `j` receives the points in `[n C_{j−1}, n C_j)` (with `C` the cumulative weights),
-/// that is the output positions from `⌈n C_{j−1} − V⌉` up to `⌈n C_j − V⌉`. Rather than expanding
-/// those counts with a data-dependent inner loop (whose unpredictable branches would dominate the
-/// cost), each particle writes its index at the first position it owns and a running maximum
-/// fills the rest: two branch-free passes.
+/// that is the output positions from `⌈n C_{j−1} − V⌉` up to `⌈n C_j − V⌉`, computed in closed
+/// form and written by [`put_copies`]: one pass, no data-dependent branch for the usual small
+/// offspring counts.
 pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
     let w = weights.normalized();
@@ -162,112 +243,189 @@ pub fn systematic(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: 
     let nf = n as f64;
     // The last particle with positive weight also takes any points that round-off leaves past
     // the end of the cumulative sum.
-    let last = w.iter().rposition(|&x| x > 0.0).unwrap_or(w.len() - 1);
-    // One spare slot: particles whose range starts at n write there.
-    ancestors.resize(n + 1, 0);
+    let last = last_positive(w);
+    ancestors.resize(n + COPIES, 0);
     let mut cumulative = 0.0;
     let mut start = 0usize;
     for (j, &wj) in w[..=last].iter().enumerate() {
         cumulative += wj;
-        // Particles with no points share a start with the next particle that has some, and are
-        // overwritten by it because it comes later.
-        ancestors[start] = j;
-        start = if j == last {
+        let next = if j == last {
             n
         } else {
             ceil_index(nf * cumulative - v).min(n)
         };
+        put_copies(ancestors, start, j, next - start, n);
+        start = next;
     }
     ancestors.truncate(n);
-    let mut running = 0;
-    for a in ancestors.iter_mut() {
-        running = running.max(*a);
-        *a = running;
-    }
 }
 
-/// `⌈x⌉` for `x ≥ 0` (0 below), without `f64::ceil`: on the x86-64 baseline that is a libm
-/// call, which would be the most expensive operation of the systematic sweep.
+/// `⌈x⌉` for `x ≥ 0` (0 below and for NaN), without `f64::ceil` (a libm call on the x86-64
+/// baseline) and through signed conversions (one instruction each, where unsigned ones take
+/// several).
 #[inline(always)]
 fn ceil_index(x: f64) -> usize {
-    let t = x as usize; // truncates; saturates at 0 for negative x and NaN
-    t + ((t as f64) < x) as usize
+    let t = x as i64; // truncates; NaN gives 0
+    (t + ((t as f64) < x) as i64).max(0) as usize
 }
 
-/// Residual resampling: `⌊n W_i⌋` copies of each particle, then `n − Σ⌊n W_i⌋` multinomial draws
-/// from the residual weights `n W_i − ⌊n W_i⌋`.
+/// `⌊x⌋` for `x ≥ 0` (0 below and for NaN), as [`ceil_index`]; equal to `x.floor() as usize`.
+#[inline(always)]
+fn floor_index(x: f64) -> usize {
+    (x as i64).max(0) as usize
+}
+
+/// `(⌊x⌋, x − ⌊x⌋)` for `x ≥ 0`, bit-identical to `x.floor()` and `x - x.floor()`.
+#[inline(always)]
+fn whole_and_fraction(x: f64) -> (usize, f64) {
+    let t = (x as i64).max(0);
+    (t as usize, x - t as f64)
+}
+
+/// The index of the last positive weight (the last index if there is none).
+fn last_positive(w: &[f64]) -> usize {
+    w.iter().rposition(|&x| x > 0.0).unwrap_or(w.len() - 1)
+}
+
+/// Copies written unconditionally by [`put_copies`], so that the common small counts take no
+/// data-dependent branch.
+const COPIES: usize = 4;
+
+/// Writes `count` copies of `j` from `out[pos]` on, none at or past `end`, and returns the next
+/// position (at most `end`). The first [`COPIES`] slots are always written (whatever comes next
+/// overwrites the extra ones), so `out` needs [`COPIES`] slots past `end`.
+#[inline(always)]
+fn put_copies(out: &mut [usize], pos: usize, j: usize, count: usize, end: usize) -> usize {
+    out[pos..pos + COPIES].fill(j);
+    let stop = pos.saturating_add(count).min(end);
+    if stop > pos + COPIES {
+        out[pos + COPIES..stop].fill(j);
+    }
+    stop
+}
+
+/// Residual resampling: `⌊n W_i⌋` deterministic copies of each particle, then the remaining
+/// `n − Σ⌊n W_i⌋` drawn multinomially (as [`multinomial`]) from the residual weights
+/// `n W_i − ⌊n W_i⌋`.
 pub fn residual(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
     let w = weights.normalized();
+    if w.is_empty() || n == 0 {
+        return;
+    }
     let nf = n as f64;
+    ancestors.resize(n + COPIES, 0);
+    let mut pos = 0;
     let mut residual_total = 0.0;
     for (i, &wi) in w.iter().enumerate() {
-        let copies = (nf * wi).floor();
-        residual_total += nf * wi - copies;
-        ancestors.extend(std::iter::repeat_n(i, copies as usize));
+        let (copies, rest) = whole_and_fraction(nf * wi);
+        residual_total += rest;
+        pos = put_copies(ancestors, pos, i, copies, n);
     }
-    let remaining = n.saturating_sub(ancestors.len());
-    // The residual weights are recomputed on the fly rather than stored, so nothing allocates.
-    categorical_sorted_by(w.len(), residual_total, remaining, rng, ancestors, |i| {
-        nf * w[i] - (nf * w[i]).floor()
-    });
-    ancestors.truncate(n);
+    ancestors.truncate(pos);
+    let remaining = n - pos;
+    if residual_total > 0.0 {
+        // The residual weights are recomputed on the fly rather than stored: nothing allocates.
+        categorical_sorted_by(w.len(), residual_total, remaining, rng, ancestors, |i| {
+            whole_and_fraction(nf * w[i]).1
+        });
+    } else {
+        // Only round-off leaves offspring unassigned with no residual mass.
+        ancestors.resize(n, last_positive(w));
+    }
 }
 
 /// Srinivasan sampling process (SSP). Every particle starts with `⌊n W_i⌋` offspring and a
 /// fractional part; fractional parts are paired off one at a time so that one of each pair is
 /// settled to 0 or 1 while both keep their expectation. Each particle ends with `⌊n W_i⌋` or
 /// `⌊n W_i⌋ + 1` offspring.
+///
+/// Both outcomes of each pairing are computed and one is selected, so the only branch on the
+/// data is whether a pairing draws a uniform (not when its mass is 0), which is predictable.
+/// The open mass after each pairing is the fractional part of the running sum of fractional
+/// parts, whatever the draws, so each block of particles first counts the uniforms it will use
+/// and fetches exactly those.
 pub fn ssp(weights: &LogWeights, n: usize, rng: &mut dyn Rng, ancestors: &mut Vec<usize>) {
     ancestors.clear();
+    let w = weights.normalized();
+    if w.is_empty() || n == 0 {
+        return;
+    }
     let nf = n as f64;
-    // The one particle whose fractional part is still open, and that part.
-    let mut open: Option<(usize, f64)> = None;
-    for (j, &wj) in weights.normalized().iter().enumerate() {
-        let x = nf * wj;
-        let whole = x.floor();
-        let b = x - whole;
-        ancestors.extend(std::iter::repeat_n(j, whole as usize));
-        let Some((i, a)) = open else {
-            open = Some((j, b));
-            continue;
-        };
-        let s = a + b;
-        open = if s < 1.0 {
-            // One of the two takes the whole mass s, the other drops to 0.
-            let i_keeps = s > 0.0 && rng.random::<f64>() * s < a;
-            Some(if i_keeps { (i, s) } else { (j, s) })
-        } else {
-            // One of the two is rounded up to a full offspring, the other keeps s − 1.
-            let i_rounds_up = rng.random::<f64>() * (2.0 - s) < 1.0 - b;
-            let (up, rest) = if i_rounds_up { (i, j) } else { (j, i) };
-            ancestors.push(up);
-            Some((rest, s - 1.0))
-        };
+    ancestors.resize(n + COPIES, 0);
+    let (whole, b) = whole_and_fraction(nf * w[0]);
+    let mut pos = put_copies(ancestors, 0, 0, whole, n);
+    // The one particle whose fractional part `a` is still open.
+    let mut open = 0;
+    let mut a = b;
+    let mut words = Words::new(rng);
+    for (block, chunk) in w[1..].chunks(WORDS).enumerate() {
+        let mut a_ahead = a;
+        let mut draws = 0;
+        for &wj in chunk {
+            let s = a_ahead + whole_and_fraction(nf * wj).1;
+            draws += (s > 0.0) as usize;
+            a_ahead = if s < 1.0 { s } else { s - 1.0 };
+        }
+        words.fetch(draws);
+        for (k, &wj) in chunk.iter().enumerate() {
+            let j = 1 + block * WORDS + k;
+            let (whole, b) = whole_and_fraction(nf * wj);
+            pos = put_copies(ancestors, pos, j, whole, n);
+            let s = a + b;
+            let u = if s > 0.0 { words.uniform() } else { 0.0 };
+            // s < 1: one of the two takes the whole mass s, the other drops to 0.
+            let i_keeps = (s > 0.0) & (u * s < a);
+            // s ≥ 1: one of the two is rounded up to a full offspring, the other keeps s − 1.
+            let i_rounds_up = u * (2.0 - s) < 1.0 - b;
+            let below = s < 1.0;
+            let (up, rest) = if i_rounds_up { (open, j) } else { (j, open) };
+            ancestors[pos] = up;
+            pos = (pos + !below as usize).min(n);
+            open = match (below, i_keeps) {
+                (true, true) => open,
+                (true, false) => j,
+                (false, _) => rest,
+            };
+            a = if below { s } else { s - 1.0 };
+        }
     }
     // The open part ends near 0 or 1 (the fractional parts sum to an integer): the particle
     // holding it takes whatever offspring round-off left unassigned.
-    if let Some((i, _)) = open {
-        while ancestors.len() < n {
-            ancestors.push(i);
-        }
-    }
+    ancestors[pos..n].fill(open);
     ancestors.truncate(n);
 }
 
-/// Draws `m` indices from the unnormalised categorical distribution `probs` (total `total`) and
-/// appends them, in decreasing index order.
-fn categorical_sorted(
-    probs: &[f64],
-    total: f64,
-    m: usize,
-    rng: &mut dyn Rng,
-    out: &mut Vec<usize>,
-) {
-    categorical_sorted_by(probs.len(), total, m, rng, out, |i| probs[i]);
+/// `f64` values stored per `usize` slot when [`categorical_sorted_by`] keeps its partial sums in
+/// the output buffer: one on 64-bit targets.
+const SLOTS: usize = std::mem::size_of::<u64>().div_ceil(std::mem::size_of::<usize>());
+
+/// Stores `x` at element `k` of `buf`, read as an array of `f64` in [`SLOTS`] slots each.
+#[inline(always)]
+fn put_f64(buf: &mut [usize], k: usize, x: f64) {
+    let bits = x.to_bits();
+    for s in 0..SLOTS {
+        buf[k * SLOTS + s] = (bits >> (s as u32 * usize::BITS)) as usize;
+    }
 }
 
-/// As [`categorical_sorted`], with the weights given by a function of the index.
+/// Reads element `k` stored by [`put_f64`].
+#[inline(always)]
+fn get_f64(buf: &[usize], k: usize) -> f64 {
+    let mut bits = 0u64;
+    for s in 0..SLOTS {
+        bits |= (buf[k * SLOTS + s] as u64) << (s as u32 * usize::BITS);
+    }
+    f64::from_bits(bits)
+}
+
+/// Appends `m` independent draws from the categorical distribution with unnormalised weights
+/// `prob(0), …, prob(len − 1)` (total `total`) to `out`, in increasing order.
+///
+/// Exponential spacings (see [`multinomial`]): the partial sums `S_k` are kept, as `f64` bits, in
+/// the slots that will receive the draws, and the merge overwrites each with its ancestor after
+/// reading it, so nothing allocates beyond growing `out`. A point past the end of the cumulative
+/// sum (round-off) goes to the last index with positive weight, so zero weights are never drawn.
 fn categorical_sorted_by(
     len: usize,
     total: f64,
@@ -279,51 +437,32 @@ fn categorical_sorted_by(
     if len == 0 || m == 0 {
         return;
     }
-    let mut j = len - 1;
-    let mut upper = total; // Σ_{i ≤ j} prob(i)
-    let mut lower = upper - prob(j);
-    let mut u = 1.0;
-    for k in (1..=m).rev() {
-        // 1 − V lies in (0, 1], so u never collapses to 0 through a zero draw.
-        u *= (1.0 - rng.random::<f64>()).powf(1.0 / k as f64);
-        let target = u * total;
-        while target < lower && j > 0 {
-            j -= 1;
-            upper = lower;
-            lower = upper - prob(j);
-        }
-        // Skip zero-weight particles that round-off could otherwise select.
-        while prob(j) <= 0.0 && j > 0 {
-            j -= 1;
-            upper = lower;
-            lower = upper - prob(j);
-        }
-        out.push(j);
+    let base = out.len();
+    out.resize(base + m * SLOTS, 0);
+    let sums = &mut out[base..];
+    let mut words = Words::new(rng);
+    let mut s = 0.0;
+    for k in 0..m {
+        s += Distribution::<f64>::sample(&Exp1, &mut words);
+        put_f64(sums, k, s);
     }
-}
-
-/// Appends, for each of `m` increasing points `u(i) ∈ [0, 1)`, the index whose cumulative-weight
-/// interval contains it.
-fn invert_increasing(w: &[f64], m: usize, mut u: impl FnMut(usize) -> f64, out: &mut Vec<usize>) {
-    if w.is_empty() {
-        return;
-    }
-    let last = w.len() - 1;
+    let scale = total / (s + Distribution::<f64>::sample(&Exp1, &mut words));
+    let last = (0..len).rev().find(|&i| prob(i) > 0.0).unwrap_or(len - 1);
+    // The last index's bound is +∞, so the merge stops there without a second test.
+    let bound = |j: usize, c: f64| if j == last { f64::INFINITY } else { c };
     let mut j = 0;
-    let mut cumulative = w[0];
-    for i in 0..m {
-        let ui = u(i);
-        while ui >= cumulative && j < last {
+    let mut cumulative = prob(0);
+    let mut upper = bound(0, cumulative);
+    for k in 0..m {
+        let target = get_f64(sums, k) * scale;
+        while target >= upper {
             j += 1;
-            cumulative += w[j];
+            cumulative += prob(j);
+            upper = bound(j, cumulative);
         }
-        // Round-off in the cumulative sum may leave the last point past the end: it belongs to
-        // the last particle with positive weight.
-        while w[j] <= 0.0 && j > 0 {
-            j -= 1;
-        }
-        out.push(j);
+        sums[k] = j;
     }
+    out.truncate(base + m);
 }
 
 #[cfg(test)]

@@ -7,6 +7,8 @@
 //! which every weight is `−∞` falls back to uniform weights and says so through
 //! [`LogWeights::fell_back_to_uniform`], so a degenerate step never panics or produces NaN.
 
+use crate::vexp;
+
 /// Normalised importance weights of a particle population.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogWeights {
@@ -50,17 +52,10 @@ impl LogWeights {
         } = recycled;
         log_normalized.clear();
         normalized.clear();
-        // Three passes over the data (sanitise + max, exp + sum, scale), each branch-free so it
-        // vectorises; the exp pass dominates.
-        let mut nan_count = 0usize;
-        let mut max = f64::NEG_INFINITY;
-        log_normalized.extend(log_w.iter().map(|&l| {
-            let nan = l.is_nan();
-            nan_count += nan as usize;
-            let l = if nan { f64::NEG_INFINITY } else { l };
-            max = if l > max { l } else { max };
-            l
-        }));
+        // Three passes, each branch-free and vectorised: max and NaN count (read only), exp and
+        // sum (`vexp`: glibc's `exp`, bit for bit, several lanes at a time), then the scaling.
+        // The sum runs in index order, so the weights are bit-identical to a plain loop's.
+        let (max, nan_count) = max_and_nan_count(log_w);
         if max == f64::NEG_INFINITY || log_w.is_empty() {
             let mut w = Self::uniform_from_buffers(log_w.len(), log_normalized, normalized);
             w.nan_count = nan_count;
@@ -69,14 +64,11 @@ impl LogWeights {
         }
         if max == f64::INFINITY {
             // +∞ weights dominate everything else: share the mass among them alone.
-            let k = log_normalized
-                .iter()
-                .filter(|l| **l == f64::INFINITY)
-                .count() as f64;
-            for l in log_normalized.iter_mut() {
-                let top = *l == f64::INFINITY;
+            let k = log_w.iter().filter(|l| **l == f64::INFINITY).count() as f64;
+            for &l in log_w {
+                let top = l == f64::INFINITY;
                 normalized.push(if top { 1.0 / k } else { 0.0 });
-                *l = if top { -k.ln() } else { f64::NEG_INFINITY };
+                log_normalized.push(if top { -k.ln() } else { f64::NEG_INFINITY });
             }
             return Self {
                 log_normalized,
@@ -86,20 +78,19 @@ impl LogWeights {
                 fell_back: false,
             };
         }
-        let mut sum = 0.0;
-        normalized.extend(log_normalized.iter().map(|&l| {
-            let e = (l - max).exp();
-            sum += e;
-            e
-        }));
+        let sum = vexp::exp_shifted_sum(log_w, max, &mut normalized);
         let log_sum_shift = sum.ln();
         let inv = 1.0 / sum;
-        // Subtract max and log-sum separately: their sum can be large, and l − (max + ls)
-        // would lose the digits that l − max keeps.
-        for (l, w) in log_normalized.iter_mut().zip(normalized.iter_mut()) {
-            *l = (*l - max) - log_sum_shift;
+        for w in normalized.iter_mut() {
             *w *= inv;
         }
+        // Subtract max and log-sum separately: their sum can be large, and l − (max + ls)
+        // would lose the digits that l − max keeps.
+        log_normalized.extend(
+            log_w
+                .iter()
+                .map(|&l| (if l.is_nan() { f64::NEG_INFINITY } else { l } - max) - log_sum_shift),
+        );
         Self {
             log_normalized,
             normalized,
@@ -180,6 +171,37 @@ impl LogWeights {
     pub fn weighted_mean(&self, values: impl IntoIterator<Item = f64>) -> f64 {
         self.normalized.iter().zip(values).map(|(w, v)| w * v).sum()
     }
+}
+
+/// The largest non-NaN value of `x` (−∞ if none) and the number of NaNs, in four interleaved
+/// lanes so the pass vectorises. The maximum is the same value a sequential scan finds; only the
+/// sign of a zero maximum could depend on the order, so that case is rescanned in order.
+fn max_and_nan_count(x: &[f64]) -> (f64, usize) {
+    let mut lanes = [f64::NEG_INFINITY; 4];
+    let mut nans = [0usize; 4];
+    let mut chunks = x.chunks_exact(4);
+    for c in &mut chunks {
+        for k in 0..4 {
+            lanes[k] = if c[k] > lanes[k] { c[k] } else { lanes[k] };
+            nans[k] += c[k].is_nan() as usize;
+        }
+    }
+    let mut max = lanes[0];
+    for m in &lanes[1..] {
+        max = if *m > max { *m } else { max };
+    }
+    let mut nan_count: usize = nans.iter().sum();
+    for &l in chunks.remainder() {
+        max = if l > max { l } else { max };
+        nan_count += l.is_nan() as usize;
+    }
+    if max == 0.0 {
+        max = f64::NEG_INFINITY;
+        for &l in x {
+            max = if l > max { l } else { max };
+        }
+    }
+    (max, nan_count)
 }
 
 /// `log Σ exp(x_i)` with a max shift; `−∞` for an empty slice or all `−∞`.

@@ -4,4 +4,6 @@
 
 mod allocations;
 mod exact_tilt;
+mod multinomial;
+mod resampling_reference;
 mod weights_properties;
