@@ -173,7 +173,7 @@ impl SceneEvaluator {
         match self {
             SceneEvaluator::Single(e) => {
                 let poses: Vec<_> = candidates.iter().map(|c| c.poses[0]).collect();
-                e.evaluate(&poses)
+                e.evaluate_final(&poses)
                     .iter()
                     .zip(candidates)
                     .map(|(ev, c)| GraspOutcome {
@@ -191,7 +191,7 @@ impl SceneEvaluator {
                     .iter()
                     .map(|c| [c.poses[0], c.poses[1]])
                     .collect();
-                e.evaluate(&pairs)
+                e.evaluate_final(&pairs)
                     .iter()
                     .zip(candidates)
                     .map(|(ev, c)| {

@@ -9,18 +9,30 @@ use serde::{Deserialize, Serialize};
 use super::PhysicsError;
 
 /// Friction model of the contact solver.
+///
+/// Neither model gives a single contact point any torsional friction; the finite pad patch is
+/// added separately (see [`HoldConfig::pad_patch_radius`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionModelChoice {
-    /// One Coulomb cone per contact point. The honest default: a finger pad resists twisting
-    /// only through the spread of its contact points, as a rigid patch contact does.
+    /// One Coulomb cone per contact point (default). A rigid manifold resists twisting through
+    /// the spread of its contact points, `μ Σ Nᵢ rᵢ`, as a rigid patch contact does.
     #[default]
     Coulomb,
-    /// rapier's simplified model (one friction constraint per manifold plus a "twist"
-    /// constraint): cheaper, but the twist term adds torsional friction a point contact does not
-    /// have, so it can make rim grasps look better than they are.
+    /// rapier's simplified model: one friction constraint per manifold at its friction centre plus
+    /// a "twist" constraint bounded by `μ Σ Nᵢ rᵢ` (rᵢ = distance of point i from the manifold's
+    /// friction centre). The bound is the rigid point-spread one again, and zero for a
+    /// one-point manifold: it is not a finite-patch model. Cheaper per contact.
     Simplified,
 }
+
+/// Effective lever arm of torsional friction per unit patch radius for a Hertzian (elliptical)
+/// pressure distribution `p(r) ∝ √(1 − r²/a²)` on a disc of radius `a`:
+/// `∫ μ p r dA / ∫ p dA = (3π/16) a`.
+pub const HERTZ_TORSION_LEVER: f64 = 3.0 * std::f64::consts::PI / 16.0;
+
+/// Largest accepted [`HoldConfig::pad_patch_radius`] (m): larger than any finger pad.
+pub const MAX_PAD_PATCH_RADIUS: f64 = 0.02;
 
 /// Parameters of the physics hold test.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,6 +82,21 @@ pub struct HoldConfig {
     pub contact_damping_ratio: f64,
     /// Contact friction model (default [`FrictionModelChoice::Coulomb`]).
     pub friction_model: FrictionModelChoice,
+    /// Radius `a` of the contact patch of each finger pad, in m (default 5 mm; 0 disables
+    /// torsional friction, the rigid point-contact model).
+    ///
+    /// Rigid point contacts have no torsional friction, but a rubber pad pressed onto an object
+    /// is a finite patch that resists twisting about its normal. Each pad gets a torsional
+    /// friction torque about the direction of its net contact force, opposing the relative spin
+    /// of object and finger and bounded by `τ_max = μ · (3π/16) · a · N` ([`HERTZ_TORSION_LEVER`],
+    /// Hertzian pressure on a disc; N = the pad's normal force of the previous step). It is
+    /// solved inside rapier's velocity solver, so it holds a twist statically up to `τ_max` and
+    /// never reverses the spin. 5 mm: Hertz's contact radius `a = (3 N R / 4 E*)^⅓` for the
+    /// 70 N grip on a rubber pad (E ≈ 3 MPa, ν = 0.5, E* = 4 MPa) is 5.1 mm against a 1 cm
+    /// radius of curvature and 7–9 mm against 3–5 cm; pads are a few millimetres thick, which
+    /// caps the patch below the half-space value, and a 2 cm wide finger caps it at 1 cm. So
+    /// 5 mm is the low end: at 70 N, μ = 0.8, `τ_max` = 0.165 N·m per pad. See `docs/physics.md`.
+    pub pad_patch_radius: f64,
     /// rapier's length unit, in m (default 0.1).
     ///
     /// rapier scales its tolerances by this: allowed penetration `0.005·L` and contact prediction
@@ -130,6 +157,7 @@ impl Default for HoldConfig {
             dt: 1.0 / 240.0,
             solver_iterations: 16,
             friction_model: FrictionModelChoice::Coulomb,
+            pad_patch_radius: 0.005,
             contact_frequency: 1000.0,
             contact_damping_ratio: 1.0,
             length_unit: 0.1,
@@ -175,7 +203,8 @@ impl HoldConfig {
                 });
             }
         }
-        let non_negative: [(&'static str, f64); 5] = [
+        let non_negative: [(&'static str, f64); 6] = [
+            ("pad_patch_radius", self.pad_patch_radius),
             ("contact_damping_ratio", self.contact_damping_ratio),
             ("stall_duration", self.stall_duration),
             ("settle_duration", self.settle_duration),
@@ -189,6 +218,15 @@ impl HoldConfig {
                     message: format!("must be finite and >= 0, got {v}"),
                 });
             }
+        }
+        if self.pad_patch_radius > MAX_PAD_PATCH_RADIUS {
+            return Err(PhysicsError::InvalidConfig {
+                field: "pad_patch_radius",
+                message: format!(
+                    "must be at most {MAX_PAD_PATCH_RADIUS} m (a finger pad, not a plate), got {}",
+                    self.pad_patch_radius
+                ),
+            });
         }
         if self.solver_iterations == 0 || self.solver_iterations > 64 {
             return Err(PhysicsError::InvalidConfig {
@@ -208,6 +246,13 @@ impl HoldConfig {
             });
         }
         Ok(())
+    }
+
+    /// Torsional friction coefficient of a pad, in m: `μ · (3π/16) · a`, so that a pad pressed
+    /// with normal force N resists twisting up to `N` times this (N·m). The same quantity as
+    /// MuJoCo's second `friction` coefficient (with `condim` ≥ 4).
+    pub fn torsional_friction(&self) -> f64 {
+        self.friction * HERTZ_TORSION_LEVER * self.pad_patch_radius
     }
 
     /// Number of steps covering `duration` (at least one for a positive duration).

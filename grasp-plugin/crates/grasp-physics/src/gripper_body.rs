@@ -15,12 +15,23 @@
 //! applies a stiff, critically damped centring force to the finger pair's midpoint every step
 //! (natural frequency `0.5/dt`, the stiffest the explicit force stays stable at). A 3 N
 //! imbalance shifts the midpoint by about 2 mm at `dt = 1/240 s`.
+//!
+//! # Torsional friction of the pads
+//! Each finger pad is joined to the object by a free joint with a single velocity motor on the
+//! rotation about the pad's contact normal: target spin 0, force cap
+//! `HoldConfig::torsional_friction · N` (N = the pad's normal force). rapier solves it together
+//! with the contacts, so it is Coulomb friction for the twist: it holds the object statically up
+//! to the cap and can only slow the relative spin, never reverse it. Axis and cap are refreshed
+//! before every step from the previous step's contact impulses ([`GripperBody::apply_twist_friction`]).
 
 use nalgebra::{Isometry3, Translation3};
 use rapier3d_f64::dynamics::{
-    ImpulseJointHandle, PrismaticJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    GenericJointBuilder, ImpulseJointHandle, JointAxesMask, JointAxis, PrismaticJointBuilder,
+    RigidBodyBuilder, RigidBodyHandle,
 };
-use rapier3d_f64::geometry::{ColliderBuilder, Group, InteractionGroups, InteractionTestMode};
+use rapier3d_f64::geometry::{
+    ColliderBuilder, ColliderHandle, Group, InteractionGroups, InteractionTestMode,
+};
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::query::intersection_test;
 use rapier3d_f64::parry::shape::Cuboid;
@@ -36,9 +47,23 @@ pub(crate) const OBJECT_GROUP: Group = Group::GROUP_1;
 /// themselves (closed fingers meeting at zero width are stopped by the joint limit instead).
 pub(crate) const GRIPPER_GROUP: Group = Group::GROUP_2;
 
-/// Damping factor of the velocity motor. Large, so the finger tracks the closing speed
-/// (the motor is stiff) until the force cap saturates.
-const MOTOR_FACTOR: f64 = 1.0e4;
+/// How many times the grip force the closing motor asks for when a finger is blocked.
+///
+/// rapier's (acceleration-based) velocity motor pushes with `factor · m · (v_target − v)`, capped
+/// at the max force. With the factor fixed at 10⁴ /s, a blocked 50 g finger closing at 0.1 m/s
+/// asked for only 10⁴ · 0.05 · 0.1 = 50 N, so the squeeze was 50 N, not the 70 N cap. The factor
+/// is therefore derived from the config so that the demand is 20× the cap and the cap binds.
+const MOTOR_DEMAND: f64 = 20.0;
+
+/// Damping factor of the closing motor (1/s), see [`MOTOR_DEMAND`]; at least 10⁴.
+fn motor_factor(cfg: &HoldConfig) -> f64 {
+    (MOTOR_DEMAND * cfg.grip_force / (cfg.finger_mass * cfg.closing_speed)).max(1.0e4)
+}
+
+/// Damping factor of the twist-friction motor (1/s). Its softness is `1/(h·factor)` per substep
+/// `h`: 0.4 % at 1/240 s with 16 substeps, so below the cap the twist is practically locked
+/// (a residual spin of τ/(factor·I)).
+const TWIST_FACTOR: f64 = 1.0e6;
 
 /// Checks that a gripper's dimensions describe a real parallel-jaw gripper.
 ///
@@ -126,6 +151,13 @@ pub struct GripperBody {
     pub fingers: [RigidBodyHandle; 2],
     /// The two prismatic joints palm → finger.
     pub joints: [ImpulseJointHandle; 2],
+    /// The pads' colliders (left, right).
+    pub pads: [ColliderHandle; 2],
+    /// The twist-friction joints finger → object (left, right); `None` when
+    /// [`HoldConfig::pad_patch_radius`] is 0.
+    pub twist_joints: Option<[ImpulseJointHandle; 2]>,
+    /// Torsional friction coefficient `μ·(3π/16)·a` (m), see [`HoldConfig::torsional_friction`].
+    torsional_friction: f64,
     /// Gripper frame in the world (= object) frame.
     pose: Pose,
     /// Smallest opening of the gripper (m).
@@ -135,9 +167,11 @@ pub struct GripperBody {
 }
 
 impl GripperBody {
-    /// Inserts a validated gripper at `pose`, jaws open at `width`, motors closing.
+    /// Inserts a validated gripper at `pose`, jaws open at `width`, motors closing; with
+    /// torsional friction on, each pad gets a twist joint to `object`.
     pub(crate) fn insert(
         world: &mut PhysicsWorld,
+        object: RigidBodyHandle,
         gripper: &Gripper,
         pose: &Isometry3<f64>,
         width: f64,
@@ -168,6 +202,8 @@ impl GripperBody {
         let anchor_palm = Vector::new(0.0, 0.0, gripper.finger_center_z);
         let mut fingers = Vec::with_capacity(2);
         let mut joints = Vec::with_capacity(2);
+        let mut pads = Vec::with_capacity(2);
+        let mut twists = Vec::with_capacity(2);
         // side = +1: left finger, inner face at x = +w/2; side = −1: right finger at x = −w/2.
         for side in [1.0, -1.0] {
             let axis = Vector::X * side;
@@ -182,7 +218,7 @@ impl GripperBody {
                     .can_sleep(false),
             );
             // The finger body's origin is its inner face; the box extends outwards from it.
-            world.insert_collider(
+            let pad = world.insert_collider(
                 ColliderBuilder::cuboid(h.x, h.y, h.z)
                     .translation(Vector::new(side * h.x, 0.0, 0.0))
                     .friction(cfg.friction)
@@ -195,20 +231,83 @@ impl GripperBody {
                 .local_anchor1(anchor_palm)
                 .local_anchor2(Vector::ZERO)
                 .limits([0.5 * gripper.min_opening, 0.5 * gripper.max_opening])
-                .motor_velocity(-cfg.closing_speed, MOTOR_FACTOR)
+                .motor_velocity(-cfg.closing_speed, motor_factor(cfg))
                 .motor_max_force(cfg.grip_force)
                 .contacts_enabled(false);
             joints.push(world.insert_impulse_joint(palm, finger, joint));
+            if cfg.pad_patch_radius > 0.0 {
+                // No locked axis: only the motor row exists. Its axis (local X of frame 1) is
+                // set to the contact normal and its cap to μ·a_eff·N before every step.
+                let twist = GenericJointBuilder::new(JointAxesMask::empty())
+                    .local_axis1(Vector::X)
+                    .motor_velocity(JointAxis::AngX, 0.0, TWIST_FACTOR)
+                    .motor_max_force(JointAxis::AngX, 0.0)
+                    .contacts_enabled(true)
+                    .build();
+                twists.push(world.insert_impulse_joint(finger, object, twist));
+            }
             fingers.push(finger);
+            pads.push(pad);
         }
         Ok(Self {
             palm,
             fingers: [fingers[0], fingers[1]],
             joints: [joints[0], joints[1]],
+            pads: [pads[0], pads[1]],
+            twist_joints: (twists.len() == 2).then(|| [twists[0], twists[1]]),
+            torsional_friction: cfg.torsional_friction(),
             pose: gripper_pose,
             min_opening: gripper.min_opening,
             finger_mass: cfg.finger_mass,
         })
+    }
+
+    /// Net contact force of the object on pad `i` during the last step: unit direction (world)
+    /// and magnitude (N), from the contact impulses the solver applied over the step `dt`.
+    fn pad_force(&self, world: &PhysicsWorld, i: usize, dt: f64) -> (Vector, f64) {
+        let pad = self.pads[i];
+        let mut sum = Vector::ZERO;
+        for pair in world.contact_pairs_with(pad) {
+            let impulse = pair.total_impulse();
+            sum += if pair.collider1 == pad {
+                impulse
+            } else {
+                -impulse
+            };
+        }
+        let n = sum.length();
+        if n.is_finite() && n > 0.0 {
+            (sum / n, n / dt)
+        } else {
+            (Vector::X, 0.0)
+        }
+    }
+
+    /// Normal (net contact) force on each pad during the last step of length `dt` (N).
+    pub fn pad_forces(&self, world: &PhysicsWorld, dt: f64) -> [f64; 2] {
+        [
+            self.pad_force(world, 0, dt).1,
+            self.pad_force(world, 1, dt).1,
+        ]
+    }
+
+    /// Refreshes the twist-friction joints for the next step: axis = direction of each pad's net
+    /// contact force in the last step (in the finger's frame), cap = torsional coefficient × its
+    /// magnitude. No-op when torsional friction is off.
+    pub fn apply_twist_friction(&self, world: &mut PhysicsWorld, dt: f64) {
+        let Some(twists) = self.twist_joints else {
+            return;
+        };
+        for (i, handle) in twists.iter().enumerate() {
+            let (normal, force) = self.pad_force(world, i, dt);
+            let local = world.bodies[self.fingers[i]].rotation().inverse() * normal;
+            if let Some(joint) = world.impulse_joints.get_mut(*handle, false) {
+                joint
+                    .data
+                    .set_local_axis1(local)
+                    .set_motor_max_force(JointAxis::AngX, self.torsional_friction * force);
+            }
+        }
     }
 
     /// Signed position of each finger's inner face along its own closing direction (m); their

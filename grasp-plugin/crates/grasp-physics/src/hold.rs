@@ -124,6 +124,7 @@ pub fn hold_test(
             closed_width: *width,
             closed_on_nothing: false,
             final_width: *width,
+            pad_forces: [0.0; 2],
         });
     }
     if failure.is_some() && cfg.stop_at_first_failure {
@@ -170,6 +171,7 @@ pub fn hold_test(
     for (i, g) in sim.grippers.iter().enumerate() {
         outcomes[i].closed_width = g.width(&sim.world);
         outcomes[i].closed_on_nothing = g.is_empty(&sim.world, cfg.empty_width);
+        outcomes[i].pad_forces = g.pad_forces(&sim.world, cfg.dt);
         if outcomes[i].closed_on_nothing && failure.is_none() {
             failure = Some(FailureReason::EmptyJaws { gripper: i });
         }

@@ -14,6 +14,9 @@
 //!    joint along the closing axis, driven by a velocity motor whose force is capped at
 //!    [`HoldConfig::grip_force`]: the squeeze on the object is bounded, as on a force-controlled
 //!    hand. The jaws close until they stall on the object (or reach the end of the stroke).
+//!    Each pad resists twisting about its contact normal up to `μ·(3π/16)·a·N`, the torsional
+//!    friction of a finite contact patch of radius [`HoldConfig::pad_patch_radius`] (rigid point
+//!    contacts have none).
 //! 3. The object's centre of mass after closing is the reference. A 3 N force is applied at the
 //!    centre of mass along `+x, −x, +y, −y, +z, −z` of the object frame, one after the other,
 //!    without releasing or re-grasping in between (the paper's "applied sequentially").

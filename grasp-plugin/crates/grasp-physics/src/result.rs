@@ -69,6 +69,10 @@ pub struct GripperOutcome {
     pub closed_on_nothing: bool,
     /// Opening width at the end of the test (m).
     pub final_width: f64,
+    /// Net contact force on each pad (left, right) at the end of settling (N): the squeeze the
+    /// pulls start from (≈ the grip force when both pads touch). Absent in old records: 0.
+    #[serde(default)]
+    pub pad_forces: [f64; 2],
 }
 
 /// Why a grasp failed (the first reason found, in protocol order).

@@ -65,7 +65,7 @@ impl HoldWorld {
         }
         let mut bodies = Vec::with_capacity(grippers.len());
         for (g, pose, width) in grippers {
-            bodies.push(GripperBody::insert(&mut world, g, pose, *width, cfg)?);
+            bodies.push(GripperBody::insert(&mut world, body, g, pose, *width, cfg)?);
         }
         Ok(Self {
             world,
@@ -75,10 +75,11 @@ impl HoldWorld {
     }
 
     /// Advances one time step of `dt` (the integration parameters' step), applying the
-    /// grippers' mimic coupling first.
+    /// grippers' mimic coupling and refreshing their pads' torsional friction first.
     pub fn step(&mut self, dt: f64) {
         for g in &self.grippers {
             g.apply_mimic(&mut self.world, dt);
+            g.apply_twist_friction(&mut self.world, dt);
         }
         self.world.step();
     }

@@ -1,6 +1,7 @@
 //! The library API: `Steer2Grasp::single(scene)` / `Steer2Grasp::dual(scene)`, a few setters,
 //! and `run(seed)`.
 
+use grasp_core::reward::Judges;
 use std::path::Path;
 use std::time::Instant;
 
@@ -180,17 +181,19 @@ impl Common {
             .collect())
     }
 
-    fn robot_info(&self, indices: &[usize]) -> Vec<RobotInfo> {
+    fn robot_info(&self, indices: &[usize], judges: &[Judges]) -> Vec<RobotInfo> {
         indices
             .iter()
             .filter_map(|&i| self.scene.robots().get(i))
-            .map(|r| RobotInfo {
+            .zip(judges)
+            .map(|(r, j)| RobotInfo {
                 name: r.name.clone(),
                 model: match &r.source {
                     RobotSource::Model(m) => m.clone(),
                     RobotSource::Urdf(p) => p.display().to_string(),
                 },
                 base: pose_to_rows(&r.base),
+                judges: Some(*j),
             })
             .collect()
     }
@@ -384,7 +387,10 @@ impl SingleArm {
         let quality = scorer.confidence(&poses).into_iter().map(Some).collect();
         timing.quality_ms = ms(t);
 
-        let robots = c.robot_info(&evaluator.placement().into_iter().collect::<Vec<_>>());
+        let robots = c.robot_info(
+            &evaluator.placement().into_iter().collect::<Vec<_>>(),
+            &[evaluator.judges()],
+        );
         Ok(c.finish(
             Arm::Single,
             config,
@@ -480,7 +486,7 @@ impl DualArm {
         };
         timing.quality_ms = ms(t);
 
-        let robots = c.robot_info(&[0, 1]);
+        let robots = c.robot_info(&[0, 1], &evaluator.judges());
         Ok(c.finish(
             Arm::Dual,
             config,

@@ -161,7 +161,7 @@ pub(crate) fn generate<S: ScorePredictor>(
     };
     let evaluation = std::time::Instant::now();
     let pairs: Vec<[Isometry3<f64>; 2]> = states.iter().map(to_isometries).collect();
-    let evaluations = evaluator.evaluate(&pairs);
+    let evaluations = evaluator.evaluate_final(&pairs);
     Ok(Generated::assemble(
         pairs,
         evaluations,

@@ -19,6 +19,7 @@
 //! fixed key order, so the same seed gives a byte-identical file when `timing` is omitted
 //! ([`RunOutput::to_json`] with `with_timing = false`, the CLI's `--no-timing`).
 
+use grasp_core::reward::Judges;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -94,6 +95,10 @@ pub struct RobotInfo {
     pub model: String,
     /// Base pose in the world, 4×4 row-major.
     pub base: Pose4,
+    /// What decided this arm's verdicts in `grasps` (exact meshes, spheres, solid or cloud); absent
+    /// in records written before the exact judges.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub judges: Option<Judges>,
 }
 
 /// One grasp (single arm) or grasp pair (dual arm).

@@ -113,11 +113,11 @@ mod tests {
     use super::*;
     use nalgebra::{Rotation3, Translation3, UnitQuaternion};
 
-    /// A top-down grasp closing along world X, fingertips `depth` below the top of a box of
-    /// half-height `hz` centred at `c`.
+    /// A top-down grasp closing along world X of a box of half-height `hz` centred at `c`, the
+    /// open palm 5 mm above the box's top face, offset by `(x, y)`.
     fn top_down(c: Vector3<f64>, hz: f64, g: &Gripper, x: f64, y: f64) -> Isometry3<f64> {
         let r = Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
-        let z = c.z + hz + g.finger_center_z - 0.02;
+        let z = c.z + hz + g.palm.center.z + g.palm.half_extents.z + 0.005;
         Isometry3::from_parts(
             Translation3::new(c.x + x, c.y + y, z),
             UnitQuaternion::from_rotation_matrix(&r),

@@ -188,7 +188,7 @@ pub(crate) fn generate<P: NoisePredictor>(
     };
     let evaluation = std::time::Instant::now();
     let poses: Vec<Isometry3<f64>> = states.iter().map(|s| s.pose.to_isometry()).collect();
-    let evaluations = evaluator.evaluate(&poses);
+    let evaluations = evaluator.evaluate_final(&poses);
     Ok(Generated::assemble(
         poses,
         evaluations,

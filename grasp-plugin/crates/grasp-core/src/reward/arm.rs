@@ -8,6 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use super::RewardConfig;
 use super::error::RewardError;
+use super::exact::{ExactArm, Judge, Judges};
+use super::open_gripper::{ExactObject, OPEN_GRIPPER_TOLERANCE, OpenGripper};
 use super::options::{EvaluatorOptions, IkChoice};
 use super::self_collision::{SelfCollisionModel, default_ignored_links, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
@@ -25,7 +27,10 @@ pub struct Verdicts {
     /// `d_self > 0` over the checked sphere pairs (see [`super::self_collision`]).
     pub collision_free_self: bool,
     /// `d_obj_min > 0`: no *arm* sphere (the robot's sphere model, i.e. every link sphere; the
-    /// gripper's palm and finger spheres excluded, as in Eq. 12b) touches a cloud point.
+    /// gripper's palm and finger spheres excluded, as in Eq. 12b) touches a cloud point; and the
+    /// open gripper (palm and fingers at the approach opening) penetrates the object by at most
+    /// [`OPEN_GRIPPER_TOLERANCE`]: judged on the object's solid when the scene has one (a
+    /// primitive or a watertight mesh), else on the cloud (`d_grip`).
     pub collision_free_object: bool,
     /// All of the above.
     pub feasible: bool,
@@ -54,6 +59,12 @@ pub struct GraspMeasures {
     pub d_obj: f64,
     /// The smallest arm-sphere–cloud-point clearance (k = 1), used for the verdict.
     pub d_obj_min: f64,
+    /// `d_grip` (m): the smallest signed distance from a cloud point to the open gripper's palm
+    /// and fingers (negative inside); `None` for a robot without a gripper.
+    pub d_grip: Option<f64>,
+    /// Whether the open gripper penetrates the object's solid beyond the tolerance; `None` when
+    /// the verdict was judged on the cloud (no solid, or no gripper).
+    pub gripper_in_object_solid: Option<bool>,
     /// `d_self` (m); `None` when the robot has no checked sphere pair.
     pub d_self: Option<f64>,
     /// The sphere pair attaining `d_self`.
@@ -88,6 +99,7 @@ impl GraspEvaluation {
                 env: -1.0,
                 obj: -1.0,
                 self_: -1.0,
+                grip: -1.0,
                 total: -config.single_arm_bound(),
             },
             measures: None,
@@ -105,6 +117,8 @@ pub(crate) struct SceneContext {
     pub cloud: CloudIndex,
     pub cloud_points: usize,
     pub config: RewardConfig,
+    /// The object's solid for the exact open-gripper verdict, when it has one.
+    pub exact_object: Option<ExactObject>,
 }
 
 /// Per-thread buffers so the hot path does not allocate sphere arrays.
@@ -114,6 +128,16 @@ pub(crate) struct ArmScratch {
     centres: Vec<Vector3<f64>>,
     points: Vec<Point3<f64>>,
     env_points: Vec<Point3<f64>>,
+    /// The open-gripper measures of the last pose: they depend on the pose only, not on which
+    /// IK start is being assessed.
+    grip: Option<(Isometry3<f64>, GripperObject)>,
+}
+
+/// The open gripper against the object at one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GripperObject {
+    d_grip: f64,
+    in_solid: Option<bool>,
 }
 
 /// One robot at one base pose, with everything precomputed that does not depend on the grasp.
@@ -123,6 +147,11 @@ pub(crate) struct ArmModel {
     pub base: Isometry3<f64>,
     base_frame: Frame,
     pub opening: f64,
+    /// The gripper's solids at `opening`; `None` for a robot without a gripper.
+    open_gripper: Option<OpenGripper>,
+    /// Link hulls and gripper boxes for the exact final verdicts; `None` for a robot without
+    /// collision meshes.
+    pub exact: Option<ExactArm>,
     radii: Vec<f64>,
     n_arm: usize,
     /// Indices of the spheres checked against obstacles: all but those on the base frame.
@@ -222,6 +251,12 @@ impl ArmModel {
             .unwrap_or_else(|| default_ignored_links(robot.name()));
         let self_model = SelfCollisionModel::with_ignored_links(&robot, opening, &ignore)
             .map_err(RewardError::Opening)?;
+        let open_gripper = robot
+            .gripper()
+            .map(|g| OpenGripper::new(g, opening))
+            .transpose()
+            .map_err(RewardError::Opening)?;
+        let exact = ExactArm::new(&robot, opening).map_err(RewardError::Opening)?;
         let radii = robot.sphere_radii();
         // Base-frame spheres do not move with q: their obstacle clearance is a property of where
         // the robot is mounted (a base sphere dips into the floor or table it stands on), a
@@ -241,6 +276,8 @@ impl ArmModel {
             base_frame: Frame::from_isometry(&base),
             base,
             opening,
+            open_gripper,
+            exact,
             self_model,
             ik: options.ik.clone(),
             choice: options.ik_choice,
@@ -255,6 +292,7 @@ impl ArmModel {
             centres: vec![Vector3::zeros(); self.robot.num_spheres()],
             points: vec![Point3::origin(); self.robot.num_spheres()],
             env_points: vec![Point3::origin(); self.env_spheres.len()],
+            grip: None,
         }
     }
 
@@ -345,6 +383,30 @@ impl ArmModel {
         })
     }
 
+    /// The open gripper against the object at `pose`, cached in `scratch` across IK starts.
+    fn gripper_object(
+        &self,
+        ctx: &SceneContext,
+        pose: &Isometry3<f64>,
+        scratch: &mut ArmScratch,
+    ) -> Option<GripperObject> {
+        let gripper = self.open_gripper.as_ref()?;
+        if let Some((p, g)) = &scratch.grip
+            && p == pose
+        {
+            return Some(*g);
+        }
+        let g = GripperObject {
+            d_grip: gripper.cloud_clearance(&ctx.cloud, pose),
+            in_solid: ctx
+                .exact_object
+                .as_ref()
+                .map(|o| o.penetrated_by(gripper, pose, OPEN_GRIPPER_TOLERANCE)),
+        };
+        scratch.grip = Some((*pose, g));
+        Some(g)
+    }
+
     /// Recomputes the world sphere centres of configuration `q` into `scratch` (after a
     /// [`ArmModel::search`] that may have left another start's centres there). `false` if `q`
     /// cannot be evaluated.
@@ -420,6 +482,8 @@ impl ArmModel {
             return worst();
         };
         let self_min = self.self_model.min_clearance(&scratch.centres, &self.radii);
+        let grip = self.gripper_object(ctx, pose, scratch);
+        let d_grip = grip.map(|g| g.d_grip);
 
         let d_env = env.obstacle.map(|_| env.distance);
         let d_self = self_min.map(|(d, _)| d);
@@ -427,6 +491,7 @@ impl ArmModel {
             .into_iter()
             .chain(d_env)
             .chain(d_self)
+            .chain(d_grip)
             .all(f64::is_finite);
         if !finite {
             return worst();
@@ -436,12 +501,21 @@ impl ArmModel {
             env_clearance: d_env.unwrap_or(f64::INFINITY),
             obj_clearance: d_obj,
             self_clearance: d_self.unwrap_or(f64::INFINITY),
+            grip_clearance: d_grip.unwrap_or(f64::INFINITY),
         };
         let terms = single_arm_terms(&m, &ctx.config);
         let reachable = e_pos <= self.ik.reach_pos && e_rot <= self.ik.reach_rot;
         let collision_free_env = d_env.is_none_or(|d| d > 0.0);
         let collision_free_self = d_self.is_none_or(|d| d > 0.0);
-        let collision_free_object = d_obj_min > 0.0;
+        let gripper_clear = match grip {
+            None => true,
+            Some(GripperObject {
+                in_solid: Some(hit),
+                ..
+            }) => !hit,
+            Some(g) => g.d_grip > -OPEN_GRIPPER_TOLERANCE,
+        };
+        let collision_free_object = d_obj_min > 0.0 && gripper_clear;
         GraspEvaluation {
             reward: terms.total,
             terms,
@@ -458,6 +532,8 @@ impl ArmModel {
                 env_sphere: env.sphere.and_then(|k| self.env_spheres.get(k).copied()),
                 d_obj,
                 d_obj_min,
+                d_grip,
+                gripper_in_object_solid: grip.and_then(|g| g.in_solid),
                 d_self,
                 self_pair: self_min.map(|(_, p)| p),
             }),
@@ -493,9 +569,79 @@ impl ArmModel {
         }
     }
 
+    /// The final verdicts of `eval` (this arm's evaluation of `pose`): exact geometry where the
+    /// arm has collision meshes and the scene a solid object, the sphere verdicts otherwise
+    /// ([`ArmModel::judges`] says which). Also returns the posed exact model for the inter-arm
+    /// test.
+    pub fn final_verdicts(
+        &self,
+        ctx: &SceneContext,
+        eval: &GraspEvaluation,
+    ) -> (Verdicts, Option<super::exact::PosedArm>) {
+        let (Some(exact), Some(m), false) = (&self.exact, &eval.measures, eval.non_finite) else {
+            return (eval.verdicts, None);
+        };
+        let Ok(posed) = exact.pose(&self.robot, &self.base, &eval.q) else {
+            return (Verdicts::default(), None);
+        };
+        let v = eval.verdicts;
+        let collision_free_env = !exact.hits_obstacles(&posed, ctx.scene.obstacles());
+        let collision_free_self = !exact.hits_itself(&posed);
+        let links_free = match &ctx.exact_object {
+            Some(object) => !exact.links_hit_object(&posed, object),
+            None => m.d_obj_min > 0.0,
+        };
+        let collision_free_object = links_free && gripper_free(m);
+        let verdicts = Verdicts {
+            reachable: v.reachable,
+            collision_free_env,
+            collision_free_self,
+            collision_free_object,
+            feasible: v.reachable
+                && collision_free_env
+                && collision_free_self
+                && collision_free_object,
+        };
+        (verdicts, Some(posed))
+    }
+
+    /// Which judge decides each final verdict of this arm in `ctx`.
+    pub fn judges(&self, ctx: &SceneContext) -> Judges {
+        let mesh = if self.exact.is_some() {
+            Judge::MeshHulls
+        } else {
+            Judge::Spheres
+        };
+        let solid = ctx.exact_object.is_some();
+        Judges {
+            env: mesh,
+            self_collision: mesh,
+            object_links: match (self.exact.is_some(), solid) {
+                (true, true) => Judge::MeshHulls,
+                _ => Judge::SpheresVsCloud,
+            },
+            object_gripper: match (self.open_gripper.is_some(), solid) {
+                (false, _) => Judge::NoGripper,
+                (true, true) => Judge::GripperBoxesVsSolid,
+                (true, false) => Judge::GripperBoxesVsCloud,
+            },
+            inter: None,
+        }
+    }
+
     /// World sphere centres left in `scratch` by the last [`ArmModel::assess`].
     pub fn centres<'a>(&self, scratch: &'a ArmScratch) -> &'a [Vector3<f64>] {
         &scratch.centres
+    }
+}
+
+/// The gripper part of `collision_free_object`: judged on the object's solid when there is one,
+/// else on the cloud; true without a gripper.
+fn gripper_free(m: &GraspMeasures) -> bool {
+    match (m.gripper_in_object_solid, m.d_grip) {
+        (Some(hit), _) => !hit,
+        (None, Some(d)) => d > -OPEN_GRIPPER_TOLERANCE,
+        (None, None) => true,
     }
 }
 
@@ -511,6 +657,7 @@ pub(crate) fn scene_context(
         cloud: CloudIndex::new(&cloud),
         cloud_points: cloud.len(),
         config: options.reward,
+        exact_object: ExactObject::new(scene.object()),
     }))
 }
 

@@ -23,6 +23,9 @@ pub struct TermWeights {
     pub self_: f64,
     /// Inter-arm clearance `w_inter` (dual arm only).
     pub inter: f64,
+    /// Open gripper inside the object `w_grip` (not in the paper; see
+    /// [`super::open_gripper`]).
+    pub grip: f64,
 }
 
 /// One characteristic scale per term (metres for clearances, the IK residual's unit for IK).
@@ -41,6 +44,9 @@ pub struct TermScales {
     pub self_: f64,
     /// `s_inter` (m).
     pub inter: f64,
+    /// `s_grip` (m): the penetration of the open gripper into the object at which
+    /// `r_grip = tanh(−1) ≈ −0.76`.
+    pub grip: f64,
 }
 
 /// The whole reward configuration (the `[weights]` and `[scales]` tables and `bottom_k` of a TOML
@@ -65,6 +71,10 @@ impl Default for RewardConfig {
     ///   term still ranks far-off grasps but saturates well before the prior's spread.
     /// * clearance scales of 2–5 cm: the difference between touching and clearing by a finger's
     ///   width; beyond that clearance stops mattering.
+    /// * `s_grip = 5 mm`, `w_grip = 1`: a finger or the palm 1 mm inside the object (cloud noise,
+    ///   the physics hold test's tolerance) costs 0.2, 5 mm costs 0.76, as much as an arm link
+    ///   touching an obstacle; a clear gripper costs nothing, however close the object sits to
+    ///   the inner faces.
     /// * `k = 8`: averaging the 8 closest sphere–point distances makes the object term robust to
     ///   a single noisy cloud point.
     fn default() -> Self {
@@ -75,6 +85,7 @@ impl Default for RewardConfig {
                 obj: 1.0,
                 self_: 0.5,
                 inter: 1.0,
+                grip: 1.0,
             },
             scales: TermScales {
                 ik: 0.02,
@@ -82,6 +93,7 @@ impl Default for RewardConfig {
                 obj: 0.02,
                 self_: 0.02,
                 inter: 0.05,
+                grip: 0.005,
             },
             bottom_k: 8,
         }
@@ -122,6 +134,7 @@ impl RewardConfig {
             ("weights.obj", w.obj),
             ("weights.self", w.self_),
             ("weights.inter", w.inter),
+            ("weights.grip", w.grip),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(RewardConfigError {
@@ -138,6 +151,7 @@ impl RewardConfig {
             ("scales.obj", s.obj),
             ("scales.self", s.self_),
             ("scales.inter", s.inter),
+            ("scales.grip", s.grip),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(RewardConfigError {
@@ -160,7 +174,7 @@ impl RewardConfig {
     /// Sum of the single-arm weights: the largest magnitude the single-arm reward can reach.
     pub fn single_arm_bound(&self) -> f64 {
         let w = &self.weights;
-        w.ik + w.env + w.obj + w.self_
+        w.ik + w.env + w.obj + w.self_ + w.grip
     }
 
     /// `w_inter + single_arm_bound()`: the largest magnitude the dual-arm reward (Eq. 15) can reach.
@@ -219,7 +233,8 @@ mod tests {
         assert_eq!(c.bottom_k, 8);
         let e = RewardConfig::from_toml_str("[scales]\nobj = -1.0\n").unwrap_err();
         assert!(e.to_string().contains("scales.obj"), "{e}");
-        assert!((c.dual_arm_bound() - (1.0 + 3.0 + 1.0 + 1.0 + 0.5)).abs() < 1e-12);
+        // inter + ik + env + obj + self + grip
+        assert!((c.dual_arm_bound() - (1.0 + 3.0 + 1.0 + 1.0 + 0.5 + 1.0)).abs() < 1e-12);
     }
 
     #[test]

@@ -12,6 +12,7 @@ use super::arm::{
 };
 use super::error::RewardError;
 use super::evaluator::robot_for_placement;
+use super::exact::{Judge, Judges};
 use super::inter_arm::inter_arm_clearance;
 use super::options::EvaluatorOptions;
 use super::terms::{clearance_score, dual_arm_total};
@@ -293,6 +294,49 @@ impl DualArmEvaluator {
             .par_iter()
             .map_init(|| self.scratch(), |s, p| self.evaluate_with(p, s))
             .collect()
+    }
+
+    /// [`Self::evaluate`] for pairs a run returns, with the final verdicts of each arm
+    /// ([`SingleArmEvaluator::evaluate_final`](super::SingleArmEvaluator::evaluate_final)) and
+    /// `collision_free_inter` judged on both arms' link hulls and gripper boxes when both have
+    /// collision meshes ([`Self::judges`]).
+    pub fn evaluate_final(&self, pairs: &[[Isometry3<f64>; 2]]) -> Vec<DualEvaluation> {
+        pairs
+            .par_iter()
+            .map_init(
+                || self.scratch(),
+                |s, p| {
+                    let mut e = self.evaluate_with(p, s);
+                    if e.non_finite {
+                        return e;
+                    }
+                    let (v0, p0) = self.arms[0].final_verdicts(&self.ctx, &e.arms[0]);
+                    let (v1, p1) = self.arms[1].final_verdicts(&self.ctx, &e.arms[1]);
+                    if let (Some(a), Some(b), Some(p0), Some(p1)) =
+                        (&self.arms[0].exact, &self.arms[1].exact, &p0, &p1)
+                    {
+                        e.collision_free_inter = !a.hits_other(p0, b, p1);
+                    }
+                    e.arms[0].verdicts = v0;
+                    e.arms[1].verdicts = v1;
+                    e.feasible = e.collision_free_inter && v0.feasible && v1.feasible;
+                    e
+                },
+            )
+            .collect()
+    }
+
+    /// The judges of each arm's final verdicts, and of `collision_free_inter`.
+    pub fn judges(&self) -> [Judges; 2] {
+        let inter = if self.arms.iter().all(|a| a.exact.is_some()) {
+            Judge::MeshHulls
+        } else {
+            Judge::Spheres
+        };
+        self.arms.each_ref().map(|a| Judges {
+            inter: Some(inter),
+            ..a.judges(&self.ctx)
+        })
     }
 
     /// Evaluates one pair.

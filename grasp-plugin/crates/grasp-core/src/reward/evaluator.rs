@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use super::RewardConfig;
 use super::arm::{ArmModel, GraspEvaluation, SceneContext, scene_context};
 use super::error::RewardError;
+use super::exact::Judges;
 use super::options::EvaluatorOptions;
 use super::self_collision::SelfCollisionModel;
 use crate::robot::{IkConfig, Robot, builtin};
@@ -139,6 +140,28 @@ impl SingleArmEvaluator {
                 |s, p| self.arm.evaluate(&self.ctx, p, None, s),
             )
             .collect()
+    }
+
+    /// [`Self::evaluate`] for grasps a run returns: the reward and measures are the same, the
+    /// verdicts are the final ones, judged on exact geometry where the robot has collision meshes
+    /// and the scene a solid object ([`Self::judges`] says which judge decided each).
+    pub fn evaluate_final(&self, poses: &[Isometry3<f64>]) -> Vec<GraspEvaluation> {
+        poses
+            .par_iter()
+            .map_init(
+                || self.arm.scratch(),
+                |s, p| {
+                    let mut e = self.arm.evaluate(&self.ctx, p, None, s);
+                    e.verdicts = self.arm.final_verdicts(&self.ctx, &e).0;
+                    e
+                },
+            )
+            .collect()
+    }
+
+    /// The judge behind each verdict of [`Self::evaluate_final`].
+    pub fn judges(&self) -> Judges {
+        self.arm.judges(&self.ctx)
     }
 
     /// Evaluates one pose.

@@ -19,6 +19,8 @@
 //! * `d_self`: the closest pair of the arm's own spheres that can separate
 //!   ([`self_collision`]);
 //! * `d_inter` (Eq. 13, dual arm): every sphere of one arm against every sphere of the other;
+//! * `d_grip` (not in the paper): the open gripper's palm and fingers against the object cloud
+//!   ([`open_gripper`]), only penetration costs;
 //!
 //! and the IK residual `e_IK = w_pos e_pos + w_rot e_rot` (Sec. IV-C, "Grasp Reachability",
 //! unnumbered). Each becomes a term in
@@ -50,7 +52,9 @@ pub mod config;
 mod dual;
 mod error;
 mod evaluator;
+pub mod exact;
 pub mod inter_arm;
+pub mod open_gripper;
 mod options;
 mod potential;
 pub mod self_collision;
@@ -62,6 +66,7 @@ pub use config::{RewardConfig, RewardConfigError, TermScales, TermWeights};
 pub use dual::{DualArmEvaluator, DualEvaluation, DualPlacement};
 pub use error::RewardError;
 pub use evaluator::{ArmPlacement, SingleArmEvaluator, robot_for_placement};
+pub use exact::{Judge, Judges};
 pub use options::{DEFAULT_IK_STOP_MARGIN, EvaluatorOptions, IkChoice};
 pub use self_collision::{IgnoreReason, SelfCollisionModel, default_ignored_links};
 pub use terms::{ArmMeasures, SingleArmTerms};

@@ -26,6 +26,9 @@ pub struct ArmMeasures {
     pub obj_clearance: f64,
     /// `d_self`: min clearance between non-adjacent spheres of the arm (m).
     pub self_clearance: f64,
+    /// `d_grip`: smallest signed distance from a cloud point to the open gripper's palm and
+    /// fingers ([`super::open_gripper`]; m); `+∞` without a gripper.
+    pub grip_clearance: f64,
 }
 
 /// The four single-arm terms, each in `[−1, 1]`, and their weighted sum (Eq. 14).
@@ -40,23 +43,27 @@ pub struct SingleArmTerms {
     /// `r_self`.
     #[serde(rename = "self")]
     pub self_: f64,
-    /// `w_IK r_IK + w_env r_env + w_obj r_obj + w_self r_self`.
+    /// `r_grip = tanh(min(d_grip, 0) / s_grip)`, in `[−1, 0]`: only penetration counts.
+    pub grip: f64,
+    /// `w_IK r_IK + w_env r_env + w_obj r_obj + w_self r_self + w_grip r_grip`.
     pub total: f64,
 }
 
-/// Eq. 14 for one arm.
+/// Eq. 14 for one arm, plus the open-gripper term.
 pub fn single_arm_terms(m: &ArmMeasures, config: &RewardConfig) -> SingleArmTerms {
     let (w, s) = (&config.weights, &config.scales);
     let ik = ik_score(m.ik_residual, s.ik);
     let env = clearance_score(m.env_clearance, s.env);
     let obj = clearance_score(m.obj_clearance, s.obj);
     let self_ = clearance_score(m.self_clearance, s.self_);
+    let grip = clearance_score(m.grip_clearance.min(0.0), s.grip);
     SingleArmTerms {
         ik,
         env,
         obj,
         self_,
-        total: w.ik * ik + w.env * env + w.obj * obj + w.self_ * self_,
+        grip,
+        total: w.ik * ik + w.env * env + w.obj * obj + w.self_ * self_ + w.grip * grip,
     }
 }
 
@@ -86,6 +93,7 @@ mod tests {
             env_clearance: env,
             obj_clearance: obj,
             self_clearance: self_,
+            grip_clearance: f64::INFINITY,
         }
     }
 
@@ -99,7 +107,13 @@ mod tests {
         }
         assert_eq!(ik_score(0.0, 0.02), 0.0);
         assert!(ik_score(1e9, 0.02) >= -1.0);
-        let t = single_arm_terms(&measures(0.5, -1.0, -1.0, -1.0), &c);
+        let t = single_arm_terms(
+            &ArmMeasures {
+                grip_clearance: -1.0,
+                ..measures(0.5, -1.0, -1.0, -1.0)
+            },
+            &c,
+        );
         assert!(t.total >= -c.single_arm_bound() && t.total < -0.9 * c.single_arm_bound());
     }
 
@@ -112,6 +126,30 @@ mod tests {
             + (1.5f64).tanh()
             + 0.5 * (2.0f64).tanh();
         assert!((t.total - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn only_open_gripper_penetration_costs() {
+        let c = RewardConfig::default();
+        let clear = single_arm_terms(&measures(0.0, 0.1, 0.1, 0.1), &c);
+        let near = single_arm_terms(
+            &ArmMeasures {
+                grip_clearance: 1e-4,
+                ..measures(0.0, 0.1, 0.1, 0.1)
+            },
+            &c,
+        );
+        let inside = single_arm_terms(
+            &ArmMeasures {
+                grip_clearance: -0.005,
+                ..measures(0.0, 0.1, 0.1, 0.1)
+            },
+            &c,
+        );
+        assert_eq!(clear.grip, 0.0);
+        assert_eq!(near.total, clear.total);
+        assert!((inside.grip - (-1f64).tanh()).abs() < 1e-12);
+        assert!((clear.total - inside.total - 1f64.tanh()).abs() < 1e-12);
     }
 
     #[test]

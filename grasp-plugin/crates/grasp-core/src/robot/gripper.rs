@@ -16,8 +16,9 @@
 //! `x = +w/2`, the right finger's at `x = −w/2`. Widths outside `[min_opening, max_opening]` are
 //! rejected.
 //!
-//! Dimensions are rounded published figures (stroke, base-to-fingertip length) with box sizes
-//! that enclose the real housings; they are collision proxies, not CAD.
+//! The boxes are collision proxies that enclose the grippers' published collision meshes
+//! (`grasp-plugin/robots/meshes/`, tested by sampling the meshes' surfaces against the
+//! gripper's spheres at several openings); each constructor names the source of every figure.
 
 use nalgebra::{Isometry3, Translation3, Vector3};
 
@@ -156,43 +157,64 @@ impl Gripper {
         }
     }
 
-    /// Franka Hand: 0–80 mm opening, fingers ≈ 50 mm long, base to fingertip 0.1034 m (Franka's
-    /// documented flange-to-TCP distance). Palm ≈ 204 × 63 × 53 mm.
+    /// Franka Hand (Franka's published collision meshes, `grasp-plugin/robots/meshes/franka_hand/`,
+    /// posed as Franka's `franka_description` does; see `docs/robots.md` for every source):
+    /// * opening 0–80 mm (Franka Hand datasheet: 80 mm stroke, 40 mm per finger, the
+    ///   `panda_finger_joint` limit 0.04 m);
+    /// * TCP 0.1034 m from the flange (Franka's documented flange-to-TCP distance);
+    /// * fingers from 0.0584 m (the finger joints' origin in `franka_description`) to the
+    ///   fingertip at 0.1122 m (0.0584 + the finger mesh's 53.8 mm), 26.4 × 21 mm in section;
+    /// * palm box: the hand housing mesh from the flange plane on, 208 × 63.2 × 66.1 mm (the
+    ///   housing's part behind the flange plane, down to −25.9 mm, is covered by the arm's
+    ///   `panda_link7` spheres).
+    ///
+    /// Every box is the mesh's bounding box rounded up by ≤ 0.1 mm (tested).
     pub fn franka_hand() -> Self {
-        let tip = 0.1034;
-        let finger_half = Vector3::new(0.009, 0.010, 0.025);
+        let tip = 0.1122;
+        let finger_half = Vector3::new(0.0133, 0.0106, 0.0269);
         Self::build(
             "franka_hand",
             BoxSolid {
-                center: Vector3::new(0.0, 0.0, 0.0267),
-                half_extents: Vector3::new(0.102, 0.0315, 0.0267),
+                center: Vector3::new(0.0, 0.0, 0.03305),
+                half_extents: Vector3::new(0.1041, 0.0317, 0.03305),
             },
             finger_half,
             tip - finger_half.z,
             0.0,
             0.08,
             tip,
-            tip,
+            0.1034,
         )
     }
 
-    /// Robotiq 2F-85: 0–85 mm opening, base (coupling face) to fingertip ≈ 0.15 m.
-    /// Housing ≈ 95 × 64 × 100 mm, finger pads ≈ 18 × 22 × 50 mm.
+    /// Robotiq 2F-85 (Robotiq's published collision meshes as robosuite ships them,
+    /// `grasp-plugin/robots/meshes/robotiq_2f85/`; see `docs/robots.md` for every source):
+    /// * opening 0–85 mm (Robotiq datasheet stroke; the meshes posed at driver angle 0 give
+    ///   85.4 mm between the pads);
+    /// * coupling 10.8 mm between the flange and the gripper base (MuJoCo Menagerie's 2F-85:
+    ///   base mount 7 mm + 3.8 mm), 75 mm across;
+    /// * TCP 0.1558 m from the flange: Menagerie's pinch point, 0.145 m above the base (the pads'
+    ///   centre when closed is at 0.155 m in the posed meshes);
+    /// * fingers: the pads and the linkage above the palm box, at every opening: the pads move on
+    ///   an arc from z 0.124–0.158 m (open) to 0.138–0.172 m (closed), the linkage reaches
+    ///   0.174 m (the fingertip depth) and 31.7 mm outwards from the pad face, 39 mm wide;
+    /// * palm box: the base housing, the coupling and the part of the linkage that swings into
+    ///   the space between the pads (up to z 0.1245 m at mid openings), 149 × 75.6 × 125 mm.
     pub fn robotiq_2f85() -> Self {
-        let tip = 0.15;
-        let finger_half = Vector3::new(0.009, 0.011, 0.025);
+        let tip = 0.174;
+        let finger_half = Vector3::new(0.016, 0.0196, 0.025);
         Self::build(
             "robotiq_2f85",
             BoxSolid {
-                center: Vector3::new(0.0, 0.0, 0.05),
-                half_extents: Vector3::new(0.0475, 0.032, 0.05),
+                center: Vector3::new(0.0, 0.0, 0.0625),
+                half_extents: Vector3::new(0.0745, 0.0378, 0.0625),
             },
             finger_half,
             tip - finger_half.z,
             0.0,
             0.085,
             tip,
-            tip,
+            0.1558,
         )
     }
 
@@ -286,14 +308,16 @@ mod tests {
     fn shipped_grippers_match_published_figures() {
         let f = Gripper::franka_hand();
         assert_eq!(f.name, "franka_hand");
-        assert!((f.max_opening - 0.08).abs() < 1e-12 && (f.fingertip_depth - 0.1034).abs() < 1e-12);
+        assert!((f.max_opening - 0.08).abs() < 1e-12 && (f.fingertip_depth - 0.1122).abs() < 1e-12);
+        assert!((f.tcp_depth - 0.1034).abs() < 1e-12);
         let [l, r] = f.finger_boxes(0.08).unwrap();
         assert!((l.center.x - l.half_extents.x - 0.04).abs() < 1e-12);
         assert!((r.center.x + r.half_extents.x + 0.04).abs() < 1e-12);
-        assert!((l.center.z + l.half_extents.z - 0.1034).abs() < 1e-12);
-        assert!((2.0 * l.half_extents.z - 0.05).abs() < 1e-12);
+        assert!((l.center.z + l.half_extents.z - 0.1122).abs() < 1e-12);
+        assert!((l.center.z - l.half_extents.z - 0.0584).abs() < 1e-12);
         let g = Gripper::robotiq_2f85();
-        assert!((g.max_opening - 0.085).abs() < 1e-12 && (g.fingertip_depth - 0.15).abs() < 1e-12);
+        assert!((g.max_opening - 0.085).abs() < 1e-12 && (g.fingertip_depth - 0.174).abs() < 1e-12);
+        assert!((g.tcp_depth - 0.1558).abs() < 1e-12);
         assert!(f.finger_boxes(0.09).is_err() && f.finger_boxes(f64::NAN).is_err());
     }
 

@@ -40,6 +40,7 @@
 
 pub mod builtin;
 pub mod chain;
+pub mod cover;
 pub mod dls;
 mod error;
 pub mod fk;
@@ -47,6 +48,7 @@ pub mod frame;
 pub mod gripper;
 pub mod ik;
 pub mod jacobian;
+pub mod meshes;
 pub mod spheres;
 pub mod urdf;
 

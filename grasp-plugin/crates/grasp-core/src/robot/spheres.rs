@@ -63,6 +63,13 @@ pub struct SphereFile {
     pub links: Vec<LinkSpheres>,
 }
 
+impl SphereFile {
+    /// Parses a sphere file's TOML text without binding it to a chain (unknown keys rejected).
+    pub fn parse(text: &str, source: &str) -> Result<Self, RobotError> {
+        toml::from_str(text).map_err(|e| spheres_err(source, e.to_string()))
+    }
+}
+
 /// A sphere bound to a chain frame, ready for FK.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sphere {

@@ -202,6 +202,53 @@ impl CloudIndex {
     }
 }
 
+impl CloudIndex {
+    /// The smallest `value(p)` over the indexed points, by branch and bound.
+    ///
+    /// `bound(min, max)` must be a lower bound of `value` over every point of the axis-aligned
+    /// box `[min, max]`; a node whose bound is not below the best value so far is skipped. With
+    /// an exact bound this returns exactly the brute-force minimum, visiting only the nodes near
+    /// the minimiser. `+inf` for an empty index.
+    pub fn min_by_bound(
+        &self,
+        bound: impl Fn(&[f64; 3], &[f64; 3]) -> f64,
+        value: impl Fn(&[f64; 3]) -> f64,
+    ) -> f64 {
+        let mut best = f64::INFINITY;
+        if self.nodes.is_empty() {
+            return best;
+        }
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        stack.push(0);
+        while let Some(id) = stack.pop() {
+            let node = &self.nodes[id as usize];
+            if bound(&node.min, &node.max) >= best {
+                continue;
+            }
+            if node.left == NO_CHILD {
+                for p in &self.points[node.start as usize..node.end as usize] {
+                    best = best.min(value(p));
+                }
+            } else {
+                let (l, r) = (
+                    &self.nodes[node.left as usize],
+                    &self.nodes[node.right as usize],
+                );
+                // LIFO: push the child with the larger bound first so the nearer one tightens
+                // `best` before the farther one is tested.
+                if bound(&l.min, &l.max) <= bound(&r.min, &r.max) {
+                    stack.push(node.right);
+                    stack.push(node.left);
+                } else {
+                    stack.push(node.left);
+                    stack.push(node.right);
+                }
+            }
+        }
+        best
+    }
+}
+
 /// Convenience: `d_obj` for a cloud without keeping an index (builds one each call; prefer
 /// [`CloudIndex::bottom_k_mean`] in loops).
 pub fn bottom_k_mean(

@@ -29,12 +29,14 @@ shape = {{ type = "sphere", radius = 0.03 }}
     Scene::from_toml_str(&text, "ik_choice.toml", None).unwrap()
 }
 
-/// Top-down grasp on the ball, closing along X.
+/// Top-down grasp on the ball, closing along X, the open palm 5 mm above the ball.
 fn top_grasp() -> Isometry3<f64> {
     let (x, z) = (Vector3::x(), -Vector3::z());
     let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, z.cross(&x), z]));
+    let palm = grasp_core::robot::Gripper::franka_hand().palm;
+    let depth = palm.center.z + palm.half_extents.z + 0.03 + 0.005;
     Isometry3::from_parts(
-        Translation3::new(0.5, 0.1, 0.3 + 0.09),
+        Translation3::new(0.5, 0.1, 0.3 + depth),
         UnitQuaternion::from_rotation_matrix(&r),
     )
 }

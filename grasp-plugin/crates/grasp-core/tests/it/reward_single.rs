@@ -67,14 +67,22 @@ fn grasp(z: Vector3<f64>, x: Vector3<f64>, depth: f64) -> Isometry3<f64> {
     )
 }
 
+/// From above, along the block's 10 cm: the open palm must stay 2 mm above its top face, so the
+/// pads hold only the block's upper part.
 fn top() -> Isometry3<f64> {
-    grasp(-Vector3::z(), Vector3::x(), 0.09)
+    let palm = grasp_core::robot::Gripper::franka_hand().palm;
+    grasp(
+        -Vector3::z(),
+        Vector3::x(),
+        palm.center.z + palm.half_extents.z + 0.05 + 0.002,
+    )
 }
+/// From the side, closing across the 4 cm width: the pads hold the block's middle.
 fn from_minus_y() -> Isometry3<f64> {
-    grasp(Vector3::y(), Vector3::z(), 0.09)
+    grasp(Vector3::y(), Vector3::x(), 0.09)
 }
 fn from_plus_y() -> Isometry3<f64> {
-    grasp(-Vector3::y(), Vector3::z(), 0.09)
+    grasp(-Vector3::y(), Vector3::x(), 0.09)
 }
 
 /// The wall scene without its wall: the control that shows the wall causes the verdicts.
@@ -133,12 +141,16 @@ fn wall_blocks_the_plus_y_approach_only() {
 
 #[test]
 fn object_verdict_counts_arm_spheres_not_gripper_spheres() {
-    let ev = evaluator(0);
-    // Side grasp closing along Z on a 10 cm tall block with an 8 cm opening: the finger spheres
-    // overlap the object, which is what a grasp does, and must not count.
+    // Fingers at the block's 4 cm width: their spheres (a cover of the finger boxes, larger than
+    // them) overlap the object, which is what a grasp does, and must not count in `d_obj`.
+    let opts = EvaluatorOptions {
+        gripper_opening: Some(0.04),
+        ..Default::default()
+    };
+    let ev = SingleArmEvaluator::new(builtin::panda(), &wall_scene(), ArmPlacement::Only, &opts)
+        .unwrap();
     let g = ev.evaluate_one(&from_minus_y());
-    let cloud =
-        grasp_core::reward::resolve_cloud(ev.scene(), &EvaluatorOptions::default()).unwrap();
+    let cloud = grasp_core::reward::resolve_cloud(ev.scene(), &opts).unwrap();
     let robot = ev.robot();
     let centres = robot
         .sphere_centres(ev.base(), &g.q, ev.gripper_opening())
@@ -159,7 +171,7 @@ fn object_verdict_counts_arm_spheres_not_gripper_spheres() {
     assert!(g.verdicts.collision_free_object && m(&g).d_obj > 0.0);
 
     // Pushing the hand 9 cm deeper drives the flange and wrist spheres into the block.
-    let deep = ev.evaluate_one(&grasp(Vector3::y(), Vector3::z(), 0.0));
+    let deep = ev.evaluate_one(&grasp(Vector3::y(), Vector3::x(), 0.0));
     assert!(deep.verdicts.reachable, "{deep:?}");
     assert!(
         !deep.verdicts.collision_free_object && !deep.verdicts.feasible,
@@ -217,19 +229,22 @@ fn terms_and_totals_are_bounded_and_sum_to_eq_14() {
     let mut reachable = 0;
     for g in &e {
         let t = &g.terms;
-        for v in [t.ik, t.env, t.obj, t.self_] {
+        for v in [t.ik, t.env, t.obj, t.self_, t.grip] {
             assert!((-1.0..=1.0).contains(&v), "{t:?}");
         }
-        assert!(t.ik <= 0.0);
+        assert!(t.ik <= 0.0 && t.grip <= 0.0);
         let sum = c.weights.ik * t.ik
             + c.weights.env * t.env
             + c.weights.obj * t.obj
-            + c.weights.self_ * t.self_;
+            + c.weights.self_ * t.self_
+            + c.weights.grip * t.grip;
         assert!((sum - g.reward).abs() < 1e-12 && g.reward == t.total);
         assert!(g.reward.abs() <= ev.bound());
         let mm = m(g);
         assert!((t.ik - (-mm.e_ik / c.scales.ik).tanh()).abs() < 1e-12);
         assert!((t.obj - (mm.d_obj / c.scales.obj).tanh()).abs() < 1e-12);
+        let d_grip = mm.d_grip.expect("the Panda has a gripper");
+        assert!((t.grip - (d_grip.min(0.0) / c.scales.grip).tanh()).abs() < 1e-12);
         assert!(mm.d_obj_min <= mm.d_obj + 1e-12);
         assert_eq!(
             g.verdicts.feasible,

@@ -90,13 +90,13 @@ fn ur5e_tool0_at_zero_matches_dh() {
     let r = f.rotation.to_rotation_matrix().into_inner();
     let expect = Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0);
     assert!((r - expect).norm() < 1e-12, "{r}");
-    // Mount is identity: TCP 0.15 m along tool0 Z.
+    // Mount is identity: TCP 0.1558 m along tool0 Z (the 2F-85's pinch point, see gripper.rs).
     let tcp = u
         .tcp_pose(&Isometry3::identity(), &[0.0; 6])
         .unwrap()
         .unwrap();
     assert!(
-        (tcp.translation.vector - Vector3::new(-0.8172, -0.2329 - 0.15, 0.0628)).norm() < 1e-12
+        (tcp.translation.vector - Vector3::new(-0.8172, -0.2329 - 0.1558, 0.0628)).norm() < 1e-12
     );
 }
 

@@ -76,7 +76,8 @@ fn feasibility(c: &CuratedScene) -> (usize, usize, bool) {
                 c.name,
                 poses.len()
             );
-            let e = ev.evaluate(&poses);
+            // Feasible in reality: the final (exact) verdicts, not the conservative spheres.
+            let e = ev.evaluate_final(&poses);
             let feasible = e.iter().filter(|g| g.verdicts.feasible).count();
             // `CURATED_DEBUG=1 cargo test -p grasp-core --test it scene_curated -- --nocapture`: which verdict fails.
             if std::env::var("CURATED_DEBUG").is_ok() {
@@ -126,7 +127,7 @@ fn feasibility(c: &CuratedScene) -> (usize, usize, bool) {
                 c.name,
                 world_pairs.len()
             );
-            let e = ev.evaluate(&world_pairs);
+            let e = ev.evaluate_final(&world_pairs);
             let feasible = e.iter().filter(|d| d.feasible).count();
             if feasible == 0 {
                 // Random pairs mostly put both grasps on one side; before declaring the scene

@@ -3,3 +3,4 @@
 mod physics_hold;
 mod physics_inputs;
 mod physics_shapes;
+mod physics_torsion;

@@ -10,9 +10,11 @@ use grasp_physics::{
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
-/// Gripper pose whose finger centres (mid-length of the pads) sit at `p`, approaching along +z.
+/// Gripper pose approaching along +z whose finger centres (mid-length of the pads) sit 3 mm
+/// beyond `p`: a 4 cm object centred at `p` then clears the palm (the Franka Hand's pads start
+/// 1.9 cm before their centre) and is still covered by the 5.4 cm pads.
 fn from_below_at(g: &Gripper, p: Vector3<f64>) -> Isometry3<f64> {
-    Isometry3::translation(p.x, p.y, p.z - g.finger_center_z)
+    Isometry3::translation(p.x, p.y, p.z - g.finger_center_z - 0.003)
 }
 
 /// Gripper pose approaching along −z (from above), closing along x, with the fingertips at

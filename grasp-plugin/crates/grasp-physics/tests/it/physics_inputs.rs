@@ -163,6 +163,18 @@ fn invalid_configs_are_errors() {
             dt: 1e-9,
             ..HoldConfig::default()
         },
+        HoldConfig {
+            pad_patch_radius: -0.001,
+            ..HoldConfig::default()
+        },
+        HoldConfig {
+            pad_patch_radius: f64::NAN,
+            ..HoldConfig::default()
+        },
+        HoldConfig {
+            pad_patch_radius: 0.05,
+            ..HoldConfig::default()
+        },
     ];
     for cfg in bad {
         let e = hold_test_single(&object, &g, &centred(&g), &cfg).unwrap_err();

@@ -42,15 +42,18 @@ fn evaluator(scene: &Scene) -> Arc<SingleArmEvaluator> {
     )
 }
 
-/// A top-down grasp of the block, fingers closing along x.
+/// A top-down grasp of the block, fingers closing along x, the open palm 2 mm above the block's
+/// top face.
 pub(crate) fn top_grasp() -> SE3 {
     let z = -Vector3::z();
     let x = Vector3::x();
     let y = z.cross(&x);
     let r = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]));
     let c = Vector3::from(OBJ);
+    let palm = grasp_core::robot::Gripper::franka_hand().palm;
+    let depth = palm.center.z + palm.half_extents.z + 0.05 + 0.002;
     SE3::from_isometry(&Isometry3::from_parts(
-        Translation3::from(c - z * 0.09),
+        Translation3::from(c - z * depth),
         UnitQuaternion::from_rotation_matrix(&r),
     ))
 }

@@ -6,6 +6,7 @@ mod ceiling;
 mod denoise;
 mod measure;
 mod quality;
+mod spheres;
 
 use std::process::ExitCode;
 
@@ -46,6 +47,9 @@ enum Command {
     /// Average checkpoints of one training run parameter by parameter (weight averaging) into
     /// one weight file.
     Average(average::AverageArgs),
+    /// Regenerate a shipped arm's collision-sphere file from its collision meshes (maintainers),
+    /// or measure a sphere file against the meshes (--check).
+    Spheres(spheres::SpheresArgs),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +59,7 @@ fn main() -> ExitCode {
         Command::SamplerCeiling(args) => ceiling::exec(args),
         Command::DenoiseError(args) => denoise::exec(args),
         Command::Average(args) => average::exec(args),
+        Command::Spheres(args) => spheres::exec(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
