@@ -293,6 +293,7 @@ fn far_record(grasp_x: f64, base_x: f64) -> RunOutput {
                 name: "arm".into(),
                 model: "panda".into(),
                 base,
+                judges: None,
             }],
         },
         arm: Arm::Single,
