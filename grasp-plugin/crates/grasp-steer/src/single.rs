@@ -389,9 +389,11 @@ mod tests {
 
     /// FK-LR runs FK with the same rng stream and then refines, so its population before the
     /// refinement is FK's. With the default config feasible particles are left alone and a moved
-    /// particle keeps every verdict its parent had, so FK-LR has exactly FK's feasible grasps plus
-    /// the ones the refinement made feasible. Measured (N = 64, seeds 0, 1, 2): feasible FK 64,
-    /// 64, 62; FK-LR 64, 64, 63 (seed 2: 1 attempted, 1 moved, 1 made feasible).
+    /// particle keeps every (sphere) verdict its parent had, so FK-LR has FK's feasible grasps plus
+    /// the ones the refinement made feasible, up to the moved particles whose exact final verdict
+    /// differs from their sphere verdict. Measured (N = 64, seeds 0, 1, 2, exact final verdicts,
+    /// 2026-12-20): feasible FK 62, 33, 59; FK-LR 62, 39, 59 (seed 1: 11 attempted, moved and made
+    /// feasible).
     #[test]
     fn fk_lr_never_loses_feasible_grasps_to_fk() {
         let (prior, eval) = setup();
@@ -417,7 +419,12 @@ mod tests {
                 f_lr >= f_fk,
                 "seed {seed}: FK-LR {f_lr} feasible < FK {f_fk}"
             );
-            assert_eq!(f_lr, f_fk + stats.made_feasible, "seed {seed}: {stats:?}");
+            // The refinement decides on the steering's sphere verdicts, the counts are of the
+            // final (exact) verdicts: they match up to the particles it moved.
+            assert!(
+                f_lr.abs_diff(f_fk + stats.made_feasible) <= stats.moved,
+                "seed {seed}: {stats:?}"
+            );
             attempted += stats.attempted;
         }
         // Otherwise the checks above would hold for a refinement that does nothing.
