@@ -49,6 +49,9 @@ pub mod steer_runner;
 pub mod suite;
 pub mod table;
 
+#[cfg(test)]
+mod fuzz_tests;
+
 pub use case::EvalScene;
 pub use error::EvalError;
 pub use metrics::{MeanMetrics, SceneMetrics, scene_metrics};

@@ -4,10 +4,16 @@
 //! the suite that runs them into a resumable run directory. The command line only fills in an
 //! [`EvalPlan`].
 //!
+//! The output directory is a [`RunFolder`]: one process writes it at a time (`.lock`), and its
+//! `inputs.json` records the plan's inputs ([`plan_inputs`]). A rerun with other inputs is
+//! refused naming them, unless [`EvalPlan::force_new`] moves the old run aside.
+//!
 //! May depend on the sibling modules of the suite ([`crate::suite`], [`crate::large_scale`],
 //! [`crate::curated`], the runners) and on `grasp-steer` / `grasp-priors` for configs and weights.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use grasp_core::io::run_folder::{Inputs, RunFolder, fnv1a64_hex};
 
 use grasp_physics::HoldConfig;
 use grasp_priors::{EpsNet, ScoreNet, Weights};
@@ -63,6 +69,47 @@ pub struct EvalPlan {
     pub dagdiff_weights: Option<PathBuf>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Start afresh in an output directory that holds a run of other inputs: move its files
+    /// into `<out>.old-<k>`. Without it such a directory is refused.
+    pub force_new: bool,
+}
+
+/// What a run's records depend on: suite, arm, robot, methods, scene and object counts, `n`,
+/// shard, seed, hold test, and the steer config and weight descriptions by path and content
+/// (a weight description holds its tensor file's checksum). The fingerprint of `plan.out`.
+pub fn plan_inputs(a: &EvalPlan, methods: &[String], n: usize) -> Result<Inputs, String> {
+    let file_id = |p: Option<&Path>| -> Result<String, String> {
+        match p {
+            None => Ok("default".into()),
+            Some(p) => std::fs::read(p)
+                .map(|b| format!("{} (fnv1a64 {})", p.display(), fnv1a64_hex(&b)))
+                .map_err(|e| format!("{}: {e}", p.display())),
+        }
+    };
+    let meta = |w: &Option<PathBuf>| w.as_ref().map(|p| p.with_extension("json"));
+    Ok(Inputs::new()
+        .with("suite", format!("{:?}", a.suite))
+        .with("arm", a.arm.name())
+        .with("robot", &a.robot)
+        .with("methods", methods.join(","))
+        .with("scenes", a.scenes)
+        .with(
+            "objects",
+            a.objects.map_or("default".into(), |o| o.to_string()),
+        )
+        .with("n", n)
+        .with("shard", a.shard)
+        .with("seed", a.seed)
+        .with("hold", a.hold)
+        .with("config", file_id(a.config.as_deref())?)
+        .with(
+            "graspgen_weights",
+            file_id(meta(&a.graspgen_weights).as_deref())?,
+        )
+        .with(
+            "dagdiff_weights",
+            file_id(meta(&a.dagdiff_weights).as_deref())?,
+        ))
 }
 
 /// Runs `plan` into `plan.out` (resuming what is there).
@@ -115,6 +162,23 @@ pub fn run_plan(a: &EvalPlan) -> Result<RunSummary, String> {
             .filter(|s| !s.is_empty())
             .collect()
     };
+    // Checked before the folder is opened, so a typo does not become the folder's fingerprint.
+    if let Some(m) = methods.iter().find(|m| !runner.accepts(m)) {
+        return Err(format!(
+            "--methods: unknown method `{m}` (known: {}, {})",
+            runner.methods().join(", "),
+            SamplerRunner::METHODS.join(", ")
+        ));
+    }
+    let folder = RunFolder::open(&a.out, &plan_inputs(a, &methods, n)?, a.force_new)
+        .map_err(|e| e.to_string())?;
+    if let Some(old) = folder.moved_to() {
+        eprintln!(
+            "moved the previous run in {} to {}",
+            a.out.display(),
+            old.display()
+        );
+    }
     let (scenes, description): (Vec<EvalScene>, String) = match a.suite {
         Suite::LargeScale => {
             let mut config = LargeScaleConfig::paper(arm, a.seed);
@@ -197,6 +261,70 @@ pub fn run_plan(a: &EvalPlan) -> Result<RunSummary, String> {
         n,
         seed: a.seed,
         scenes: description,
+        shard: Some(shard),
     };
     run_suite(&info, &scenes, &runner, &a.out, a.progress).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::records::{RESULTS_FILE, read_records};
+
+    /// Two `eval` runs into one `--out` used to duplicate every record (or mix their settings);
+    /// the same inputs now resume without rerunning anything, other inputs are refused naming
+    /// them, and a second live process is refused by the lock.
+    #[test]
+    fn a_second_eval_into_one_out_resumes_or_is_refused() {
+        let out = std::env::temp_dir().join(format!("s2g-plan-twice-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let plan = EvalPlan {
+            suite: Suite::Curated,
+            arm: ArmKind::Single,
+            robot: "panda".into(),
+            methods: "sampler-plain".into(),
+            scenes: 1,
+            objects: None,
+            n: Some(2),
+            out: out.clone(),
+            shard: Shard::ALL,
+            seed: 0,
+            hold: false,
+            config: None,
+            graspgen_weights: None,
+            dagdiff_weights: None,
+            progress: false,
+            force_new: false,
+        };
+        // A typo in --methods is refused before the folder takes a fingerprint. (The sampler
+        // baselines are accepted by name; they used to be refused as unknown.)
+        let e = run_plan(&EvalPlan {
+            methods: "nope".into(),
+            ..plan.clone()
+        })
+        .unwrap_err();
+        assert!(e.contains("unknown method `nope`"), "{e}");
+        assert!(!out.join(grasp_core::io::run_folder::INPUTS_FILE).exists());
+        let first = run_plan(&plan).unwrap();
+        assert_eq!(first.ran, 1);
+        let again = run_plan(&plan).unwrap();
+        assert_eq!((again.ran, again.skipped), (0, 1));
+        assert_eq!(read_records(&out.join(RESULTS_FILE)).unwrap().len(), 1);
+        let e = run_plan(&EvalPlan {
+            seed: 1,
+            hold: true,
+            ..plan.clone()
+        })
+        .unwrap_err();
+        assert!(
+            e.contains("seed: was 0, now 1") && e.contains("hold: was false, now true"),
+            "{e}"
+        );
+        let lock = out.join(grasp_core::io::run_folder::LOCK_FILE);
+        std::fs::write(&lock, std::process::id().to_string()).unwrap();
+        let e = run_plan(&plan).unwrap_err();
+        assert!(e.contains("another process"), "{e}");
+        std::fs::remove_file(&lock).unwrap();
+        std::fs::remove_dir_all(&out).ok();
+    }
 }

@@ -77,6 +77,23 @@ pub fn read_records(path: &Path) -> Result<Vec<Record>, EvalError> {
     Ok(out)
 }
 
+/// Reads every record of a results file that must be complete (a shard to merge): unlike
+/// [`read_records`], a missing file or a cut-off last line is an error, naming the file.
+pub fn read_complete_records(path: &Path) -> Result<Vec<Record>, EvalError> {
+    let bytes = std::fs::read(path).map_err(io_err(path))?;
+    if !bytes.is_empty() && !bytes.ends_with(b"\n") {
+        let line = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+        return Err(EvalError::Parse {
+            path: path.to_path_buf(),
+            line,
+            message: "the last line is cut off (no newline; the run was killed while writing \
+                      it): resume the run (rerun its eval command) before merging"
+                .into(),
+        });
+    }
+    read_records(path)
+}
+
 /// The latest record per key (later lines win: a retry after a failure replaces it).
 pub fn latest(records: Vec<Record>) -> BTreeMap<(String, String), Record> {
     let mut map = BTreeMap::new();
@@ -135,18 +152,16 @@ impl ResultsLog {
     }
 }
 
-/// Joins the results of several run directories (shards). The same key in two directories is
-/// an error unless the records are equal: shards partition the scenes, so an overlap means the
-/// shards were not from one partition.
+/// Joins the results of several run directories (shards). Each results file must be complete
+/// ([`read_complete_records`]), and the same key in two directories is an error: shards
+/// partition the scenes, so an overlap means the shards were not from one partition.
 pub fn merge_dirs(dirs: &[PathBuf]) -> Result<BTreeMap<(String, String), Record>, EvalError> {
     let mut all: BTreeMap<(String, String), (Record, PathBuf)> = BTreeMap::new();
     for d in dirs {
-        for (k, r) in latest(read_records(&d.join(RESULTS_FILE))?) {
-            if let Some((prev, from)) = all.get(&k)
-                && prev != &r
-            {
+        for (k, r) in latest(read_complete_records(&d.join(RESULTS_FILE))?) {
+            if let Some((_, from)) = all.get(&k) {
                 return Err(EvalError::Input(format!(
-                    "scene `{}` method `{}` appears in both {} and {} with different results; were these shards of one run?",
+                    "scene `{}` method `{}` appears in both {} and {}; were these shards of one run?",
                     k.0,
                     k.1,
                     from.display(),

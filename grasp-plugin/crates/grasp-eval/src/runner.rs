@@ -32,6 +32,12 @@ pub trait MethodRunner: Sync {
     /// The methods this runner knows, in table order (what `--methods all` means).
     fn methods(&self) -> Vec<String>;
 
+    /// Whether `method` can be asked for by name: those of [`MethodRunner::methods`] unless a
+    /// runner knows more than `all` runs.
+    fn accepts(&self, method: &str) -> bool {
+        self.methods().iter().any(|m| m == method)
+    }
+
     /// Runs `method` on `scene` asking for `n` grasps (pairs) with `seed`. An `Err` is recorded
     /// for that (scene, method) and retried on resume.
     fn run(

@@ -199,6 +199,11 @@ impl MethodRunner for SuiteRunner {
         self.steer.methods()
     }
 
+    /// The steering methods and, by name only, the `sampler-*` baselines.
+    fn accepts(&self, method: &str) -> bool {
+        SamplerRunner::METHODS.contains(&method) || self.steer.methods().iter().any(|m| m == method)
+    }
+
     fn run(
         &self,
         scene: &EvalScene,

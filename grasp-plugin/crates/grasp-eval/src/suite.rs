@@ -44,6 +44,12 @@ impl Shard {
     }
 }
 
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
 impl FromStr for Shard {
     type Err = EvalError;
     fn from_str(s: &str) -> Result<Self, EvalError> {
@@ -82,6 +88,10 @@ pub struct RunInfo {
     pub seed: u64,
     /// Free-form description of the scene set (suite, arm, robot, scene count) for merge checks.
     pub scenes: String,
+    /// The shard of the scene set this directory covers (`None`: the whole set, as `0/1`).
+    /// `eval merge` uses it to refuse missing and duplicate shards.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
 }
 
 impl RunInfo {
@@ -93,6 +103,11 @@ impl RunInfo {
             .or_else(|| f("n", self.n.to_string(), other.n.to_string()))
             .or_else(|| f("seed", self.seed.to_string(), other.seed.to_string()))
             .or_else(|| f("scenes", self.scenes.clone(), other.scenes.clone()))
+    }
+
+    /// The shard, `0/1` when none is recorded.
+    pub fn shard(&self) -> Shard {
+        self.shard.unwrap_or(Shard::ALL)
     }
 
     fn load(dir: &Path) -> Result<Option<RunInfo>, EvalError> {
@@ -145,7 +160,7 @@ pub fn run_suite(
     progress: bool,
 ) -> Result<RunSummary, EvalError> {
     let known = runner.methods();
-    if let Some(m) = info.methods.iter().find(|m| !known.contains(m)) {
+    if let Some(m) = info.methods.iter().find(|m| !runner.accepts(m)) {
         return Err(EvalError::Input(format!(
             "--methods: unknown method `{m}` (known: {})",
             known.join(", ")
@@ -158,6 +173,14 @@ pub fn run_suite(
                 return Err(EvalError::Input(format!(
                     "{}: resuming with different settings ({d}); use another --out",
                     out.join("run.json").display()
+                )));
+            }
+            if prev.shard() != info.shard() {
+                return Err(EvalError::Input(format!(
+                    "{}: resuming shard {} as shard {}; use another --out",
+                    out.join("run.json").display(),
+                    prev.shard(),
+                    info.shard()
                 )));
             }
         }
@@ -308,25 +331,39 @@ fn write_metrics_plot(
 }
 
 /// `eval merge`: joins shard directories into `out` (records sorted by key, `run.json`,
-/// `table.md`). All inputs must have equal `run.json` settings.
+/// `table.md`). Refused, naming the directories: inputs of different runs (`run.json` settings,
+/// or `inputs.json` inputs other than the shard), shards of different counts, a shard given twice
+/// or missing, a directory still locked by a running (or crashed) shard, a results file whose
+/// last line is cut off, and a (scene, method) found in two shards.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, EvalError> {
     let first = dirs
         .first()
         .ok_or_else(|| EvalError::Input("merge: give at least one run directory".into()))?;
-    let info = RunInfo::load(first)?.ok_or_else(|| {
-        EvalError::Input(format!(
-            "{}: no run.json (not a run directory)",
-            first.display()
-        ))
-    })?;
-    for d in &dirs[1..] {
-        let other = RunInfo::load(d)?.ok_or_else(|| {
+    let mut infos = Vec::new();
+    for d in dirs {
+        let info = RunInfo::load(d)?.ok_or_else(|| {
             EvalError::Input(format!(
                 "{}: no run.json (not a run directory)",
                 d.display()
             ))
         })?;
-        if let Some(m) = info.mismatch(&other) {
+        let lock = d.join(grasp_core::io::run_folder::LOCK_FILE);
+        if lock.exists() {
+            return Err(EvalError::Input(format!(
+                "merge: {} is locked ({}): its shard is still running, or was killed; finish \
+                 or resume it before merging",
+                d.display(),
+                lock.display()
+            )));
+        }
+        infos.push(info);
+    }
+    let info = RunInfo {
+        shard: None,
+        ..infos[0].clone()
+    };
+    for (d, other) in dirs.iter().zip(&infos).skip(1) {
+        if let Some(m) = info.mismatch(other) {
             return Err(EvalError::Input(format!(
                 "merge: {} and {} are different runs ({m})",
                 first.display(),
@@ -334,6 +371,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, EvalError> {
             )));
         }
     }
+    check_inputs_agree(dirs)?;
+    check_shards_complete(dirs, &infos)?;
     let records = merge_dirs(dirs)?;
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let mut text = String::new();
@@ -350,6 +389,71 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<usize, EvalError> {
     )?;
     write_table(&info, &records, out)?;
     Ok(records.len())
+}
+
+/// The `inputs.json` of every directory that has one must agree in all but the shard.
+fn check_inputs_agree(dirs: &[PathBuf]) -> Result<(), EvalError> {
+    use grasp_core::io::run_folder::Inputs;
+    let mut first: Option<(Inputs, &PathBuf)> = None;
+    for d in dirs {
+        let Some(inputs) = Inputs::load(d).map_err(|e| EvalError::Input(e.to_string()))? else {
+            continue;
+        };
+        let inputs = inputs.with("shard", "any");
+        match &first {
+            None => first = Some((inputs, d)),
+            Some((a, from)) => {
+                let changes = inputs.changes_from(a);
+                if !changes.is_empty() {
+                    return Err(EvalError::Input(format!(
+                        "merge: {} and {} are shards of different runs ({}, from the first to \
+                         the second)",
+                        from.display(),
+                        d.display(),
+                        changes.join("; ")
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The directories' shards must be `0/n … n-1/n`, each once.
+fn check_shards_complete(dirs: &[PathBuf], infos: &[RunInfo]) -> Result<(), EvalError> {
+    let count = infos[0].shard().count;
+    let mut seen: Vec<Option<&PathBuf>> = vec![None; count];
+    for (d, info) in dirs.iter().zip(infos) {
+        let shard = info.shard();
+        if shard.count != count {
+            return Err(EvalError::Input(format!(
+                "merge: {} is shard {} but {} is shard {}: shards of one run have one count",
+                dirs[0].display(),
+                infos[0].shard(),
+                d.display(),
+                shard
+            )));
+        }
+        if let Some(prev) = seen[shard.index].replace(d) {
+            return Err(EvalError::Input(format!(
+                "merge: shard {shard} given twice, as {} and {}",
+                prev.display(),
+                d.display()
+            )));
+        }
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|&i| seen[i].is_none())
+        .map(|i| Shard { index: i, count }.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(EvalError::Input(format!(
+            "merge: shard(s) {} missing: give every shard's directory (got {} of {count})",
+            missing.join(", "),
+            count - missing.len()
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -434,6 +538,7 @@ pub(crate) mod tests {
             n: 20,
             seed: 3,
             scenes: "fake 5".into(),
+            shard: None,
         }
     }
 
@@ -461,9 +566,37 @@ pub(crate) mod tests {
                 .filter(|(p, _)| shard.contains(*p))
                 .map(|(_, s)| s.clone())
                 .collect();
-            run_suite(&info(), &mine, &runner, d, false).unwrap();
+            let sharded = RunInfo {
+                shard: Some(shard),
+                ..info()
+            };
+            run_suite(&sharded, &mine, &runner, d, false).unwrap();
         }
         let merged = tmp("merged");
+        // One shard missing, one given twice, and a cut-off last line are refused: they used to
+        // merge silently into fewer records.
+        let e = merge(&dirs[..2], &merged).unwrap_err().to_string();
+        assert!(
+            e.contains("shard(s) 2/3 missing") && e.contains("got 2 of 3"),
+            "{e}"
+        );
+        let twice = [dirs[0].clone(), dirs[1].clone(), dirs[1].clone()];
+        let e = merge(&twice, &merged).unwrap_err().to_string();
+        assert!(e.contains("shard 1/3 given twice"), "{e}");
+        let results = dirs[2].join(RESULTS_FILE);
+        let intact = std::fs::read(&results).unwrap();
+        std::fs::write(&results, &intact[..intact.len() - 10]).unwrap();
+        let e = merge(&dirs, &merged).unwrap_err().to_string();
+        assert!(
+            e.contains("cut off") && e.contains(&results.display().to_string()),
+            "{e}"
+        );
+        std::fs::write(&results, &intact).unwrap();
+        let lock = dirs[0].join(grasp_core::io::run_folder::LOCK_FILE);
+        std::fs::write(&lock, "1").unwrap();
+        let e = merge(&dirs, &merged).unwrap_err().to_string();
+        assert!(e.contains("is locked"), "{e}");
+        std::fs::remove_file(&lock).unwrap();
         assert_eq!(merge(&dirs, &merged).unwrap(), 10);
         let a = latest(read_records(&whole.join(RESULTS_FILE)).unwrap());
         let b = latest(read_records(&merged.join(RESULTS_FILE)).unwrap());

@@ -31,7 +31,34 @@ use grasp_priors::{
     EmpiricalScore, EpsNet, GraspGenConfig, GraspGenPrior, LevelSwitch, PriorError,
     inference_device,
 };
+use grasp_train::data::pipeline::ArmKind;
 use grasp_train::data::training_set::LoadedObject;
+
+/// Checks that the dataset folder `dir` holds the `expected` arm's dataset (the `arm` of its
+/// `manifest.json`), so that `prior-quality --dual` on a single-arm folder (which has no pairs)
+/// is refused instead of reporting a figure; `flag` names the option in the error.
+pub fn require_dataset_arm(
+    dir: &std::path::Path,
+    expected: ArmKind,
+    flag: &str,
+) -> Result<(), String> {
+    let path = dir.join("manifest.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let arm = v.get("arm").and_then(|a| a.as_str()).unwrap_or("(none)");
+    if arm != expected.name() {
+        return Err(format!(
+            "{flag} {}: {} says arm = \"{arm}\", but {flag} needs a {} dataset (written by \
+             `steer2grasp data --arm {}`)",
+            dir.display(),
+            path.display(),
+            expected.name(),
+            expected.name()
+        ));
+    }
+    Ok(())
+}
 
 /// Translation tolerance of coverage and of mode clustering (m).
 pub const MATCH_DISTANCE: f64 = 0.02;
@@ -213,6 +240,14 @@ pub fn dual_arm_quality(
     samples: usize,
     seed: u64,
 ) -> Result<DualArmQuality, PriorError> {
+    if !objects.is_empty() && objects.iter().all(|o| o.grasps.pairs.is_empty()) {
+        return Err(PriorError::InvalidDataset(format!(
+            "none of the {} objects (first: {}) has a grasp pair: the dual-arm figures need a \
+             dual-arm dataset (`steer2grasp data --arm dual`)",
+            objects.len(),
+            objects[0].file.display()
+        )));
+    }
     let hold = HoldConfig::default();
     let mut oracle_held = 0usize;
     let mut rates = Rates::default();
@@ -387,6 +422,47 @@ pub fn count_pair_modes(pairs: &[[SE3; 2]], min_share: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `prior-quality --dual` on a single-arm dataset used to report a figure; the folder's arm
+    /// is checked now, and the library refuses objects that have no pair at all.
+    #[test]
+    fn dual_arm_figures_on_a_single_arm_dataset_are_refused() {
+        use grasp_train::data::generate::GeneratorConfig;
+        use grasp_train::data::pipeline::{DatasetPlan, run};
+        use grasp_train::data::training_set::{Split, load_folder};
+        let dir =
+            std::env::temp_dir().join(format!("s2g-lab-dual-on-single-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let plan = DatasetPlan {
+            out: dir.clone(),
+            arm: ArmKind::Single,
+            objects: 1,
+            holdout_every: 0,
+            seed: 2,
+            config: GeneratorConfig {
+                max_positives: 5,
+                surface_points: 100,
+                ..GeneratorConfig::default()
+            },
+            force_new: false,
+        };
+        run(&plan, &Gripper::franka_hand(), None, &|_| {}).unwrap();
+        let e = require_dataset_arm(&dir, ArmKind::Dual, "--dual").unwrap_err();
+        assert!(
+            e.contains("arm = \"single\"") && e.contains("--dual"),
+            "{e}"
+        );
+        require_dataset_arm(&dir, ArmKind::Single, "--single").unwrap();
+        let objects = load_folder(&dir, Split::All, 100, 0).unwrap();
+        let (net, config) = grasp_priors::Weights::Shipped
+            .load::<grasp_priors::ScoreNet>()
+            .unwrap();
+        let e = dual_arm_quality(&objects, &net, &config, &Gripper::franka_hand(), 4, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("has a grasp pair"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 
     fn at(x: f64, yaw: f64) -> SE3 {
         SE3::new(

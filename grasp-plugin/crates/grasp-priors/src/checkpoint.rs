@@ -5,6 +5,14 @@
 //! configuration that fixes its architecture. Loading rebuilds the model from the JSON and
 //! applies the record with burn's validation, so a weight file of another architecture or of
 //! the other prior is refused with an error naming the file, not a shape panic later on.
+//!
+//! The JSON also holds `weights_sha256`, the SHA-256 ([`crate::sha256`]) of the `.bpk` file's
+//! bytes, written by [`Checkpoint::save`] once the `.bpk` is on disk. Loading (from files or
+//! from memory, the shipped weights included) recomputes it and refuses a tensor file whose
+//! digest differs, giving both, before any tensor is read: a `.bpk` with flipped bytes, a
+//! truncated copy or one from another run no longer loads as normal-looking weights. A JSON
+//! without the field (written before checksums existed) is accepted with a warning on standard
+//! error that gives the file's digest, to be pasted in as `"weights_sha256"`.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -19,6 +27,7 @@ use super::dagdiff::ScoreNet;
 use super::discriminator::Discriminator;
 use super::error::PriorError;
 use super::graspgen::EpsNet;
+use super::sha256::sha256_hex;
 use burn::store::{ModuleRecord, RecordError};
 
 /// The kinds of learned model this crate stores.
@@ -160,6 +169,9 @@ impl LearnedModel for ScoreNet {
 struct ModelMeta<C> {
     kind: ModelKind,
     config: C,
+    /// SHA-256 of the `.bpk` file (absent in files written before checksums existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    weights_sha256: Option<String>,
 }
 
 /// Paths of a stored model: `<stem>.bpk` (weights) and `<stem>.json` (kind + configuration).
@@ -183,23 +195,36 @@ impl Checkpoint {
 
     /// Writes `model`'s weights and `config`.
     pub fn save<M: LearnedModel>(&self, model: &M, config: &M::Config) -> Result<(), PriorError> {
-        let meta = ModelMeta {
-            kind: M::KIND,
-            config: config.clone(),
-        };
-        write_json(&self.meta, &meta)?;
+        // The tensors first, then the description with their digest: a save interrupted in
+        // between leaves a pair whose checksum no longer matches, which loading refuses.
         model
             .clone()
             .into_record()
             .save(&self.weights)
-            .map_err(|e| io_error(&self.weights, e))
+            .map_err(|e| io_error(&self.weights, e))?;
+        let bytes = fs::read(&self.weights).map_err(|e| io_error(&self.weights, e))?;
+        let meta = ModelMeta {
+            kind: M::KIND,
+            config: config.clone(),
+            weights_sha256: Some(sha256_hex(&bytes)),
+        };
+        write_json(&self.meta, &meta)
     }
 
     /// Rebuilds the model from the stored configuration and loads its weights onto `device`.
     pub fn load<M: LearnedModel>(&self, device: &Device) -> Result<(M, M::Config), PriorError> {
         let text = fs::read_to_string(&self.meta).map_err(|e| io_error(&self.meta, e))?;
         let config = parse_meta::<M>(&text, &self.meta)?;
-        let model = load_weights::<M>(&self.weights, &config, device)?;
+        if !self.weights.is_file() {
+            return Err(PriorError::Io {
+                path: self.weights.clone(),
+                message: "no such weight file".into(),
+            });
+        }
+        let bytes = fs::read(&self.weights).map_err(|e| io_error(&self.weights, e))?;
+        verify_checksum::<M>(&text, &self.meta, &bytes, &self.weights)?;
+        let record = ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(bytes));
+        let model = apply_record::<M>(record, &config, &self.weights, device)?;
         Ok((model, config))
     }
 }
@@ -212,10 +237,71 @@ pub fn load_from_memory<M: LearnedModel>(
     label: &Path,
     device: &Device,
 ) -> Result<(M, M::Config), PriorError> {
+    load_from_memory_checked(meta, weights, label, device, true)
+}
+
+/// [`load_from_memory`], verifying the checksum only if `verify` (the shipped weights are
+/// verified once per process).
+pub(crate) fn load_from_memory_checked<M: LearnedModel>(
+    meta: &str,
+    weights: &[u8],
+    label: &Path,
+    device: &Device,
+    verify: bool,
+) -> Result<(M, M::Config), PriorError> {
     let config = parse_meta::<M>(meta, label)?;
+    if verify {
+        verify_checksum::<M>(meta, label, weights, label)?;
+    }
     let record = ModuleRecord::from_bytes(burn::tensor::Bytes::from_bytes_vec(weights.to_vec()));
     let model = apply_record::<M>(record, &config, label, device)?;
     Ok((model, config))
+}
+
+/// Checks `weights` (the bytes of the file `weights_path`) against the `weights_sha256` of the
+/// description `meta_text` read from `meta_path` (see the module docs).
+pub(crate) fn verify_checksum<M: LearnedModel>(
+    meta_text: &str,
+    meta_path: &Path,
+    weights: &[u8],
+    weights_path: &Path,
+) -> Result<(), PriorError> {
+    let mismatch = |message: String| PriorError::Mismatch {
+        path: weights_path.to_path_buf(),
+        expected: M::KIND.name().into(),
+        message,
+    };
+    let probe: serde_json::Value = serde_json::from_str(meta_text).map_err(|e| {
+        mismatch(format!(
+            "{}: not a model description: {e}",
+            meta_path.display()
+        ))
+    })?;
+    let found = sha256_hex(weights);
+    match probe.get("weights_sha256") {
+        None => {
+            eprintln!(
+                "warning: {} has no weights_sha256, so {} is loaded unverified; its SHA-256 is \
+                 {found} (add \"weights_sha256\": \"{found}\" to check it from now on)",
+                meta_path.display(),
+                weights_path.display()
+            );
+            Ok(())
+        }
+        Some(serde_json::Value::String(expected)) if expected.eq_ignore_ascii_case(&found) => {
+            Ok(())
+        }
+        Some(serde_json::Value::String(expected)) => Err(mismatch(format!(
+            "checksum mismatch: {} expects weights_sha256 {expected}, the file has {found} \
+             (the tensor file is corrupt, truncated, or not the one this description was \
+             written with)",
+            meta_path.display()
+        ))),
+        Some(other) => Err(mismatch(format!(
+            "{}: weights_sha256 must be a string of 64 hex digits, got {other}",
+            meta_path.display()
+        ))),
+    }
 }
 
 /// Reads a model description, checking that it is of kind `M` and usable.

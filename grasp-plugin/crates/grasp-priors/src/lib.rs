@@ -22,7 +22,8 @@
 //! datasets the training loop of `grasp-train` reads ([`batch::GraspDataset`]); [`checkpoint`]
 //! saves and loads weights with clear errors; [`foreign`] loads PyTorch (`.pth`) and safetensors
 //! checkpoints of the same architectures trained elsewhere; [`shipped`] holds the weights that
-//! come with the crate. Networks compute in `f32`; geometry at the boundary is `f64`.
+//! come with the crate; [`sha256`] checksums their tensor files. Networks compute in `f32`;
+//! geometry at the boundary is `f64`.
 
 pub mod batch;
 pub mod checkpoint;
@@ -39,6 +40,7 @@ pub mod oracle;
 pub mod pointnet;
 pub mod sampler_states;
 pub mod schedule;
+pub mod sha256;
 pub mod shipped;
 pub mod synthetic;
 

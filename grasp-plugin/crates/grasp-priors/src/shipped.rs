@@ -3,11 +3,13 @@
 //!
 //! `grasp-plugin/weights/` holds the three models trained on this project's default datasets
 //! (see `docs/priors.md` for how, how long, and how good). They are compiled in with
-//! `include_bytes!`, so every binary and example runs from any directory with no download.
+//! `include_bytes!`, so every binary and example runs from any directory with no download. Each
+//! `.json` holds the SHA-256 of its `.bpk`, checked the first time a model is loaded.
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-use super::checkpoint::{Checkpoint, LearnedModel, load_from_memory};
+use super::checkpoint::{Checkpoint, LearnedModel, load_from_memory_checked};
 use super::dagdiff::ScoreNet;
 use super::discriminator::Discriminator;
 use super::error::PriorError;
@@ -54,12 +56,25 @@ impl Weights {
     pub fn load<M: Shipped>(&self) -> Result<(M, M::Config), PriorError> {
         let device = super::inference_device();
         match self {
-            Weights::Shipped => load_from_memory::<M>(
-                M::SHIPPED_META,
-                M::SHIPPED_WEIGHTS,
-                Path::new(M::SHIPPED_NAME),
-                &device,
-            ),
+            Weights::Shipped => {
+                // The embedded bytes cannot change while the process runs: hash them once.
+                static VERIFIED: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+                let verify = !VERIFIED
+                    .lock()
+                    .map(|v| v.contains(&M::SHIPPED_NAME))
+                    .unwrap_or(false);
+                let loaded = load_from_memory_checked::<M>(
+                    M::SHIPPED_META,
+                    M::SHIPPED_WEIGHTS,
+                    Path::new(M::SHIPPED_NAME),
+                    &device,
+                    verify,
+                )?;
+                if verify && let Ok(mut v) = VERIFIED.lock() {
+                    v.push(M::SHIPPED_NAME);
+                }
+                Ok(loaded)
+            }
             Weights::File(path) => Checkpoint::at(path).load::<M>(&device),
             Weights::Foreign { path, meta } => load_foreign_described::<M>(path, meta, &device),
         }
@@ -98,6 +113,63 @@ impl Shipped for ScoreNet {
 mod tests {
     use super::*;
     use crate::GraspGenConfig;
+    use crate::checkpoint::load_from_memory;
+    use crate::sha256::sha256_hex;
+
+    /// A `.bpk` with 4 KB of flipped bytes used to load and give normal-looking grasps; it is
+    /// refused now with the expected and the found checksum. A description from before
+    /// checksums (no `weights_sha256`) still loads, with a warning.
+    #[test]
+    fn a_weight_file_with_flipped_bytes_is_refused_with_both_checksums() {
+        let dir = std::env::temp_dir().join(format!("s2g-shipped-flip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut bytes = EpsNet::SHIPPED_WEIGHTS.to_vec();
+        let mid = bytes.len() / 2;
+        for b in &mut bytes[mid..mid + 4096] {
+            *b ^= 0xff;
+        }
+        std::fs::write(dir.join("w.bpk"), &bytes).unwrap();
+        std::fs::write(dir.join("w.json"), EpsNet::SHIPPED_META).unwrap();
+        let err = Weights::File(dir.join("w"))
+            .load::<EpsNet>()
+            .unwrap_err()
+            .to_string();
+        let expected = sha256_hex(EpsNet::SHIPPED_WEIGHTS);
+        assert!(
+            err.contains("checksum mismatch")
+                && err.contains(&expected)
+                && err.contains(&sha256_hex(&bytes))
+                && err.contains("w.bpk"),
+            "{err}"
+        );
+        let device = crate::inference_device();
+        assert!(
+            load_from_memory::<EpsNet>(EpsNet::SHIPPED_META, &bytes, Path::new("m"), &device)
+                .is_err()
+        );
+        // The old format: no checksum field, the intact file loads.
+        let mut meta: serde_json::Value =
+            serde_json::from_str(Discriminator::SHIPPED_META).unwrap();
+        meta.as_object_mut().unwrap().remove("weights_sha256");
+        std::fs::write(dir.join("d.json"), meta.to_string()).unwrap();
+        std::fs::write(dir.join("d.bpk"), Discriminator::SHIPPED_WEIGHTS).unwrap();
+        Weights::File(dir.join("d"))
+            .load::<Discriminator>()
+            .unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn every_shipped_description_carries_its_tensor_files_checksum() {
+        for (meta, weights) in [
+            (EpsNet::SHIPPED_META, EpsNet::SHIPPED_WEIGHTS),
+            (Discriminator::SHIPPED_META, Discriminator::SHIPPED_WEIGHTS),
+            (ScoreNet::SHIPPED_META, ScoreNet::SHIPPED_WEIGHTS),
+        ] {
+            let v: serde_json::Value = serde_json::from_str(meta).unwrap();
+            assert_eq!(v["weights_sha256"], sha256_hex(weights));
+        }
+    }
 
     #[test]
     fn every_shipped_model_loads() {

@@ -12,6 +12,10 @@
 //! Randomness is re-derived at the start of every epoch from `(seed, epoch)`, so the RNG
 //! position of a run is just its epoch counter: resuming after epoch `k` draws exactly the
 //! batches and noise the uninterrupted run would have drawn.
+//!
+//! A resume must use the settings the run started with (see [`TrainConfig::resume_changes`]):
+//! only the epoch count (to extend a run), the progress bar, the checkpoint interval and the
+//! validation batches may change; anything else is refused, naming the setting, old and new.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -63,6 +67,57 @@ pub struct TrainConfig {
     /// Batches of the held-out set scored after every epoch (0: no validation).
     #[serde(default)]
     pub validation_batches: usize,
+}
+
+impl TrainConfig {
+    /// The settings a resume of a run begun with `self` would change, as `name: was OLD, now
+    /// NEW`: all but `epochs`, `progress`, `checkpoint_every` and `validation_batches`, which do
+    /// not change what the steps so far did.
+    pub fn resume_changes(&self, new: &TrainConfig) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut f = |name: &str, a: String, b: String| {
+            if a != b {
+                out.push(format!("{name}: was {a}, now {b}"));
+            }
+        };
+        f("seed", self.seed.to_string(), new.seed.to_string());
+        f(
+            "steps_per_epoch",
+            self.steps_per_epoch.to_string(),
+            new.steps_per_epoch.to_string(),
+        );
+        f(
+            "objects_per_batch",
+            self.objects_per_batch.to_string(),
+            new.objects_per_batch.to_string(),
+        );
+        f(
+            "points_per_cloud",
+            self.points_per_cloud.to_string(),
+            new.points_per_cloud.to_string(),
+        );
+        f(
+            "grasps_per_object",
+            self.grasps_per_object.to_string(),
+            new.grasps_per_object.to_string(),
+        );
+        f(
+            "learning_rate",
+            self.learning_rate.to_string(),
+            new.learning_rate.to_string(),
+        );
+        f(
+            "yaw_augmentation",
+            self.yaw_augmentation.to_string(),
+            new.yaw_augmentation.to_string(),
+        );
+        f(
+            "cosine_decay",
+            self.cosine_decay.to_string(),
+            new.cosine_decay.to_string(),
+        );
+        out
+    }
 }
 
 impl Default for TrainConfig {
@@ -127,6 +182,8 @@ pub struct TrainReport {
     pub validation: Vec<ValidationLoss>,
     /// Median wall time of one optimiser step in this run (ms), 0 if no step ran.
     pub median_step_ms: f64,
+    /// Where a forced new run moved the previous run's files (set by the training job).
+    pub moved_aside: Option<PathBuf>,
 }
 
 /// A run's losses as points on an epoch axis, ready to plot.
@@ -291,6 +348,15 @@ fn run<M: TrainingLoss>(
                 dir.display()
             )));
         }
+        let changes = state.train.resume_changes(train);
+        if !changes.is_empty() {
+            return Err(PriorError::InvalidConfig(format!(
+                "{}: resuming a run with other training settings ({}); rerun with the run's \
+                 settings, or use a fresh directory",
+                files.state.display(),
+                changes.join("; ")
+            )));
+        }
         optim = optim
             .load(&files.optimizer)
             .map_err(|e| io_error(&files.optimizer, e))?;
@@ -384,6 +450,7 @@ fn run<M: TrainingLoss>(
             history: state.history,
             validation: state.validation,
             median_step_ms,
+            moved_aside: None,
         },
     ))
 }

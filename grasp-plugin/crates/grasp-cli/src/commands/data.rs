@@ -102,6 +102,9 @@ struct DataRunArgs {
     /// Skip the physics hold test and label by the analytic closing test only (much faster).
     #[arg(long)]
     no_physics: bool,
+    /// Start afresh in a folder holding a run of other settings: move its files to OUT.old-K.
+    #[arg(long)]
+    force_new: bool,
 }
 
 fn progress(len: usize, label: &str) -> ProgressBar {
@@ -153,6 +156,7 @@ fn generate(args: &DataRunArgs) -> Result<(), String> {
             holdout_every: args.holdout_every,
             seed: args.seed,
             config,
+            force_new: args.force_new,
         };
         let bar = progress(objects, arm.name());
         let start = Instant::now();
@@ -162,6 +166,13 @@ fn generate(args: &DataRunArgs) -> Result<(), String> {
         })
         .map_err(|e| e.to_string())?;
         bar.finish_and_clear();
+        if let Some(old) = &summary.moved_aside {
+            println!(
+                "moved the previous run in {} to {}",
+                out.display(),
+                old.display()
+            );
+        }
         println!(
             "{} dataset in {} ({:.0} s):",
             arm.name(),

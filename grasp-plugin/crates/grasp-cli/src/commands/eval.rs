@@ -107,6 +107,9 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Start afresh when OUT holds a run of other settings: move its files to OUT.old-K.
+    #[arg(long)]
+    force_new: bool,
 }
 
 pub fn exec(args: &EvalArgs) -> Result<(), String> {
@@ -149,6 +152,7 @@ fn run(a: &RunArgs) -> Result<(), String> {
         graspgen_weights: a.graspgen_weights.clone(),
         dagdiff_weights: a.dagdiff_weights.clone(),
         progress: !a.quiet,
+        force_new: a.force_new,
     };
     let summary = run_plan(&plan)?;
     println!(

@@ -81,6 +81,9 @@ pub struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Start afresh when the run folder holds a run of other settings: move it to RUN_DIR.old-K.
+    #[arg(long)]
+    force_new: bool,
 }
 
 /// Runs `steer2grasp train`.
@@ -96,6 +99,9 @@ pub fn exec(args: &TrainArgs) -> Result<(), String> {
         started.elapsed().as_secs_f64()
     );
     let report = loaded.fit()?;
+    if let Some(old) = &report.moved_aside {
+        println!("moved the previous run to {}", old.display());
+    }
     let means = report.epoch_means();
     let plot = args.out.with_extension("loss.png");
     if let Some(p) = report.loss_points() {
@@ -155,6 +161,7 @@ impl TrainArgs {
                 cosine_decay: !self.constant_lr,
                 validation_batches: 0,
             },
+            force_new: self.force_new,
         }
     }
 }

@@ -43,6 +43,7 @@ fn tiny_suite_runs_end_to_end_and_resumes() {
         n: 5,
         seed: 1,
         scenes: "tiny".into(),
+        shard: None,
     };
     let out = dir.join("run");
     let s = run_suite(&info, &scenes, &runner, &out, false).unwrap();

@@ -5,6 +5,13 @@
 //! exactly what an uninterrupted one would have written. Existing valid files are kept; every
 //! finished object appends one line to `progress.jsonl` (an append-only log), and
 //! `manifest.json` (written atomically at the end) lists the objects, their split and counts.
+//!
+//! The folder is a [`RunFolder`]: one process at a time writes it (`.lock`), and `inputs.json`
+//! records what the files depend on (arm, seed, gripper, hold test on or off, every generator
+//! setting). A rerun with other such inputs is refused naming them, unless
+//! [`DatasetPlan::force_new`] moves the old files aside first. The object count and the
+//! hold-out split are not inputs of that kind: object `i` does not depend on them, so a rerun may
+//! grow the dataset or change its split.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::generate::{GeneratorConfig, HoldTest, generate_object};
 use grasp_core::grasp::dataset::{DatasetError, ObjectDataset};
+use grasp_core::io::run_folder::{Inputs, RunFolder, RunFolderError};
 use grasp_core::object::{random_dual_arm, random_single_arm};
 use grasp_core::robot::Gripper;
 
@@ -55,6 +63,9 @@ pub struct DatasetPlan {
     pub seed: u64,
     /// Generator settings.
     pub config: GeneratorConfig,
+    /// Start afresh in a folder that holds another run: move its files into `<out>.old-<k>`
+    /// (see [`RunFolder`]). Without it, a folder written with other inputs is refused.
+    pub force_new: bool,
 }
 
 /// One line of `manifest.json`.
@@ -101,6 +112,9 @@ pub struct DatasetSummary {
     pub hold_passed: usize,
     /// Objects that failed to generate, with the reason.
     pub failures: Vec<String>,
+    /// Where `force_new` moved a previous run's files, if it did.
+    #[serde(skip)]
+    pub moved_aside: Option<PathBuf>,
 }
 
 impl std::fmt::Display for DatasetSummary {
@@ -151,6 +165,9 @@ pub enum PipelineError {
         /// What the OS said.
         message: String,
     },
+    /// The run folder is locked or holds a run of other inputs.
+    #[error(transparent)]
+    Folder(#[from] RunFolderError),
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> PipelineError + '_ {
@@ -190,6 +207,21 @@ fn entry(d: &ObjectDataset, split: &str) -> ManifestEntry {
     }
 }
 
+/// What the files of `plan` depend on (see the module docs): the fingerprint of its folder.
+pub fn plan_inputs(plan: &DatasetPlan, gripper: &Gripper, hold: bool) -> Inputs {
+    let mut inputs = Inputs::new()
+        .with("arm", plan.arm.name())
+        .with("seed", plan.seed)
+        .with("gripper", &gripper.name)
+        .with("physics_hold_test", hold);
+    if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(plan.config) {
+        for (k, v) in fields {
+            inputs = inputs.with(&format!("generator.{k}"), v);
+        }
+    }
+    inputs
+}
+
 /// Generates (or completes) a dataset. `on_object` is called once per finished object, from
 /// any thread (for a progress bar).
 pub fn run(
@@ -198,7 +230,11 @@ pub fn run(
     hold: Option<&dyn HoldTest>,
     on_object: &(dyn Fn(&ManifestEntry) + Sync),
 ) -> Result<DatasetSummary, PipelineError> {
-    std::fs::create_dir_all(&plan.out).map_err(io_err(&plan.out))?;
+    let folder = RunFolder::open(
+        &plan.out,
+        &plan_inputs(plan, gripper, hold.is_some()),
+        plan.force_new,
+    )?;
     let log_path = plan.out.join("progress.jsonl");
     let log = Mutex::new(
         std::fs::OpenOptions::new()
@@ -251,7 +287,10 @@ pub fn run(
         })
         .collect();
 
-    let mut summary = DatasetSummary::default();
+    let mut summary = DatasetSummary {
+        moved_aside: folder.moved_to().map(Path::to_path_buf),
+        ..DatasetSummary::default()
+    };
     let mut manifest = Vec::new();
     for r in results {
         match r {
@@ -330,6 +369,7 @@ mod tests {
                 surface_points: 100,
                 ..GeneratorConfig::default()
             },
+            force_new: false,
         };
         let g = Gripper::franka_hand();
         let seen = AtomicUsize::new(0);
@@ -358,5 +398,63 @@ mod tests {
             "three objects, then one regenerated"
         );
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// A rerun with another seed used to keep the old files and rewrite `manifest.json` to claim
+    /// the new seed; it is refused now, naming the seed, and `force_new` moves the old run aside.
+    #[test]
+    fn a_rerun_with_another_seed_or_hold_test_is_refused_unless_forced_new() {
+        let dir = std::env::temp_dir().join(format!("s2g_pipeline_changed_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut plan = DatasetPlan {
+            out: dir.clone(),
+            arm: ArmKind::Single,
+            objects: 1,
+            holdout_every: 0,
+            seed: 0,
+            config: GeneratorConfig {
+                max_positives: 5,
+                surface_points: 50,
+                ..GeneratorConfig::default()
+            },
+            force_new: false,
+        };
+        let g = Gripper::franka_hand();
+        run(&plan, &g, None, &|_| {}).unwrap();
+        plan.seed = 1;
+        let e = run(&plan, &g, None, &|_| {}).unwrap_err().to_string();
+        assert!(e.contains("seed: was 0, now 1"), "{e}");
+        plan.seed = 0;
+        struct AlwaysHolds;
+        impl HoldTest for AlwaysHolds {
+            fn hold_single(
+                &self,
+                _: &grasp_core::object::Object,
+                _: &Gripper,
+                p: &[nalgebra::Isometry3<f64>],
+            ) -> Vec<bool> {
+                vec![true; p.len()]
+            }
+            fn hold_pairs(
+                &self,
+                _: &grasp_core::object::Object,
+                _: &Gripper,
+                p: &[[nalgebra::Isometry3<f64>; 2]],
+            ) -> Vec<bool> {
+                vec![true; p.len()]
+            }
+        }
+        let e = run(&plan, &g, Some(&AlwaysHolds), &|_| {})
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("physics_hold_test: was false, now true"), "{e}");
+        plan.seed = 1;
+        plan.force_new = true;
+        let s = run(&plan, &g, None, &|_| {}).unwrap();
+        let old = s.moved_aside.clone().expect("the old run was moved aside");
+        assert_eq!(s.generated, 1, "regenerated under the new seed");
+        assert!(old.join("single_00000.json").is_file());
+        std::fs::remove_dir_all(&dir).ok();
+        std::fs::remove_dir_all(&old).ok();
     }
 }

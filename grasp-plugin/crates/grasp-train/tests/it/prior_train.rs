@@ -363,3 +363,42 @@ fn objects_per_batch_is_capped_at_the_dataset_and_results_stay_unchanged() {
         "values below the data set's size keep their meaning"
     );
 }
+
+/// A run resumed with another learning rate or steps per epoch used to mix the two settings;
+/// the library refuses it now, naming every changed setting with its old and new value. A
+/// longer run (more epochs) still resumes.
+#[test]
+fn a_resume_with_other_training_settings_is_refused_by_name() {
+    let data = box_dataset(2, 256, 32, 3);
+    let dir = scratch("resume-changed");
+    let config = GraspGenConfig {
+        pointnet: PointNetConfig {
+            widths: vec![8, 16],
+        },
+        head: vec![16],
+        time_dim: 8,
+        sample_dim: 8,
+        time_features: 4,
+        ..Default::default()
+    };
+    let run = |epochs, lr, steps| TrainConfig {
+        steps_per_epoch: steps,
+        learning_rate: lr,
+        grasps_per_object: 8,
+        points_per_cloud: 32,
+        ..tiny_run(epochs)
+    };
+    train::<EpsNet>(&data, &config, &run(1, 2e-3, 2), &dir).unwrap();
+    let err = train::<EpsNet>(&data, &config, &run(2, 1e-3, 3), &dir)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("learning_rate: was 0.002, now 0.001")
+            && err.contains("steps_per_epoch: was 2, now 3"),
+        "{err}"
+    );
+    let (_, longer) = train::<EpsNet>(&data, &config, &run(2, 2e-3, 2), &dir).unwrap();
+    assert_eq!((longer.start_epoch, longer.epochs_done), (1, 2));
+    std::fs::remove_dir_all(&dir).ok();
+}

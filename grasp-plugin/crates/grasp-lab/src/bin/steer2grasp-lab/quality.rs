@@ -11,9 +11,10 @@ use rand::rngs::StdRng;
 use grasp_core::grasp::dataset::{GraspRecord, ObjectDataset, pose_to_rows};
 use grasp_core::robot::Gripper;
 use grasp_eval::error::write_atomic;
-use grasp_lab::prior_quality::{dual_arm_quality, single_arm_quality};
+use grasp_lab::prior_quality::{dual_arm_quality, require_dataset_arm, single_arm_quality};
 use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
 use grasp_priors::{DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights};
+use grasp_train::data::pipeline::ArmKind;
 use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
 
 /// Arguments of `steer2grasp-lab prior-quality`.
@@ -76,6 +77,12 @@ pub fn exec(args: &QualityArgs) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let gripper = Gripper::franka_hand();
     let mut report = serde_json::Map::new();
+    if let Some(dir) = &args.single {
+        require_dataset_arm(dir, ArmKind::Single, "--single")?;
+    }
+    if let Some(dir) = &args.dual {
+        require_dataset_arm(dir, ArmKind::Dual, "--dual")?;
+    }
     if let Some(dir) = &args.single {
         let started = Instant::now();
         let objects =
