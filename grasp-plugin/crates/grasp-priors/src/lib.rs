@@ -26,6 +26,7 @@
 //! geometry at the boundary is `f64`.
 
 pub mod batch;
+pub mod cell_grid;
 pub mod checkpoint;
 pub mod config;
 pub mod dagdiff;

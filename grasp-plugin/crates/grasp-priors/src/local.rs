@@ -15,15 +15,16 @@
 //!
 //! Both are continuous in the pose (a point entering the ball enters with weight 0), which the
 //! score and the noise prediction need, and independent of where the object is in the world.
-//! A uniform grid with cells of side `radius` makes a query touch 27 cells.
-
-use std::collections::HashMap;
+//! A uniform grid with cells of side `radius` makes a query touch 27 cells; the grid
+//! ([`CellGrid`]) is an array over the cloud's bounding box, not a hash map, and visits them as
+//! 9 contiguous runs of points in the same order as a cell-by-cell scan.
 
 use manifolds::{LieGroup, SE3, SO3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::batch::GraspBatch;
+use super::cell_grid::CellGrid;
 use super::error::PriorError;
 use super::frame::{ObjectFrame, POSE_FEATURES};
 
@@ -132,13 +133,10 @@ impl LocalFeatureConfig {
     }
 }
 
-type Cell = (i64, i64, i64);
-
 /// A cloud (world frame, metres) indexed for radius queries.
 #[derive(Clone, Debug)]
 pub struct LocalGeometry {
-    points: Vec<Vector3<f64>>,
-    cells: HashMap<Cell, Vec<u32>>,
+    grid: CellGrid,
     radius: f64,
     control_points: Vec<Vector3<f64>>,
     world_aligned: bool,
@@ -158,18 +156,14 @@ impl LocalGeometry {
             ));
         }
         let radius = config.radius;
-        let mut cells: HashMap<Cell, Vec<u32>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            cells.entry(cell_of(p, radius)).or_default().push(i as u32);
-        }
+        let grid = CellGrid::new(&points, radius);
         let control_points = config
             .control_points
             .iter()
             .map(|c| Vector3::new(c[0], c[1], c[2]))
             .collect();
         Ok(Self {
-            points,
-            cells,
+            grid,
             radius,
             control_points,
             world_aligned: config.world_aligned,
@@ -210,28 +204,33 @@ impl LocalGeometry {
             pose.rotation
         };
         let to_gripper = rotation.inverse();
+        let [xs, ys, zs] = self.grid.coords();
         for c in &self.control_points {
             let q = rotation.act(c) + pose.translation;
-            let (cx, cy, cz) = cell_of(&q, self.radius);
             let (mut sum, mut weight) = (Vector3::zeros(), 0.0);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let Some(ids) = self.cells.get(&(cx + dx, cy + dy, cz + dz)) else {
-                            continue;
-                        };
-                        for &i in ids {
-                            let d = self.points[i as usize] - q;
-                            let d2 = d.norm_squared();
-                            if d2 < r2 {
-                                let w = (1.0 - d2 / r2).powi(2);
-                                sum += d * w;
-                                weight += w;
-                            }
+            // Cell by cell and by input index inside a cell, as a cell-by-cell scan would: the
+            // sums are rounded in this order.
+            self.grid.for_each_run(&q, |run| {
+                let mut start = run.start;
+                while start < run.end {
+                    let end = run.end.min(start + CHUNK);
+                    let mut near =
+                        near_mask(&xs[start..end], &ys[start..end], &zs[start..end], &q, r2);
+                    // The exact test and weights on the candidates, in order.
+                    while near != 0 {
+                        let k = start + near.trailing_zeros() as usize;
+                        near &= near - 1;
+                        let d = Vector3::new(xs[k], ys[k], zs[k]) - q;
+                        let d2 = d.norm_squared();
+                        if d2 < r2 {
+                            let w = (1.0 - d2 / r2).powi(2);
+                            sum += d * w;
+                            weight += w;
                         }
                     }
+                    start = end;
                 }
-            }
+            });
             let offset = to_gripper.act(&(sum / weight.max(1.0))) / self.radius;
             out.extend([
                 offset.x as f32,
@@ -241,6 +240,25 @@ impl LocalGeometry {
             ]);
         }
     }
+}
+
+/// Points tested at once by [`near_mask`] (one bit each).
+const CHUNK: usize = 64;
+
+/// Bit `j` set when point `j` of the (at most [`CHUNK`]) coordinates may lie within `√r2` of
+/// `q`: a branch-free pre-test that the compiler vectorises, so that the exact test runs only
+/// on candidates. The bound is widened by a relative `1e-9`, far above any difference of
+/// rounding between this sum of squares and nalgebra's, so no point the exact test would keep
+/// is dropped.
+#[inline]
+fn near_mask(xs: &[f64], ys: &[f64], zs: &[f64], q: &Vector3<f64>, r2: f64) -> u64 {
+    let bound = r2 * (1.0 + 1e-9);
+    let mut mask = 0u64;
+    for (j, ((x, y), z)) in xs.iter().zip(ys).zip(zs).enumerate() {
+        let (dx, dy, dz) = (x - q.x, y - q.y, z - q.z);
+        mask |= u64::from(dx * dx + dy * dy + dz * dz < bound) << j;
+    }
+    mask
 }
 
 /// The network input of one grasp: its pose features ([`ObjectFrame::pose_features`]) followed
@@ -260,14 +278,6 @@ pub fn push_pose_input(
 /// Width of [`push_pose_input`]'s output.
 pub fn pose_input_width(local: Option<&LocalFeatureConfig>) -> usize {
     POSE_FEATURES + local.map_or(0, LocalFeatureConfig::width)
-}
-
-fn cell_of(p: &Vector3<f64>, side: f64) -> Cell {
-    (
-        (p.x / side).floor() as i64,
-        (p.y / side).floor() as i64,
-        (p.z / side).floor() as i64,
-    )
 }
 
 #[cfg(test)]
@@ -340,6 +350,96 @@ mod tests {
         let edge = at(0.0299);
         assert!(edge.iter().all(|v| v.abs() < 1e-2), "{edge:?}");
         assert!(at(0.02)[3] > edge[3]);
+    }
+
+    /// The features as computed before the cell grid (a `HashMap` of cells), for comparing bit
+    /// for bit.
+    fn hashed_features(cloud: &[[f32; 3]], config: &LocalFeatureConfig, pose: &SE3) -> Vec<f32> {
+        use std::collections::HashMap;
+        let cell = |p: &Vector3<f64>| {
+            let c = crate::cell_grid::cell_of(p, config.radius);
+            (c[0], c[1], c[2])
+        };
+        let points: Vec<Vector3<f64>> = cloud
+            .iter()
+            .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+            .collect();
+        let mut cells: HashMap<(i64, i64, i64), Vec<u32>> = HashMap::new();
+        for (i, p) in points.iter().enumerate() {
+            cells.entry(cell(p)).or_default().push(i as u32);
+        }
+        let r2 = config.radius * config.radius;
+        let rotation = if config.world_aligned {
+            SO3::identity()
+        } else {
+            pose.rotation
+        };
+        let mut out = Vec::new();
+        for c in &config.control_points {
+            let q = rotation.act(&Vector3::from(*c)) + pose.translation;
+            let (cx, cy, cz) = cell(&q);
+            let (mut sum, mut weight) = (Vector3::zeros(), 0.0);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        for &i in cells
+                            .get(&(cx + dx, cy + dy, cz + dz))
+                            .into_iter()
+                            .flatten()
+                        {
+                            let d = points[i as usize] - q;
+                            let d2 = d.norm_squared();
+                            if d2 < r2 {
+                                let w = (1.0 - d2 / r2).powi(2);
+                                sum += d * w;
+                                weight += w;
+                            }
+                        }
+                    }
+                }
+            }
+            let offset = rotation.inverse().act(&(sum / weight.max(1.0))) / config.radius;
+            out.extend([
+                offset.x as f32,
+                offset.y as f32,
+                offset.z as f32,
+                (weight / 4.0).tanh() as f32,
+            ]);
+        }
+        out
+    }
+
+    #[test]
+    fn the_features_are_bit_identical_to_a_hashed_cell_scan() {
+        use rand::rngs::StdRng;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = StdRng::seed_from_u64(11);
+        let cloud = crate::synthetic::box_dataset(1, 1024, 4, 5).objects[0]
+            .cloud
+            .clone();
+        let configs = [
+            LocalFeatureConfig::franka_hand(0.04),
+            LocalFeatureConfig::franka_hand(0.03),
+            LocalFeatureConfig::around_origin(&[0.05, 0.09], 0.04),
+        ];
+        let centre: Vector3<f64> = cloud
+            .iter()
+            .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+            .sum::<Vector3<f64>>()
+            / cloud.len() as f64;
+        for config in &configs {
+            let geo = LocalGeometry::new(&cloud, config).unwrap();
+            for _ in 0..300 {
+                let rotation = SO3::exp(&Vector3::from_fn(|_, _| rng.random_range(-3.0..3.0)));
+                let t = centre + Vector3::from_fn(|_, _| rng.random_range(-0.15..0.15));
+                let pose = SE3::new(rotation, t);
+                let mut f = Vec::new();
+                geo.push_features(&pose, &mut f);
+                let want = hashed_features(&cloud, config, &pose);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&f), bits(&want), "{pose:?}");
+            }
+        }
     }
 
     #[test]
