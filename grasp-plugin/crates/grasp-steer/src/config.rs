@@ -79,6 +79,18 @@ pub struct SteerConfig {
     pub guidance: GuidanceConfig,
 }
 
+/// The most particles (`n`, or `oversample_m` for oversampling) one run may use. Memory and time
+/// grow linearly with it (the network's activations for the whole population, one IK per
+/// particle per level): the paper uses 50–500, and 10,000 already takes minutes and gigabytes here.
+/// Larger populations: several runs with different seeds.
+pub const MAX_PARTICLES: usize = 10_000;
+
+fn too_many() -> String {
+    format!(
+        "at most {MAX_PARTICLES} (for more grasps, run several seeds with --seed and combine them)"
+    )
+}
+
 impl SteerConfig {
     /// Defaults for one arm with the GraspGen-style prior (`T = 10`), and why:
     /// * `n = 50`, `oversample_m = 150`: the paper's single-arm (N, M) (Sec. V-A).
@@ -138,6 +150,9 @@ impl SteerConfig {
     pub fn validate(&self, num_steps: usize) -> Result<(), SteerError> {
         if self.n == 0 {
             return Err(SteerError::config("n", "at least 1", 0));
+        }
+        if self.n > MAX_PARTICLES {
+            return Err(SteerError::config("n", too_many(), self.n));
         }
         if !(self.tau.is_finite() && self.tau >= MIN_TAU) {
             return Err(SteerError::config(
@@ -213,6 +228,13 @@ impl SteerConfig {
     /// `oversample_m ≥ n`.
     pub fn validate_for(&self, method: Method, num_steps: usize) -> Result<(), SteerError> {
         self.validate(num_steps)?;
+        if method == Method::Oversample && self.oversample_m > MAX_PARTICLES {
+            return Err(SteerError::config(
+                "oversample_m",
+                too_many(),
+                self.oversample_m,
+            ));
+        }
         if method == Method::Oversample && self.oversample_m < self.n {
             return Err(SteerError::config(
                 "oversample_m",
@@ -330,6 +352,22 @@ mod tests {
                 .to_string();
             assert!(e.contains(field), "{e}");
         }
+    }
+
+    #[test]
+    fn particle_counts_are_bounded() {
+        let mut c = SteerConfig::single_arm();
+        c.n = MAX_PARTICLES + 1;
+        let e = c.validate(100).unwrap_err().to_string();
+        assert!(e.contains("n must be at most 10000"), "{e}");
+        c.n = 50;
+        c.oversample_m = 1_000_000_000;
+        assert!(c.validate_for(Method::Fk, 100).is_ok());
+        let e = c
+            .validate_for(Method::Oversample, 100)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("oversample_m must be at most 10000"), "{e}");
     }
 
     #[test]
