@@ -507,15 +507,8 @@ impl ArmModel {
         let reachable = e_pos <= self.ik.reach_pos && e_rot <= self.ik.reach_rot;
         let collision_free_env = d_env.is_none_or(|d| d > 0.0);
         let collision_free_self = d_self.is_none_or(|d| d > 0.0);
-        let gripper_clear = match grip {
-            None => true,
-            Some(GripperObject {
-                in_solid: Some(hit),
-                ..
-            }) => !hit,
-            Some(g) => g.d_grip > -OPEN_GRIPPER_TOLERANCE,
-        };
-        let collision_free_object = d_obj_min > 0.0 && gripper_clear;
+        let collision_free_object =
+            d_obj_min > 0.0 && gripper_free(grip.and_then(|g| g.in_solid), d_grip);
         GraspEvaluation {
             reward: terms.total,
             terms,
@@ -591,7 +584,7 @@ impl ArmModel {
             Some(object) => !exact.links_hit_object(&posed, object),
             None => m.d_obj_min > 0.0,
         };
-        let collision_free_object = links_free && gripper_free(m);
+        let collision_free_object = links_free && gripper_free(m.gripper_in_object_solid, m.d_grip);
         let verdicts = Verdicts {
             reachable: v.reachable,
             collision_free_env,
@@ -637,8 +630,8 @@ impl ArmModel {
 
 /// The gripper part of `collision_free_object`: judged on the object's solid when there is one,
 /// else on the cloud; true without a gripper.
-fn gripper_free(m: &GraspMeasures) -> bool {
-    match (m.gripper_in_object_solid, m.d_grip) {
+fn gripper_free(in_solid: Option<bool>, d_grip: Option<f64>) -> bool {
+    match (in_solid, d_grip) {
         (Some(hit), _) => !hit,
         (None, Some(d)) => d > -OPEN_GRIPPER_TOLERANCE,
         (None, None) => true,
