@@ -5,22 +5,27 @@
 //! populations. One run:
 //!
 //! 1. draw `N` states at level `T`;
-//! 2. for each level `t = T − 1, …, 0`: take one prior reverse step to `x_t`; at a steering event,
-//!    score `x̂_0(x_t)`, multiply each weight by its incremental potential (paper Eqs. 5, 7 and 8),
-//!    accumulate the normalising-constant estimate, and resample (then rejuvenate duplicates)
-//!    when the schedule says so;
+//! 2. for each level `t = T − 1, …, 0`: take one prior reverse step to `x_t` (or a
+//!    [`Proposal`]'s step, whose log density ratio to the prior's kernel is added to the
+//!    log-weights); at a steering event, score the particles with [`Potential::reward_at`] (the
+//!    reward of `x̂_0`, or a twist of `t`, `x_t` and `x̂_0`), multiply each weight by its
+//!    incremental potential (paper Eqs. 5, 7 and 8), accumulate the normalising-constant
+//!    estimate, and resample (then rejuvenate duplicates) when the schedule says so;
 //! 3. return the particles, their weights, the rewards of the last event, the genealogy and
 //!    per-level diagnostics.
 //!
 //! Buffers are allocated once per run and reused; nothing in the loop allocates per particle.
+//! [`SmcOutput::warnings`] flags runs whose weights collapsed early ([`crate::warnings`]).
 
 use rand::Rng;
 
 use crate::potential::{Potential, PotentialForm, RewardHistory};
 use crate::prior::Prior;
+use crate::proposal::Proposal;
 use crate::rejuvenate::{MoveContext, NoRejuvenation, Rejuvenator};
 use crate::resample::{Resampler, Scheme};
 use crate::schedule::Schedule;
+use crate::twist::TwistContext;
 use crate::weights::LogWeights;
 
 /// Everything that configures a run, apart from the model.
@@ -132,7 +137,8 @@ pub struct SmcOutput<S> {
     pub genealogy: Vec<ResampleEvent>,
     /// One entry per level, from `T − 1` down to `0`.
     pub diagnostics: Vec<StepDiagnostics>,
-    /// Estimate of `log Z = log E_prior[exp(r_last/τ)]`; 0 with no event.
+    /// Estimate of `log Z = log E_prior[exp(r_last/τ)]`; 0 with no event and no proposal (with
+    /// a proposal but no event it estimates `log 1`).
     pub log_normalizer: f64,
 }
 
@@ -154,18 +160,23 @@ impl<S> SmcOutput<S> {
     }
 }
 
-/// A steering run: a prior, a reward, a configuration, and optionally a resampler and a move.
+/// A steering run: a prior, a reward, a configuration, and optionally a resampler, a move and a
+/// guided proposal.
 pub struct Smc<'a, P: Prior, V> {
     prior: &'a P,
     potential: &'a V,
     config: SmcConfig,
     resampler: Box<dyn Resampler + 'a>,
     rejuvenator: Box<dyn Rejuvenator<P::State> + 'a>,
+    proposal: Option<Box<dyn Proposal<P::State> + 'a>>,
 }
 
 impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
     /// A run of `prior` steered by `potential` under `config`, with the configured resampling
-    /// scheme and no rejuvenation.
+    /// scheme, no rejuvenation and the prior's own reverse step.
+    ///
+    /// At each event the engine calls [`Potential::reward_at`]: the reward of `x̂_0` unless the
+    /// potential overrides it with a twist that also reads `t` and `x_t` ([`crate::twist`]).
     pub fn new(prior: &'a P, potential: &'a V, config: SmcConfig) -> Self {
         let resampler = Box::new(config.scheme);
         Smc {
@@ -174,7 +185,17 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
             config,
             resampler,
             rejuvenator: Box::new(NoRejuvenation),
+            proposal: None,
         }
+    }
+
+    /// Moves particles with `proposal` instead of [`Prior::step`], adding its log density ratio
+    /// `log p_θ(x_{t−1} | x_t) − log q(x_{t−1} | x_t)` to the log-weights at every level, so that
+    /// the target stays the tilt of Eq. 3 ([`crate::proposal`]). The prior still supplies the
+    /// initial draw, the denoiser and the noise scale.
+    pub fn with_proposal(mut self, proposal: impl Proposal<P::State> + 'a) -> Self {
+        self.proposal = Some(Box::new(proposal));
+        self
     }
 
     /// Uses `resampler` instead of the configured scheme.
@@ -246,14 +267,25 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
         let mut reordered_rewards: Vec<f64> = Vec::with_capacity(n);
         let mut seen = vec![false; n];
         let mut duplicate = vec![false; n];
+        // Log density ratios of the proposal's step; empty (never read) without a proposal.
+        let mut log_ratio = vec![0.0; if self.proposal.is_some() { n } else { 0 }];
 
         let mut genealogy = Vec::new();
         let mut diagnostics = Vec::with_capacity(num_steps);
         let mut scored = false;
 
         for t in (0..num_steps).rev() {
-            self.prior.step(t + 1, &mut states, rng);
-            check_len("Prior::step", states.len(), n)?;
+            let stepper = match &self.proposal {
+                None => {
+                    self.prior.step(t + 1, &mut states, rng);
+                    "Prior::step"
+                }
+                Some(q) => {
+                    q.propose(t + 1, &mut states, &mut log_ratio, rng);
+                    "Proposal::propose"
+                }
+            };
+            check_len(stepper, states.len(), n)?;
             let mut diag = StepDiagnostics {
                 level: t,
                 event: false,
@@ -266,13 +298,36 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
                 fell_back_to_uniform: false,
             };
             if !schedule.is_event(t) {
+                if self.proposal.is_some() {
+                    // Only the proposal's correction: W_i ← W_i · p/q, normalised.
+                    for ((l, w), r) in log_target
+                        .iter_mut()
+                        .zip(weights.log_normalized())
+                        .zip(&log_ratio)
+                    {
+                        *l = w + r;
+                    }
+                    let updated = LogWeights::from_log_unnormalized_in(&log_target, spare_weights);
+                    spare_weights = std::mem::replace(&mut weights, updated);
+                    log_z += weights.log_sum();
+                    diag.ess = weights.ess();
+                    diag.log_normalizer = log_z;
+                    diag.fell_back_to_uniform = weights.fell_back_to_uniform();
+                }
                 diagnostics.push(diag);
                 continue;
             }
             let is_last = Some(t) == last_event;
             self.prior.denoise(t, &states, &mut denoised);
             check_len("Prior::denoise", denoised.len(), n)?;
-            self.potential.reward(&denoised, &mut rewards);
+            let ctx = TwistContext {
+                level: t,
+                num_steps,
+                is_last,
+                states: &states,
+                denoised: &denoised,
+            };
+            self.potential.reward_at(&ctx, &mut rewards);
             scored = true;
 
             let (mut reward_sum, mut finite) = (0.0, 0usize);
@@ -291,6 +346,11 @@ impl<'a, P: Prior, V: Potential<P::State>> Smc<'a, P, V> {
                     }
                 };
                 log_target[i] = weights.log_normalized()[i] + log_g;
+            }
+            if self.proposal.is_some() {
+                for (l, r) in log_target.iter_mut().zip(&log_ratio) {
+                    *l += r;
+                }
             }
             let updated = LogWeights::from_log_unnormalized_in(&log_target, spare_weights);
             spare_weights = std::mem::replace(&mut weights, updated);

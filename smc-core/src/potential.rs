@@ -10,12 +10,25 @@
 use std::fmt;
 use std::str::FromStr;
 
-/// A batch reward, evaluated on denoised estimates.
+use crate::twist::TwistContext;
+
+/// A batch reward, evaluated on denoised estimates, and optionally a twist of the level.
 pub trait Potential<S> {
     /// Writes `r(x)` for every state into `out` (same length as `states`). Higher is better. A
     /// NaN reward is treated by the engine as an infeasible particle (weight zero) and counted in
     /// the diagnostics.
     fn reward(&self, states: &[S], out: &mut [f64]);
+
+    /// The twist `r_t(t, x_t, x̂_0)` at a steering event, in reward units (`ψ_t = exp(r_t/τ)`),
+    /// written into `out` (same length as `ctx.states`): what the engine calls at every event.
+    ///
+    /// The default is the paper's Tweedie twist (Eq. 5), [`Potential::reward`] of `ctx.denoised`.
+    /// Override it for a twist that reads the level or the noisy state (a learned `r_φ(x_t, t)`,
+    /// a look-ahead, a tempering; see [`crate::twist`]). With a final event at `t = 0` its values
+    /// there define the target (Eq. 3), so at level 0 it should agree with `reward`.
+    fn reward_at(&self, ctx: &TwistContext<'_, S>, out: &mut [f64]) {
+        self.reward(ctx.denoised, out)
+    }
 }
 
 impl<S, F> Potential<S> for F

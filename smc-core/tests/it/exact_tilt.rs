@@ -17,21 +17,21 @@
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 use smc_core::exact::{GaussianMixture, GaussianMixtureDdpm, QuadraticReward, VpSchedule};
-use smc_core::{PotentialForm, Schedule, Scheme, Smc, SmcConfig};
+use smc_core::{PotentialForm, Schedule, Scheme, Smc, SmcConfig, SmcOutput};
 
-const N: usize = 1000;
-const REPEATS: usize = 40;
-const T_LIMIT: f64 = 5.0;
-const TAU: f64 = 1.0;
+pub(crate) const N: usize = 1000;
+pub(crate) const REPEATS: usize = 40;
+pub(crate) const T_LIMIT: f64 = 5.0;
+pub(crate) const TAU: f64 = 1.0;
 
-fn prior() -> GaussianMixtureDdpm {
+pub(crate) fn prior() -> GaussianMixtureDdpm {
     GaussianMixtureDdpm {
         data: GaussianMixture::new(&[0.5, 0.3, 0.2], &[-3.0, 0.0, 3.5], &[0.5, 0.7, 0.4]).unwrap(),
         schedule: VpSchedule::linear(50, 0.005, 0.25),
     }
 }
 
-fn reward() -> QuadraticReward {
+pub(crate) fn reward() -> QuadraticReward {
     QuadraticReward {
         center: 6.0,
         curvature: 0.1,
@@ -47,6 +47,11 @@ fn estimates(config: &SmcConfig, target: &GaussianMixture, seed: u64) -> Vec<f64
     let out = Smc::new(&p, &q, config.clone())
         .run(&mut StdRng::seed_from_u64(seed))
         .unwrap();
+    estimates_of(&out, target)
+}
+
+/// The estimates of [`estimates`] read off one run's output.
+pub(crate) fn estimates_of(out: &SmcOutput<f64>, target: &GaussianMixture) -> Vec<f64> {
     let w = out.log_weights.normalized();
     let mut modes = vec![0.0; target.len()];
     let mut resp = vec![0.0; target.len()];
@@ -63,7 +68,7 @@ fn estimates(config: &SmcConfig, target: &GaussianMixture, seed: u64) -> Vec<f64
 }
 
 /// The exact values of [`estimates`] for `target` and normaliser `z`.
-fn exact_values(target: &GaussianMixture, z: f64) -> Vec<f64> {
+pub(crate) fn exact_values(target: &GaussianMixture, z: f64) -> Vec<f64> {
     let mut v = target.weights().to_vec();
     v.extend([target.mean(), target.second_moment(), z]);
     v
@@ -79,13 +84,19 @@ fn worst_t(
     let runs: Vec<Vec<f64>> = (0..REPEATS as u64)
         .map(|r| estimates(config, target, seed * 1000 + r))
         .collect();
+    worst_t_of(&runs, exact)
+}
+
+/// The largest |t| statistic of per-run estimates `runs` against `exact`, and their means.
+pub(crate) fn worst_t_of(runs: &[Vec<f64>], exact: &[f64]) -> (f64, Vec<f64>) {
+    let repeats = runs.len();
     let mut worst: f64 = 0.0;
     let mut means = Vec::new();
     for (j, &e) in exact.iter().enumerate() {
         let xs: Vec<f64> = runs.iter().map(|r| r[j]).collect();
-        let mean = xs.iter().sum::<f64>() / REPEATS as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (REPEATS - 1) as f64;
-        let se = (var / REPEATS as f64).sqrt();
+        let mean = xs.iter().sum::<f64>() / repeats as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (repeats - 1) as f64;
+        let se = (var / repeats as f64).sqrt();
         let t = if se > 0.0 {
             (mean - e).abs() / se
         } else if (mean - e).abs() < 1e-12 {
@@ -99,7 +110,7 @@ fn worst_t(
     (worst, means)
 }
 
-fn tilted(temperature: f64) -> (GaussianMixture, f64) {
+pub(crate) fn tilted(temperature: f64) -> (GaussianMixture, f64) {
     let (target, log_z) = prior().data.tilted_by_quadratic(&reward(), temperature);
     (target, log_z.exp())
 }

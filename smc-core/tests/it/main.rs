@@ -3,7 +3,11 @@
 //! the allocations of the thread it marks, so the other modules' tests do not disturb it.
 
 mod allocations;
+mod ess_warnings;
+mod euclidean;
 mod exact_tilt;
 mod multinomial;
+mod proposals;
 mod resampling_reference;
+mod twists;
 mod weights_properties;
