@@ -21,8 +21,11 @@ side but implemented by MuJoCo's own contact solver.
 Inputs: a dataset folder written by `steer2grasp data` (single-arm grasps with their `hold`
 labels) and the folder written by the Rust exporter
 `cargo run --release -p grasp-physics --example export_hold_check -- DATA EXPORT [--rapier]`
-(object meshes, gripper boxes and optionally rapier's per-pull results). Convex objects are one
-convex hull; non-convex ones are decomposed with CoACD (MuJoCo collides convex hulls only).
+(object meshes, the exact convex parts of procedural objects, gripper boxes and optionally
+rapier's per-pull results). Each exported part (EXPORT/parts/<id>.json, the same convex pieces
+the rapier side collides, which tile the object exactly) becomes one convex mesh geom; without
+parts (user meshes), or with --coacd, convex objects are one convex hull and non-convex ones are
+decomposed with CoACD (MuJoCo collides convex hulls only).
 
 Output: per-grasp verdicts (JSON), agreement, Cohen's kappa, overall and per object kind.
 """
@@ -63,6 +66,7 @@ def protocol_from_args(a):
         "open_tolerance": 0.001,
         "timestep": a.timestep,
         "stop_at_first_failure": True,
+        "force_coacd": a.coacd,
     }
 
 
@@ -94,6 +98,15 @@ def convex_parts(mesh_path, cache_path, convex_fill=0.98):
         parts, method = [np.asarray(v) for v, _ in pieces], f"coacd({len(pieces)})"
     np.savez(cache_path, parts=np.array(parts, dtype=object), method=method)
     return parts, method
+
+
+def exported_parts(parts_path):
+    """The exporter's exact convex parts (lists of points, object frame), or None."""
+    if not os.path.exists(parts_path):
+        return None
+    with open(parts_path) as fh:
+        parts = [np.asarray(p, dtype=float) for p in json.load(fh)["parts"]]
+    return parts, f"exact({len(parts)})"
 
 
 def mass_properties(mesh_path, mass):
@@ -278,7 +291,7 @@ def dataset_files(folder):
     return sorted(
         os.path.join(folder, f)
         for f in os.listdir(folder)
-        if f.endswith(".json") and f != "manifest.json"
+        if f.endswith(".json") and f not in ("manifest.json", "inputs.json")
     )
 
 
@@ -295,8 +308,12 @@ def check_object(job):
     with open(os.path.join(export, f"gripper_{data['gripper']}.json")) as fh:
         gripper = json.load(fh)
     mesh_path = os.path.join(export, "meshes", f"{oid}.obj")
-    os.makedirs(os.path.join(export, "mujoco_parts"), exist_ok=True)
-    parts, method = convex_parts(mesh_path, os.path.join(export, "mujoco_parts", f"{oid}.npz"))
+    exact = None if proto["force_coacd"] else exported_parts(os.path.join(export, "parts", f"{oid}.json"))
+    if exact is not None:
+        parts, method = exact
+    else:
+        os.makedirs(os.path.join(export, "mujoco_parts"), exist_ok=True)
+        parts, method = convex_parts(mesh_path, os.path.join(export, "mujoco_parts", f"{oid}.npz"))
     com, inertia = mass_properties(mesh_path, rec["mass"])
     sim = HoldSim(parts, com, inertia, rec["mass"], gripper, proto)
     rapier = None
@@ -399,6 +416,11 @@ def main():
     ap.add_argument("--patch-radius", type=float, default=0.005, help="pad patch radius a (m)")
     ap.add_argument("--no-torsion", action="store_true", help="condim 3: no torsional friction")
     ap.add_argument("--timestep", type=float, default=0.0005, help="MuJoCo time step (s)")
+    ap.add_argument(
+        "--coacd",
+        action="store_true",
+        help="ignore the exported exact parts: hull or CoACD decomposition (the previous path)",
+    )
     a = ap.parse_args()
     proto = protocol_from_args(a)
     files = dataset_files(a.dataset)

@@ -8,7 +8,7 @@ use nalgebra::Isometry3;
 use super::case::EvalScene;
 use super::error::EvalError;
 use grasp_core::robot::Gripper;
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_batch_dual};
 
 /// Runs hold tests for one scene's object.
 #[derive(Debug, Clone)]
@@ -26,9 +26,8 @@ impl HoldOracle {
             .validate()
             .map_err(|e| EvalError::Input(format!("hold config: {e}")))?;
         let o = &case.object;
-        let body =
-            HoldObject::from_mesh(o.mesh(), MeshMode::Auto, o.mass(), Some(o.center_of_mass()))
-                .map_err(|e| EvalError::Input(format!("scene {}: hold object: {e}", case.id)))?;
+        let body = HoldObject::from_object(o, o.mass(), Some(o.center_of_mass()))
+            .map_err(|e| EvalError::Input(format!("scene {}: hold object: {e}", case.id)))?;
         Ok(HoldOracle {
             body,
             world_to_object: case.object_to_world.inverse(),

@@ -24,7 +24,7 @@ use rand::rngs::StdRng;
 use serde::Serialize;
 
 use grasp_core::robot::Gripper;
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_batch_dual};
 use grasp_priors::graspgen::ConditionedEpsNet;
 use grasp_priors::{
     DagDiffConfig, DagDiffPrior, Discriminator, DiscriminatorConfig, EmpiricalNoise,
@@ -337,13 +337,7 @@ pub(crate) fn count_holding(
 
 /// The object as a physics body for the hold test; `None` when its mesh cannot be built.
 pub(crate) fn hold_body(o: &LoadedObject) -> Option<HoldObject> {
-    HoldObject::from_mesh(
-        o.object.mesh(),
-        MeshMode::Auto,
-        o.object.mass(),
-        Some(o.object.center_of_mass()),
-    )
-    .ok()
+    HoldObject::from_object(&o.object, o.object.mass(), Some(o.object.center_of_mass())).ok()
 }
 
 fn ratio(a: usize, b: usize) -> f64 {

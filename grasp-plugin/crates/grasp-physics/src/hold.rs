@@ -139,7 +139,10 @@ pub fn hold_test(
     }
 
     let mut sim = HoldWorld::new(object, &setups, cfg)?;
-    let start_com = sim.object_com();
+    // The object body starts at the identity, so its centre of mass is the object's own; rapier
+    // only updates the body's world centre of mass in the first step (before it, it reads 0,
+    // which made every `close_displacement` the centre of mass's distance from the origin).
+    let start_com = object.com();
     let mut steps = 0usize;
 
     // Close until every finger has been slower than the stall speed for the stall duration.

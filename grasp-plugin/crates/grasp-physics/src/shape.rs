@@ -13,6 +13,9 @@
 //!   grows steeply with it; every part is one more convex collider in each simulation.
 //! * [`ObjectShape::Compound`]: parts given directly, e.g. a tray as a plate plus four walls —
 //!   exact and cheap when the object is built procedurally.
+//! * [`ObjectShape::ConvexParts`]: convex hulls of given point sets, the exact decomposition of
+//!   a procedural object ([`HoldObject::from_object`]); a 48-segment bowl has 768 parts, but
+//!   only the few near a finger enter the narrow phase.
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Matrix, Pose, Rotation, Vector};
@@ -24,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use super::PhysicsError;
 use super::convert::{iso_is_finite, point_to, pose_to, vec_from};
 use grasp_core::io::mesh::TriangleMesh;
+use grasp_core::object::Object;
 
 /// VHACD parameters exposed by the hold test (the rest keep parry's defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -97,6 +101,10 @@ pub enum ObjectShape {
     /// Several shapes, each placed in the object frame. Parts must not overlap (their volumes
     /// are added to compute the density).
     Compound(Vec<(Isometry3<f64>, ObjectShape)>),
+    /// Convex parts, each the convex hull of its points (object frame), e.g. the exact
+    /// decomposition of a procedural object ([`grasp_core::object::Object::convex_parts`]).
+    /// Parts must not overlap (their volumes and inertias are added).
+    ConvexParts(Vec<Vec<Point3<f64>>>),
 }
 
 /// A prepared object: convex collider parts plus mass properties, ready to be put into worlds.
@@ -105,12 +113,14 @@ pub struct HoldObject {
     parts: Vec<(Pose, SharedShape)>,
     mass_properties: MassProperties,
     volume: f64,
+    /// Convex pieces in `parts` (differs from `parts.len()` when they are one compound).
+    num_convex: usize,
 }
 
 impl std::fmt::Debug for HoldObject {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("HoldObject")
-            .field("parts", &self.parts.len())
+            .field("parts", &self.num_convex)
             .field("mass", &self.mass())
             .field("com", &self.com())
             .field("volume", &self.volume)
@@ -141,6 +151,7 @@ impl HoldObject {
         }
         let mut parts = Vec::new();
         collect_parts(shape, &Pose::IDENTITY, &mut parts)?;
+        let num_convex = parts.len();
         // Unit-density mass properties: their mass is the volume.
         let unit: MassProperties = parts
             .iter()
@@ -162,10 +173,18 @@ impl HoldObject {
                 * mass;
             mprops = MassProperties::with_inertia_matrix(point_to(&c), mass, inertia_com + shift);
         }
+        // Exact decompositions have hundreds of parts (768 for a 48 × 16 bowl). As separate
+        // colliders each is a broad-phase entry updated every step (a 3,264-part bowl took
+        // 5.7 s per grasp); one compound collider keeps its own static BVH over them, so a step
+        // costs one AABB update and the narrow phase only visits the parts near a finger.
+        if matches!(shape, ObjectShape::ConvexParts(_)) && parts.len() > 1 {
+            parts = vec![(Pose::IDENTITY, SharedShape::compound(parts))];
+        }
         Ok(Self {
             parts,
             mass_properties: mprops,
             volume,
+            num_convex,
         })
     }
 
@@ -208,6 +227,25 @@ impl HoldObject {
         )
     }
 
+    /// The hold body of an object of `mass` (kg) with an optional centre of mass: its exact
+    /// convex parts when it has them ([`Object::convex_parts`], every procedural kind), else its
+    /// mesh through [`MeshMode::Auto`] (user meshes). Every judge builds its body here, so the
+    /// rapier test and the MuJoCo export collide the same geometry.
+    pub fn from_object(
+        object: &Object,
+        mass: f64,
+        com: Option<Point3<f64>>,
+    ) -> Result<Self, PhysicsError> {
+        match object.convex_parts() {
+            Some(parts) => Self::new(
+                &ObjectShape::ConvexParts(parts.iter().map(|p| p.points.clone()).collect()),
+                mass,
+                com,
+            ),
+            None => Self::from_mesh(object.mesh(), MeshMode::Auto, mass, com),
+        }
+    }
+
     /// Total mass (kg).
     pub fn mass(&self) -> f64 {
         self.mass_properties.mass()
@@ -223,9 +261,10 @@ impl HoldObject {
         self.volume
     }
 
-    /// Number of convex collider parts (one collider each per simulation).
+    /// Number of convex parts (one collider each per simulation, except for
+    /// [`ObjectShape::ConvexParts`], whose parts form one compound collider).
     pub fn num_parts(&self) -> usize {
-        self.parts.len()
+        self.num_convex
     }
 
     pub(crate) fn parts(&self) -> &[(Pose, SharedShape)] {
@@ -278,6 +317,26 @@ fn collect_parts(
             out.push((*at * to_z, SharedShape::cylinder(*half_height, *radius)));
         }
         ObjectShape::Mesh { mesh, mode } => mesh_parts(mesh, *mode, at, out)?,
+        ObjectShape::ConvexParts(parts) => {
+            if parts.is_empty() {
+                return Err(PhysicsError::InvalidObject("no convex parts".into()));
+            }
+            for (i, points) in parts.iter().enumerate() {
+                if !points.iter().all(|p| p.iter().all(|x| x.is_finite())) {
+                    return Err(PhysicsError::NonFinite {
+                        what: "convex part point",
+                    });
+                }
+                let pts: Vec<Vector> = points.iter().map(point_to).collect();
+                let hull = SharedShape::convex_hull(&pts).ok_or_else(|| {
+                    PhysicsError::InvalidObject(format!(
+                        "convex part {i} ({} points) has no 3D convex hull",
+                        points.len()
+                    ))
+                })?;
+                out.push((*at, hull));
+            }
+        }
         ObjectShape::Compound(children) => {
             if children.is_empty() {
                 return Err(PhysicsError::InvalidObject("empty compound".into()));

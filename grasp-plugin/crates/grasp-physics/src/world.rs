@@ -38,6 +38,13 @@ impl HoldWorld {
         ip.dt = cfg.dt;
         ip.num_solver_iterations = cfg.solver_iterations;
         ip.length_unit = cfg.length_unit;
+        // No continuous collision detection. Rapier activates it for any body moving faster than
+        // half its thinnest collider per step, and an exact decomposition has slivers near the
+        // axis, so it ran on nearly every step and recomputed the mass properties of all the
+        // compound's parts each time (half the hold test's time on a bowl). Nothing here moves
+        // fast enough to tunnel: the jaws close at 0.1 m/s (0.4 mm per step), and an object
+        // pulled off its grasp has failed the test long before it crosses a wall in one step.
+        ip.max_ccd_substeps = 0;
         let softness = SpringCoefficients::new(cfg.contact_frequency, cfg.contact_damping_ratio);
         ip.contact_softness = softness;
         ip.static_contact_softness = softness;

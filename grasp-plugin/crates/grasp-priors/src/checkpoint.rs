@@ -241,7 +241,7 @@ pub fn load_from_memory<M: LearnedModel>(
 }
 
 /// [`load_from_memory`], verifying the checksum only if `verify` (the shipped weights are
-/// verified once per process).
+/// verified by the crate's tests instead, see `shipped.rs`).
 pub(crate) fn load_from_memory_checked<M: LearnedModel>(
     meta: &str,
     weights: &[u8],

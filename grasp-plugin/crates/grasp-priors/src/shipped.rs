@@ -4,10 +4,10 @@
 //! `grasp-plugin/weights/` holds the three models trained on this project's default datasets
 //! (see `docs/priors.md` for how, how long, and how good). They are compiled in with
 //! `include_bytes!`, so every binary and example runs from any directory with no download. Each
-//! `.json` holds the SHA-256 of its `.bpk`, checked the first time a model is loaded.
+//! `.json` holds the SHA-256 of its `.bpk`; the tests check the embedded pairs against it (a
+//! user's files are checked at every load).
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use super::checkpoint::{Checkpoint, LearnedModel, load_from_memory_checked};
 use super::dagdiff::ScoreNet;
@@ -56,25 +56,17 @@ impl Weights {
     pub fn load<M: Shipped>(&self) -> Result<(M, M::Config), PriorError> {
         let device = super::inference_device();
         match self {
-            Weights::Shipped => {
-                // The embedded bytes cannot change while the process runs: hash them once.
-                static VERIFIED: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
-                let verify = !VERIFIED
-                    .lock()
-                    .map(|v| v.contains(&M::SHIPPED_NAME))
-                    .unwrap_or(false);
-                let loaded = load_from_memory_checked::<M>(
-                    M::SHIPPED_META,
-                    M::SHIPPED_WEIGHTS,
-                    Path::new(M::SHIPPED_NAME),
-                    &device,
-                    verify,
-                )?;
-                if verify && let Ok(mut v) = VERIFIED.lock() {
-                    v.push(M::SHIPPED_NAME);
-                }
-                Ok(loaded)
-            }
+            // The embedded bytes are fixed at build time and the test
+            // `every_shipped_description_carries_its_tensor_files_checksum` checks them against
+            // their descriptions' checksums, so hashing 25 MB again in every process (about a
+            // third of a single-arm `generate`) would check nothing new.
+            Weights::Shipped => load_from_memory_checked::<M>(
+                M::SHIPPED_META,
+                M::SHIPPED_WEIGHTS,
+                Path::new(M::SHIPPED_NAME),
+                &device,
+                false,
+            ),
             Weights::File(path) => Checkpoint::at(path).load::<M>(&device),
             Weights::Foreign { path, meta } => load_foreign_described::<M>(path, meta, &device),
         }

@@ -8,7 +8,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use grasp_core::robot::Gripper;
-use grasp_train::data::generate::{GeneratorConfig, HoldTest};
+use grasp_train::data::generate::{GeneratorConfig, HoldTest, ObjectDraw};
+use grasp_train::data::mesh_folder::MeshFolder;
 use grasp_train::data::physics_labels::PhysicsHoldTest;
 use grasp_train::data::pipeline::{self, ArmKind, DatasetPlan};
 
@@ -35,6 +36,15 @@ enum ArmChoice {
     Dual,
     /// Both datasets, in OUT/single and OUT/dual.
     Both,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum DrawChoice {
+    /// The twelve kinds of the evaluation suites (boxes, cylinders, mugs, bowls, crates, …).
+    Classic,
+    /// Those kinds and the training families: superquadrics, blobs, extrusions, revolutions,
+    /// knobs, tools, containers, handled bodies, plates, rods (docs/objects.md).
+    Families,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -102,9 +112,16 @@ struct DataRunArgs {
     /// Skip the physics hold test and label by the analytic closing test only (much faster).
     #[arg(long)]
     no_physics: bool,
+    /// Which procedural objects to draw (ignored with --objects-dir).
+    #[arg(long, value_enum, default_value = "families")]
+    draw: DrawChoice,
     /// Start afresh in a folder holding a run of other settings: move its files to OUT.old-K.
     #[arg(long)]
     force_new: bool,
+    /// Generate grasps for every mesh file (.stl, .obj, .ply, .glb, .gltf; metres, watertight)
+    /// in DIR, sorted by name, instead of random procedural objects; needs --arm single or dual.
+    #[arg(long, value_name = "DIR")]
+    objects_dir: Option<PathBuf>,
 }
 
 fn progress(len: usize, label: &str) -> ProgressBar {
@@ -134,7 +151,18 @@ fn generate(args: &DataRunArgs) -> Result<(), String> {
     let config = GeneratorConfig {
         max_positives: args.max_positives,
         max_pairs: args.max_pairs,
+        draw: match args.draw {
+            DrawChoice::Classic => ObjectDraw::Classic,
+            DrawChoice::Families => ObjectDraw::Families,
+        },
         ..GeneratorConfig::default()
+    };
+    let meshes = match &args.objects_dir {
+        Some(_) if args.arm == ArmChoice::Both => {
+            return Err("--objects-dir needs --arm single or --arm dual (one dataset)".into());
+        }
+        Some(dir) => Some(MeshFolder::scan(dir)?),
+        None => None,
     };
     let mut runs = Vec::new();
     if args.arm != ArmChoice::Dual {
@@ -158,9 +186,12 @@ fn generate(args: &DataRunArgs) -> Result<(), String> {
             config,
             force_new: args.force_new,
         };
-        let bar = progress(objects, arm.name());
+        let bar = progress(
+            meshes.as_ref().map_or(objects, |m| m.files.len()),
+            arm.name(),
+        );
         let start = Instant::now();
-        let summary = pipeline::run(&plan, &gripper, hold, &|e| {
+        let summary = pipeline::run_with_objects(&plan, meshes.as_ref(), &gripper, hold, &|e| {
             bar.set_message(format!("last: {} ({})", e.id, e.kind));
             bar.inc(1);
         })

@@ -1,7 +1,10 @@
-//! Triangle-mesh loading and saving: STL (binary and ASCII) and Wavefront OBJ (`v`/`f` lines).
+//! Triangle-mesh loading and saving: STL (binary and ASCII) and Wavefront OBJ (`v`/`f` lines)
+//! here, PLY in [`super::mesh_ply`] and glTF/GLB in [`super::mesh_gltf`]; [`load_mesh`]
+//! dispatches on the extension.
 //!
 //! The parsers are deliberately small: scenes need vertex positions and triangles only, so
-//! normals, texture coordinates, materials and groups are skipped. Every malformed input gives
+//! normals, texture coordinates, materials and groups are skipped (OBJ `v/vt/vn` faces,
+//! polygons, negative indices and several `o`/`g` groups are read as one mesh). Every malformed input gives
 //! a [`MeshError`] that names the file (and the line for text formats); nothing here panics.
 
 use std::collections::HashMap;
@@ -22,8 +25,8 @@ pub enum MeshError {
         #[source]
         source: std::io::Error,
     },
-    /// The extension is neither `.stl` nor `.obj`.
-    #[error("{}: unsupported mesh format (expected .stl or .obj)", path.display())]
+    /// The extension is none of [`MESH_EXTENSIONS`].
+    #[error("{}: unsupported mesh format (expected .stl, .obj, .ply, .glb or .gltf)", path.display())]
     UnsupportedFormat {
         /// The mesh file.
         path: PathBuf,
@@ -247,11 +250,39 @@ fn extension(path: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// Loads an STL or OBJ mesh, chosen by the file extension, and checks it.
+/// The file extensions [`load_mesh`] reads (lower case; the match ignores case).
+pub const MESH_EXTENSIONS: [&str; 5] = ["stl", "obj", "ply", "glb", "gltf"];
+
+/// `true` if [`load_mesh`] reads files with this path's extension.
+pub fn is_mesh_file(path: &Path) -> bool {
+    MESH_EXTENSIONS.contains(&extension(path).as_str())
+}
+
+/// Loads an STL, OBJ, PLY or glTF/GLB mesh, chosen by the file extension, and checks it.
 pub fn load_mesh(path: &Path) -> Result<TriangleMesh, MeshError> {
     match extension(path).as_str() {
         "stl" => load_stl(path),
         "obj" => load_obj(path),
+        "ply" => super::mesh_ply::load_ply_mesh(path),
+        "glb" | "gltf" => super::mesh_gltf::load_gltf_mesh(path),
+        _ => Err(MeshError::UnsupportedFormat {
+            path: path.to_path_buf(),
+        }),
+    }
+}
+
+/// Parses mesh bytes in the format `path`'s extension names (the file need not exist: `path`
+/// chooses the parser and labels errors; a `.gltf` with external buffers is refused).
+pub fn parse_mesh(bytes: &[u8], path: &Path) -> Result<TriangleMesh, MeshError> {
+    match extension(path).as_str() {
+        "stl" => parse_stl(bytes, path),
+        "obj" => {
+            let text = std::str::from_utf8(bytes)
+                .map_err(|_| parse_err(path, None, "OBJ is not valid UTF-8".into()))?;
+            parse_obj(text, path)
+        }
+        "ply" => super::mesh_ply::parse_ply_mesh(bytes, path),
+        "glb" | "gltf" => super::mesh_gltf::parse_gltf_mesh(bytes, path, None),
         _ => Err(MeshError::UnsupportedFormat {
             path: path.to_path_buf(),
         }),

@@ -12,7 +12,11 @@ use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use super::ObjectError;
-use super::sweep::{SweepEnds, SweepLoop, append, finite_positive, sweep, translate};
+use super::families::{
+    BlobParams, ContainerParams, ExtrusionParams, HandledParams, RevolutionParams,
+    SuperquadricParams,
+};
+use super::sweep::{SweepEnds, SweepLoop, append, finite_positive, sweep};
 use crate::io::mesh::TriangleMesh;
 
 /// A lathe profile: `(offset, z)` points.
@@ -235,6 +239,18 @@ pub enum ObjectSpec {
     Pipe(PipeParams),
     /// A hollow flared rectangular tub.
     Tub(TubParams),
+    /// A solid superquadric (training family, `object::families::superquadric`).
+    Superquadric(SuperquadricParams),
+    /// A sphere displaced by low-order harmonics (training family).
+    Blob(BlobParams),
+    /// A straight or drafted extrusion of a simple polygon (training family).
+    Extrusion(ExtrusionParams),
+    /// A solid of revolution of a monotone-in-z profile (training family).
+    Revolution(RevolutionParams),
+    /// A hollow container of revolution with a rim lip and optional foot (training family).
+    Container(ContainerParams),
+    /// A cylindrical body with one or two handle shells (training family).
+    Handled(HandledParams),
 }
 
 fn lt(field: &str, v: f64, bound_name: &str, bound: f64) -> Result<(), ObjectError> {
@@ -297,6 +313,12 @@ impl ObjectSpec {
             ObjectSpec::Bucket(_) => "bucket",
             ObjectSpec::Pipe(_) => "pipe",
             ObjectSpec::Tub(_) => "tub",
+            ObjectSpec::Superquadric(_) => "superquadric",
+            ObjectSpec::Blob(_) => "blob",
+            ObjectSpec::Extrusion(_) => "extrusion",
+            ObjectSpec::Revolution(_) => "revolution",
+            ObjectSpec::Container(_) => "container",
+            ObjectSpec::Handled(_) => "handled",
         }
     }
 
@@ -477,6 +499,12 @@ impl ObjectSpec {
                 )?;
                 lt(&f("floor_thickness"), p.floor_thickness, "height", p.height)
             }
+            ObjectSpec::Superquadric(p) => p.validate(),
+            ObjectSpec::Blob(p) => p.validate(),
+            ObjectSpec::Extrusion(p) => p.validate(),
+            ObjectSpec::Revolution(p) => p.validate(),
+            ObjectSpec::Container(p) => p.validate(),
+            ObjectSpec::Handled(p) => p.validate(),
         }
     }
 
@@ -596,12 +624,18 @@ impl ObjectSpec {
                 };
                 flat_caps(l, &[(0.0, 0.0), (f, h), (f - t, h), (f * tf / h - t, tf)])
             }
+            ObjectSpec::Superquadric(p) => p.build(),
+            ObjectSpec::Blob(p) => p.build(),
+            ObjectSpec::Extrusion(p) => p.build(),
+            ObjectSpec::Revolution(p) => p.build(),
+            ObjectSpec::Container(p) => p.build(),
+            ObjectSpec::Handled(p) => p.build(),
         }
     }
 }
 
 /// The bottle's `(radius, z)` profile from the base to the top of the neck.
-fn bottle_profile(p: &BottleParams) -> Vec<(f64, f64)> {
+pub(super) fn bottle_profile(p: &BottleParams) -> Vec<(f64, f64)> {
     const SHOULDER_STEPS: usize = 8;
     let (rb, rn) = (p.body_radius, p.neck_radius);
     let mut profile = vec![(rb, 0.0), (rb, p.body_height)];
@@ -618,7 +652,7 @@ fn bottle_profile(p: &BottleParams) -> Vec<(f64, f64)> {
 }
 
 /// The bowl's outer profile (pole to rim) and inner profile (pole to rim), without poles.
-fn bowl_profiles(p: &BowlParams) -> (Profile, Profile) {
+pub(super) fn bowl_profiles(p: &BowlParams) -> (Profile, Profile) {
     let (r, h, t) = (p.radius, p.depth, p.wall_thickness);
     let half_pi = std::f64::consts::FRAC_PI_2;
     let mut outer = Vec::with_capacity(p.rings);
@@ -633,52 +667,61 @@ fn bowl_profiles(p: &BowlParams) -> (Profile, Profile) {
 
 /// The mug: hollow cup plus a rectangular handle frame touching the wall at x = radius.
 fn mug_mesh(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
-    let (r, h, t, tb) = (p.radius, p.height, p.wall_thickness, p.bottom_thickness);
-    let mut cup = flat_caps(
-        circle(p.segments),
-        &[(r, 0.0), (r, h), (r - t, h), (r - t, tb)],
-    )?;
+    let mut cup = flat_caps(circle(p.segments), &mug_cup_profile(p))?;
     let handle = mug_handle(p)?;
     append(&mut cup, &handle);
     Ok(cup)
 }
 
-/// The handle shell alone (in the mug frame).
-fn mug_handle(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
+/// The cup's `(radius, z)` profile (flat caps): outer wall up, rim, inner wall down to the floor.
+pub(super) fn mug_cup_profile(p: &MugParams) -> Profile {
+    let (r, h, t, tb) = (p.radius, p.height, p.wall_thickness, p.bottom_thickness);
+    vec![(r, 0.0), (r, h), (r - t, h), (r - t, tb)]
+}
+
+/// The handle frame in its own local frame: a rectangle loop and a closed square profile.
+pub(super) fn mug_handle_frame(p: &MugParams) -> (SweepLoop, Profile) {
     let w = p.handle_width;
     // Centre-line half extents of the frame: local x is vertical, local y is the reach.
     let a = 0.5 * p.handle_height - 0.5 * w;
     let b = 0.5 * p.handle_reach - 0.5 * w;
     let th = 0.5 * p.handle_thickness;
-    let frame = sweep(
+    let profile = vec![
+        (-0.5 * w, -th),
+        (0.5 * w, -th),
+        (0.5 * w, th),
+        (-0.5 * w, th),
+    ];
+    (
         SweepLoop::Rectangle {
             half_x: a,
             half_y: b,
         },
-        &[
-            (-0.5 * w, -th),
-            (0.5 * w, -th),
-            (0.5 * w, th),
-            (-0.5 * w, th),
-        ],
-        SweepEnds::Closed,
-    )?;
-    // Local (x, y, z) -> mug (y, z, x): a cyclic permutation, so a proper rotation that keeps
-    // the outward orientation. The frame's inner-most face (local y = -(b + w/2)) lands on
-    // x = radius, touching the cup's vertex line at angle 0.
-    let mut handle = TriangleMesh {
+        profile,
+    )
+}
+
+/// Maps a point of the handle frame's local frame into the mug frame.
+///
+/// Local (x, y, z) -> mug (y, z, x): a cyclic permutation, so a proper rotation that keeps
+/// the outward orientation. The frame's inner-most face (local y = -(b + w/2)) lands on
+/// x = radius, touching the cup's vertex line at angle 0.
+pub(super) fn mug_handle_to_mug(p: &MugParams, v: &Point3<f64>) -> Point3<f64> {
+    Point3::new(v.y, v.z, v.x) + Vector3::new(p.radius + 0.5 * p.handle_reach, 0.0, 0.5 * p.height)
+}
+
+/// The handle shell alone (in the mug frame).
+fn mug_handle(p: &MugParams) -> Result<TriangleMesh, ObjectError> {
+    let (frame_loop, profile) = mug_handle_frame(p);
+    let frame = sweep(frame_loop, &profile, SweepEnds::Closed)?;
+    Ok(TriangleMesh {
         vertices: frame
             .vertices
             .iter()
-            .map(|v| Point3::new(v.y, v.z, v.x))
+            .map(|v| mug_handle_to_mug(p, v))
             .collect(),
         triangles: frame.triangles,
-    };
-    translate(
-        &mut handle,
-        Vector3::new(p.radius + 0.5 * p.handle_reach, 0.0, 0.5 * p.height),
-    );
-    Ok(handle)
+    })
 }
 
 #[cfg(test)]

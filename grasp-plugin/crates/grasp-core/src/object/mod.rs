@@ -10,6 +10,10 @@
 //!
 //! - [`sweep`]: the watertight mesh builder (a generalised lathe).
 //! - [`kinds`]: parametric kinds ([`ObjectSpec`], tagged by `kind` in TOML/JSON).
+//! - [`parts`]: the exact convex decomposition of every procedural kind ([`ConvexPart`]), for
+//!   the physics judges.
+//! - [`families`]: more shape families for training (superquadrics, blobs, extrusions,
+//!   revolutions, containers, handled bodies, plates, rods, tools) and their seeded draws.
 //! - [`random`]: seeded random instances at single-arm (4-25 cm) and dual-arm (30-100 cm) scale.
 //! - [`sampling`]: area-weighted surface sampling with normals and Gaussian noise.
 //! - [`visibility`]: partial views from camera positions (BVH ray casts).
@@ -42,7 +46,10 @@
 
 #![warn(missing_docs)]
 
+pub mod families;
 pub mod kinds;
+pub mod parts;
+mod polygon;
 pub mod random;
 pub mod sampling;
 pub mod sweep;
@@ -53,10 +60,15 @@ use std::path::Path;
 use nalgebra::{Matrix3, Point3, Vector3};
 use rand::Rng;
 
+pub use families::{
+    BlobParams, ContainerParams, ExtrusionParams, HandledParams, RevolutionParams,
+    SuperquadricParams, TrainingFamily, random_training_dual, random_training_single,
+};
 pub use kinds::{
     BottleParams, BowlParams, BoxParams, BucketParams, CapsuleParams, CrateParams, CylinderParams,
     MugParams, ObjectSpec, PipeParams, SphereParams, TubParams,
 };
+pub use parts::{ConvexPart, sweep_parts};
 pub use random::{DualArmKind, SingleArmKind, random_dual_arm, random_single_arm};
 pub use sampling::{SampleOptions, SurfaceSampler, sample_surface};
 pub use visibility::{Occluder, random_camera, sample_partial_view};
@@ -186,6 +198,8 @@ pub struct Object {
     mesh: TriangleMesh,
     density: f64,
     props: MassProperties,
+    /// The exact convex decomposition of a procedural object; `None` for user meshes.
+    convex_parts: Option<Vec<ConvexPart>>,
 }
 
 fn check_density(density: f64) -> Result<(), ObjectError> {
@@ -197,7 +211,10 @@ impl Object {
     pub fn from_spec(spec: &ObjectSpec, density: f64) -> Result<Object, ObjectError> {
         check_density(density)?;
         let mesh = spec.mesh()?;
-        Self::from_mesh_named(mesh, density, "<memory>")
+        let convex_parts = spec.convex_parts()?;
+        let mut object = Self::from_mesh_named(mesh, density, "<memory>")?;
+        object.convex_parts = convex_parts;
+        Ok(object)
     }
 
     /// Wraps a user mesh: it is welded, must be watertight, and is re-oriented outward if it was
@@ -238,6 +255,7 @@ impl Object {
             mesh,
             density,
             props,
+            convex_parts: None,
         })
     }
 
@@ -251,6 +269,13 @@ impl Object {
     /// The welded, outward-oriented mesh.
     pub fn mesh(&self) -> &TriangleMesh {
         &self.mesh
+    }
+
+    /// The exact convex decomposition (object frame): `Some` for procedural objects whose kind
+    /// has one ([`ObjectSpec::convex_parts`]), `None` for user meshes. Their hulls tile the mesh
+    /// solid, so a judge may collide them instead of approximating the mesh.
+    pub fn convex_parts(&self) -> Option<&[ConvexPart]> {
+        self.convex_parts.as_deref()
     }
 
     /// Density, kg/m³.
@@ -324,7 +349,7 @@ fn aabb_of(mesh: &TriangleMesh) -> (Point3<f64>, Point3<f64>) {
     it.fold((*first, *first), |(lo, hi), v| (lo.inf(v), hi.sup(v)))
 }
 
-/// Loads a user STL/OBJ mesh, scales it uniformly by `scale` (e.g. 0.001 for millimetres) and
+/// Loads a user mesh (STL, OBJ, PLY, glTF/GLB), scales it uniformly by `scale` (e.g. 0.001 for millimetres) and
 /// wraps it as an [`Object`] of [`DEFAULT_DENSITY`] (change it with [`Object::with_density`]).
 ///
 /// The mesh must be watertight, because mass and centre of mass are undefined otherwise;

@@ -13,6 +13,11 @@ use rand::{Rng, RngExt};
 
 use super::kinds::*;
 
+pub use super::families::draw::{
+    DUAL_ARM_FAMILY_EXTENT, Scale, TrainingFamily, random_family, random_training_dual,
+    random_training_single,
+};
+
 /// Range of the largest bounding-box edge of single-arm objects, metres.
 pub const SINGLE_ARM_EXTENT: (f64, f64) = (0.04, 0.25);
 /// Range of the largest bounding-box edge of dual-arm objects, metres.

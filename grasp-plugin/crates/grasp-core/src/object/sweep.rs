@@ -72,21 +72,29 @@ impl SweepLoop {
 
     /// The ring at offset `d` and height `z`, counter-clockwise seen from +Z.
     fn ring(&self, d: f64, z: f64) -> Vec<Point3<f64>> {
+        (0..self.ring_len())
+            .map(|k| self.ring_vertex(k, d, z))
+            .collect()
+    }
+
+    /// Vertex `k` (taken modulo [`SweepLoop::ring_len`]) of the ring at offset `d`, height `z`.
+    /// The exact convex parts ([`super::parts`]) use this very formula, so their points are
+    /// bit-identical to the mesh's vertices.
+    pub(super) fn ring_vertex(&self, k: usize, d: f64, z: f64) -> Point3<f64> {
         match *self {
-            SweepLoop::Circle { segments } => (0..segments)
-                .map(|k| {
-                    let t = std::f64::consts::TAU * k as f64 / segments as f64;
-                    Point3::new(d * t.cos(), d * t.sin(), z)
-                })
-                .collect(),
+            SweepLoop::Circle { segments } => {
+                let k = k % segments;
+                let t = std::f64::consts::TAU * k as f64 / segments as f64;
+                Point3::new(d * t.cos(), d * t.sin(), z)
+            }
             SweepLoop::Rectangle { half_x, half_y } => {
                 let (a, b) = (half_x + d, half_y + d);
-                vec![
-                    Point3::new(a, -b, z),
-                    Point3::new(a, b, z),
-                    Point3::new(-a, b, z),
-                    Point3::new(-a, -b, z),
-                ]
+                match k % 4 {
+                    0 => Point3::new(a, -b, z),
+                    1 => Point3::new(a, b, z),
+                    2 => Point3::new(-a, b, z),
+                    _ => Point3::new(-a, -b, z),
+                }
             }
         }
     }
@@ -130,6 +138,55 @@ pub fn sweep(
     profile: &[(f64, f64)],
     ends: SweepEnds,
 ) -> Result<TriangleMesh, ObjectError> {
+    validate_sweep(loop_shape, profile, ends)?;
+    let closed = matches!(ends, SweepEnds::Closed);
+    let n = loop_shape.ring_len();
+    let m = profile.len();
+    let mut mesh = TriangleMesh {
+        vertices: Vec::with_capacity(n * m + 2),
+        triangles: Vec::with_capacity(2 * n * m + 2 * n),
+    };
+    for &(d, z) in profile {
+        mesh.vertices.extend(loop_shape.ring(d, z));
+    }
+    let idx = |ring: usize, k: usize| (ring * n + k % n) as u32;
+    let bands = if closed { m } else { m - 1 };
+    for i in 0..bands {
+        let j = (i + 1) % m;
+        for k in 0..n {
+            // Quad (i,k) (i,k+1) (j,k+1) (j,k): outward when the profile rises on the outside.
+            mesh.triangles
+                .push([idx(i, k), idx(i, k + 1), idx(j, k + 1)]);
+            mesh.triangles.push([idx(i, k), idx(j, k + 1), idx(j, k)]);
+        }
+    }
+    if let SweepEnds::Caps { bottom, top } = ends {
+        let cb = mesh.vertices.len() as u32;
+        mesh.vertices.push(Point3::new(0.0, 0.0, bottom));
+        let ct = cb + 1;
+        mesh.vertices.push(Point3::new(0.0, 0.0, top));
+        for k in 0..n {
+            mesh.triangles.push([cb, idx(0, k + 1), idx(0, k)]);
+            mesh.triangles.push([ct, idx(m - 1, k), idx(m - 1, k + 1)]);
+        }
+    }
+    let volume = mesh.signed_volume();
+    if volume.is_nan() || volume == 0.0 {
+        return Err(ObjectError::invalid("sweep.profile", "encloses no volume"));
+    }
+    if volume < 0.0 {
+        mesh.flip_orientation();
+    }
+    Ok(mesh)
+}
+
+/// The input checks of [`sweep`] (shared with [`super::parts::sweep_parts`], which must accept
+/// exactly the sweeps that build).
+pub(super) fn validate_sweep(
+    loop_shape: SweepLoop,
+    profile: &[(f64, f64)],
+    ends: SweepEnds,
+) -> Result<(), ObjectError> {
     match loop_shape {
         SweepLoop::Circle { segments } => {
             if !(3..=MAX_SEGMENTS).contains(&segments) {
@@ -184,44 +241,7 @@ pub fn sweep(
         ));
     }
 
-    let n = loop_shape.ring_len();
-    let m = profile.len();
-    let mut mesh = TriangleMesh {
-        vertices: Vec::with_capacity(n * m + 2),
-        triangles: Vec::with_capacity(2 * n * m + 2 * n),
-    };
-    for &(d, z) in profile {
-        mesh.vertices.extend(loop_shape.ring(d, z));
-    }
-    let idx = |ring: usize, k: usize| (ring * n + k % n) as u32;
-    let bands = if closed { m } else { m - 1 };
-    for i in 0..bands {
-        let j = (i + 1) % m;
-        for k in 0..n {
-            // Quad (i,k) (i,k+1) (j,k+1) (j,k): outward when the profile rises on the outside.
-            mesh.triangles
-                .push([idx(i, k), idx(i, k + 1), idx(j, k + 1)]);
-            mesh.triangles.push([idx(i, k), idx(j, k + 1), idx(j, k)]);
-        }
-    }
-    if let SweepEnds::Caps { bottom, top } = ends {
-        let cb = mesh.vertices.len() as u32;
-        mesh.vertices.push(Point3::new(0.0, 0.0, bottom));
-        let ct = cb + 1;
-        mesh.vertices.push(Point3::new(0.0, 0.0, top));
-        for k in 0..n {
-            mesh.triangles.push([cb, idx(0, k + 1), idx(0, k)]);
-            mesh.triangles.push([ct, idx(m - 1, k), idx(m - 1, k + 1)]);
-        }
-    }
-    let volume = mesh.signed_volume();
-    if volume.is_nan() || volume == 0.0 {
-        return Err(ObjectError::invalid("sweep.profile", "encloses no volume"));
-    }
-    if volume < 0.0 {
-        mesh.flip_orientation();
-    }
-    Ok(mesh)
+    Ok(())
 }
 
 /// Appends `other` to `mesh` as a separate shell (indices shifted).

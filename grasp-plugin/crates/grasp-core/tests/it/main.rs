@@ -1,7 +1,10 @@
 //! The integration tests of `grasp-core`, one module per topic, linked into one test binary.
 
+mod mesh_formats;
 mod object_errors;
+mod object_families;
 mod object_kinds;
+mod object_parts;
 mod object_sampling;
 mod reward_dual;
 mod reward_exact;

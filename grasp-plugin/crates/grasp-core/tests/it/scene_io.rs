@@ -87,7 +87,7 @@ fn mesh_errors_name_the_file() {
     let e = mesh::load_mesh(&p).unwrap_err();
     assert!(matches!(e, MeshError::Io { .. }) && e.to_string().contains("nope.obj"));
     assert!(matches!(
-        mesh::load_mesh(&tmp("x.ply")),
+        mesh::load_mesh(&tmp("x.dae")),
         Err(MeshError::UnsupportedFormat { .. })
     ));
 }

@@ -113,6 +113,30 @@ fn off_centre_box_is_centred_by_the_mimic_and_holds() {
 }
 
 #[test]
+fn close_displacement_is_measured_from_the_objects_own_centre_of_mass() {
+    // The same centred grasp on a box whose frame is 10 cm from its centre: the box does not
+    // move while closing. The field used to read the centre of mass's distance from the
+    // object frame's origin (here 10 cm), because rapier reports the world centre of mass only
+    // after the first step.
+    let cfg = HoldConfig::default();
+    let g = Gripper::franka_hand();
+    let offset = Isometry3::translation(0.1, 0.0, 0.0);
+    let cube = ObjectShape::Cuboid {
+        half_extents: Vector3::new(0.02, 0.02, 0.02),
+    };
+    let object = HoldObject::new(&ObjectShape::Compound(vec![(offset, cube)]), 0.2, None).unwrap();
+    let r = hold_test_single(
+        &object,
+        &g,
+        &from_below_at(&g, Vector3::new(0.1, 0.0, 0.0)),
+        &cfg,
+    )
+    .unwrap();
+    assert_all_pulls_held(&r, 0.005);
+    assert!(r.close_displacement < 1e-3, "{r:?}");
+}
+
+#[test]
 fn box_holds_with_gravity_on() {
     // Gravity adds 0.2 kg · 9.81 = 2 N along −z, far below the 112 N friction capacity.
     let cfg = HoldConfig {

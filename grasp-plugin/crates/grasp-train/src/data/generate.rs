@@ -67,6 +67,21 @@ pub struct GeneratorConfig {
     /// Search directions of the ε-quality estimate. Default 600: labels only need the sign and
     /// a rough magnitude, and this dominates the analytic labelling cost otherwise.
     pub quality_directions: usize,
+    /// Which procedural objects a run draws. Default [`ObjectDraw::Classic`]; `steer2grasp
+    /// data` draws [`ObjectDraw::Families`], what the shipped priors are trained on.
+    pub draw: ObjectDraw,
+}
+
+/// The population of procedural objects a dataset draws from (`docs/objects.md`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObjectDraw {
+    /// The twelve kinds of the evaluation suites (`random_single_arm` / `random_dual_arm`).
+    #[default]
+    Classic,
+    /// Those kinds and the training families (superquadrics, blobs, extrusions, revolutions,
+    /// tools, containers, plates, rods, …: `random_training_single` / `random_training_dual`).
+    Families,
 }
 
 impl Default for GeneratorConfig {
@@ -82,6 +97,7 @@ impl Default for GeneratorConfig {
             pairs: PairConfig::default(),
             density: 500.0,
             quality_directions: 600,
+            draw: ObjectDraw::Classic,
         }
     }
 }
@@ -135,11 +151,52 @@ pub fn generate_object(
     hold: Option<&dyn HoldTest>,
     seed: u64,
 ) -> Result<ObjectDataset, GenerateError> {
+    let object = Object::from_spec(spec, config.density).map_err(|e| GenerateError::Object {
+        id: id.to_owned(),
+        message: e.to_string(),
+    })?;
+    let source = ObjectSource::Spec(spec);
+    generate_from(id, &object, source, gripper, dual, config, hold, seed)
+}
+
+/// Like [`generate_object`] for an object loaded from a mesh file (unit scale, metres), which
+/// the dataset records as its `mesh_file` so that readers can rebuild it.
+#[allow(clippy::too_many_arguments)]
+pub fn generate_mesh_object(
+    id: &str,
+    object: &Object,
+    mesh_file: &str,
+    gripper: &Gripper,
+    dual: bool,
+    config: &GeneratorConfig,
+    hold: Option<&dyn HoldTest>,
+    seed: u64,
+) -> Result<ObjectDataset, GenerateError> {
+    let source = ObjectSource::MeshFile(mesh_file);
+    generate_from(id, object, source, gripper, dual, config, hold, seed)
+}
+
+/// What a dataset's object record names as the object's recipe.
+enum ObjectSource<'a> {
+    Spec(&'a ObjectSpec),
+    MeshFile(&'a str),
+}
+
+#[allow(clippy::too_many_arguments)]
+fn generate_from(
+    id: &str,
+    object: &Object,
+    source: ObjectSource<'_>,
+    gripper: &Gripper,
+    dual: bool,
+    config: &GeneratorConfig,
+    hold: Option<&dyn HoldTest>,
+    seed: u64,
+) -> Result<ObjectDataset, GenerateError> {
     let err = |m: String| GenerateError::Object {
         id: id.to_owned(),
         message: m,
     };
-    let object = Object::from_spec(spec, config.density).map_err(|e| err(e.to_string()))?;
     let solid = SolidObject::new(object.mesh()).map_err(|e| err(e.to_string()))?;
     let mut rng = StdRng::seed_from_u64(seed);
     let cloud = object
@@ -156,7 +213,7 @@ pub fn generate_object(
     let positives = subset(&antipodal, config.max_positives, &mut rng);
 
     let com = object.center_of_mass();
-    let rho = characteristic_length(&object);
+    let rho = characteristic_length(object);
     let model = QualityModel {
         friction: config.antipodal.friction,
         directions: config.quality_directions,
@@ -174,7 +231,7 @@ pub fn generate_object(
             &mut rng,
         ));
     }
-    let holds = hold.map(|h| h.hold_single(&object, gripper, &poses));
+    let holds = hold.map(|h| h.hold_single(object, gripper, &poses));
     let grasps: Vec<GraspRecord> = poses
         .iter()
         .enumerate()
@@ -215,7 +272,7 @@ pub fn generate_object(
             .iter()
             .map(|p| [p.grasps[0].pose, p.grasps[1].pose])
             .collect();
-        let holds = hold.map(|h| h.hold_pairs(&object, gripper, &poses));
+        let holds = hold.map(|h| h.hold_pairs(object, gripper, &poses));
         pair_records = pairs
             .iter()
             .enumerate()
@@ -239,8 +296,14 @@ pub fn generate_object(
         format_version: FORMAT_VERSION,
         object: ObjectRecord {
             id: id.to_owned(),
-            spec: Some(spec.clone()),
-            mesh_file: None,
+            spec: match source {
+                ObjectSource::Spec(spec) => Some(spec.clone()),
+                ObjectSource::MeshFile(_) => None,
+            },
+            mesh_file: match source {
+                ObjectSource::Spec(_) => None,
+                ObjectSource::MeshFile(file) => Some(file.to_owned()),
+            },
             scale: 1.0,
             density: config.density,
             mass: object.mass(),

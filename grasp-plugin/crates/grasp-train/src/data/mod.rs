@@ -1,4 +1,5 @@
-//! The grasp datasets the priors are trained on: random procedural objects, antipodal
+//! The grasp datasets the priors are trained on: random procedural objects (or a folder of mesh
+//! files, [`mesh_folder`]), antipodal
 //! candidates, analytic labels and (optionally) physics hold-test labels, written one JSON file
 //! per object by a resumable pipeline ([`pipeline`]), and read back as training sets
 //! ([`training_set`]).
@@ -7,6 +8,7 @@
 //! `grasp-physics` (labels) and `grasp-priors` (the in-memory training set type).
 
 pub mod generate;
+pub mod mesh_folder;
 pub mod physics_labels;
 pub mod pipeline;
 pub mod training_set;

@@ -5,7 +5,7 @@ use nalgebra::Isometry3;
 use super::generate::HoldTest;
 use grasp_core::object::Object;
 use grasp_core::robot::Gripper;
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_batch_dual};
 
 /// Labels grasps by simulating them (`physics::hold_test_*`); a grasp whose simulation could not
 /// be set up (an invalid pose, say) counts as a failure.
@@ -17,13 +17,7 @@ pub struct PhysicsHoldTest {
 
 impl PhysicsHoldTest {
     fn prepare(&self, object: &Object) -> Option<HoldObject> {
-        HoldObject::from_mesh(
-            object.mesh(),
-            MeshMode::Auto,
-            object.mass(),
-            Some(object.center_of_mass()),
-        )
-        .ok()
+        HoldObject::from_object(object, object.mass(), Some(object.center_of_mass())).ok()
     }
 }
 

@@ -22,10 +22,15 @@ use rand::rngs::StdRng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::generate::{GeneratorConfig, HoldTest, generate_object};
+use super::generate::{
+    GeneratorConfig, HoldTest, ObjectDraw, generate_mesh_object, generate_object,
+};
+use super::mesh_folder::MeshFolder;
 use grasp_core::grasp::dataset::{DatasetError, ObjectDataset};
 use grasp_core::io::run_folder::{Inputs, RunFolder, RunFolderError};
-use grasp_core::object::{random_dual_arm, random_single_arm};
+use grasp_core::object::{
+    random_dual_arm, random_single_arm, random_training_dual, random_training_single,
+};
 use grasp_core::robot::Gripper;
 
 /// Which kind of dataset.
@@ -230,11 +235,25 @@ pub fn run(
     hold: Option<&dyn HoldTest>,
     on_object: &(dyn Fn(&ManifestEntry) + Sync),
 ) -> Result<DatasetSummary, PipelineError> {
-    let folder = RunFolder::open(
-        &plan.out,
-        &plan_inputs(plan, gripper, hold.is_some()),
-        plan.force_new,
-    )?;
+    run_with_objects(plan, None, gripper, hold, on_object)
+}
+
+/// [`run`] on the mesh files of `meshes` (one object per file, in name order; `plan.objects` is
+/// ignored) instead of procedural draws when it is given. The files' names and hashes join the
+/// folder's fingerprint (`objects_dir.file.NAME`), so a resume with changed meshes is refused.
+pub fn run_with_objects(
+    plan: &DatasetPlan,
+    meshes: Option<&MeshFolder>,
+    gripper: &Gripper,
+    hold: Option<&dyn HoldTest>,
+    on_object: &(dyn Fn(&ManifestEntry) + Sync),
+) -> Result<DatasetSummary, PipelineError> {
+    let mut inputs = plan_inputs(plan, gripper, hold.is_some());
+    for (name, hash) in meshes.map(MeshFolder::fingerprint).unwrap_or_default() {
+        inputs = inputs.with(&name, hash);
+    }
+    let folder = RunFolder::open(&plan.out, &inputs, plan.force_new)?;
+    let count = meshes.map_or(plan.objects, |m| m.files.len());
     let log_path = plan.out.join("progress.jsonl");
     let log = Mutex::new(
         std::fs::OpenOptions::new()
@@ -243,10 +262,13 @@ pub fn run(
             .open(&log_path)
             .map_err(io_err(&log_path))?,
     );
-    let results: Vec<Result<(ManifestEntry, bool), String>> = (0..plan.objects)
+    let results: Vec<Result<(ManifestEntry, bool), String>> = (0..count)
         .into_par_iter()
         .map(|i| {
-            let id = format!("{}_{i:05}", plan.arm.name());
+            let id = match meshes {
+                Some(m) => m.files[i].id.clone(),
+                None => format!("{}_{i:05}", plan.arm.name()),
+            };
             let path = plan.out.join(format!("{id}.json"));
             let split = if plan.holdout_every > 0 && i % plan.holdout_every == 0 {
                 "val"
@@ -259,20 +281,23 @@ pub fn run(
                 return Ok((e, false));
             }
             let seed = object_seed(plan.seed, i);
-            let mut rng = StdRng::seed_from_u64(seed);
-            let spec = match plan.arm {
-                ArmKind::Single => random_single_arm(None, &mut rng),
-                ArmKind::Dual => random_dual_arm(None, &mut rng),
-            };
-            let data = generate_object(
-                &id,
-                &spec,
-                gripper,
-                plan.arm == ArmKind::Dual,
-                &plan.config,
-                hold,
-                seed,
-            )
+            let dual = plan.arm == ArmKind::Dual;
+            let data = if let Some(m) = meshes {
+                let object = m
+                    .object(i, plan.config.density)
+                    .map_err(|e| format!("object {id}: {e}"))?;
+                let file = m.files[i].path.to_string_lossy();
+                generate_mesh_object(&id, &object, &file, gripper, dual, &plan.config, hold, seed)
+            } else {
+                let mut rng = StdRng::seed_from_u64(seed);
+                let spec = match (plan.arm, plan.config.draw) {
+                    (ArmKind::Single, ObjectDraw::Classic) => random_single_arm(None, &mut rng),
+                    (ArmKind::Dual, ObjectDraw::Classic) => random_dual_arm(None, &mut rng),
+                    (ArmKind::Single, ObjectDraw::Families) => random_training_single(&mut rng),
+                    (ArmKind::Dual, ObjectDraw::Families) => random_training_dual(&mut rng),
+                };
+                generate_object(&id, &spec, gripper, dual, &plan.config, hold, seed)
+            }
             .map_err(|e| e.to_string())?;
             data.save(&path).map_err(|e: DatasetError| e.to_string())?;
             let e = entry(&data, split);
@@ -344,6 +369,8 @@ mod tests {
             let mut rng = StdRng::seed_from_u64(object_seed(0, i));
             let spec = random_dual_arm(None, &mut rng);
             let object = Object::from_spec(&spec, GeneratorConfig::default().density).unwrap();
+            // The VHACD path on purpose: this is the regression test of its retry, although the
+            // labeller now builds these objects from their exact parts (`from_object`).
             let body = HoldObject::from_mesh(
                 object.mesh(),
                 MeshMode::Auto,

@@ -17,20 +17,20 @@ use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
 
-const TILE: usize = 200;
+pub(crate) const TILE: usize = 200;
 const COLS: usize = 4;
-const BACKGROUND: [u8; 3] = [255, 255, 255];
+pub(crate) const BACKGROUND: [u8; 3] = [255, 255, 255];
 
 /// An RGB image with a depth buffer.
-struct Canvas {
-    w: usize,
-    h: usize,
-    rgb: Vec<[u8; 3]>,
+pub(crate) struct Canvas {
+    pub(crate) w: usize,
+    pub(crate) h: usize,
+    pub(crate) rgb: Vec<[u8; 3]>,
     depth: Vec<f64>,
 }
 
 impl Canvas {
-    fn new(w: usize, h: usize) -> Self {
+    pub(crate) fn new(w: usize, h: usize) -> Self {
         Canvas {
             w,
             h,
@@ -75,7 +75,7 @@ impl Canvas {
 
     /// Draws `mesh` into the tile whose top-left corner is `(x0, y0)`: orthographic, flat
     /// Lambert shading, back faces culled.
-    fn draw(&mut self, mesh: &TriangleMesh, x0: usize, y0: usize, base: [f64; 3]) {
+    pub(crate) fn draw(&mut self, mesh: &TriangleMesh, x0: usize, y0: usize, base: [f64; 3]) {
         let (view, project) = projector(mesh, x0, y0);
         let light = Vector3::new(0.6, -0.4, 1.0).normalize();
         for t in &mesh.triangles {
@@ -151,7 +151,7 @@ fn projector(
 }
 
 /// Writes the canvas through the crate's PNG writer (plotters' bitmap encoder).
-fn write_png(canvas: &Canvas, path: &Path) {
+pub(crate) fn write_png(canvas: &Canvas, path: &Path) {
     let rgb: Vec<u8> = canvas.rgb.iter().flatten().copied().collect();
     write_rgb_png(path, (canvas.w as u32, canvas.h as u32), &rgb).unwrap();
 }
@@ -178,7 +178,7 @@ fn render(specs: &[ObjectSpec], path: &Path) -> Canvas {
     canvas
 }
 
-fn out_dir() -> PathBuf {
+pub(crate) fn out_dir() -> PathBuf {
     if std::env::var_os("S2G_RENDER_DOCS").is_some() {
         let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../docs/objects");
         std::fs::create_dir_all(&d).unwrap();

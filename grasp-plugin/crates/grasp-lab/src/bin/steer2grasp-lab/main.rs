@@ -4,7 +4,9 @@
 mod average;
 mod ceiling;
 mod denoise;
+mod import;
 mod measure;
+mod objects_dir;
 mod quality;
 mod spheres;
 
@@ -50,6 +52,9 @@ enum Command {
     /// Regenerate a shipped arm's collision-sphere file from its collision meshes (maintainers),
     /// or measure a sphere file against the meshes (--check).
     Spheres(spheres::SpheresArgs),
+    /// Convert real object meshes shipped in Python wheels into the held-out test set
+    /// (maintainers): weld, repair or skip, scale to a stated size, write OBJ + manifest.
+    ImportObjects(import::ImportArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +65,7 @@ fn main() -> ExitCode {
         Command::DenoiseError(args) => denoise::exec(args),
         Command::Average(args) => average::exec(args),
         Command::Spheres(args) => spheres::exec(args),
+        Command::ImportObjects(args) => import::exec(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

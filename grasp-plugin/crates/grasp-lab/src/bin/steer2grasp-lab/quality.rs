@@ -12,7 +12,7 @@ use grasp_core::grasp::dataset::{GraspRecord, ObjectDataset, pose_to_rows};
 use grasp_core::robot::Gripper;
 use grasp_eval::error::write_atomic;
 use grasp_lab::prior_quality::{dual_arm_quality, require_dataset_arm, single_arm_quality};
-use grasp_physics::{HoldConfig, HoldObject, MeshMode, hold_test_batch, hold_test_batch_dual};
+use grasp_physics::{HoldConfig, HoldObject, hold_test_batch, hold_test_batch_dual};
 use grasp_priors::{DagDiffPrior, Discriminator, EpsNet, GraspGenPrior, ScoreNet, Weights};
 use grasp_train::data::pipeline::ArmKind;
 use grasp_train::data::training_set::{LoadedObject, Split, load_folder};
@@ -26,6 +26,11 @@ pub struct QualityArgs {
     /// Dual-arm dataset folder (its `val` objects are used); leave out to skip the dual-arm measures.
     #[arg(long)]
     dual: Option<PathBuf>,
+    /// A folder of mesh files (.stl, .obj, .ply, .glb, .gltf; metres) to measure the single-arm
+    /// prior on instead of --single: its ground truth is generated into OUT/objects_dir_data
+    /// first (physics on), and all its objects are used.
+    #[arg(long, value_name = "DIR", conflicts_with = "single")]
+    objects_dir: Option<PathBuf>,
     /// Output folder: prior_quality.json and pictures.
     #[arg(long, default_value = "prior_quality")]
     out: PathBuf,
@@ -71,22 +76,34 @@ pub fn exec(args: &QualityArgs) -> Result<(), String> {
     } else {
         "held-out"
     };
-    if args.single.is_none() && args.dual.is_none() {
-        return Err("nothing to measure: give --single DIR, --dual DIR or both".into());
+    if args.single.is_none() && args.dual.is_none() && args.objects_dir.is_none() {
+        return Err(
+            "nothing to measure: give --single DIR (or --objects-dir DIR), --dual DIR or both"
+                .into(),
+        );
     }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let gripper = Gripper::franka_hand();
+    let (single, single_split) = match &args.objects_dir {
+        Some(dir) => (
+            Some(super::objects_dir::dataset_of_folder(
+                dir, &args.out, &gripper,
+            )?),
+            Split::All,
+        ),
+        None => (args.single.clone(), split),
+    };
     let mut report = serde_json::Map::new();
-    if let Some(dir) = &args.single {
+    if let Some(dir) = &single {
         require_dataset_arm(dir, ArmKind::Single, "--single")?;
     }
     if let Some(dir) = &args.dual {
         require_dataset_arm(dir, ArmKind::Dual, "--dual")?;
     }
-    if let Some(dir) = &args.single {
+    if let Some(dir) = &single {
         let started = Instant::now();
-        let objects =
-            load_folder(dir, split, args.cloud_points, args.seed).map_err(|e| e.to_string())?;
+        let objects = load_folder(dir, single_split, args.cloud_points, args.seed)
+            .map_err(|e| e.to_string())?;
         let (net, config) = Weights::from_option(args.graspgen_weights.as_deref())
             .load::<EpsNet>()
             .map_err(|e| e.to_string())?;
@@ -210,12 +227,9 @@ fn hold_labels(
     pairs: Option<&[[Isometry3<f64>; 2]]>,
     gripper: &Gripper,
 ) -> Vec<bool> {
-    let Ok(body) = HoldObject::from_mesh(
-        o.object.mesh(),
-        MeshMode::Auto,
-        o.object.mass(),
-        Some(o.object.center_of_mass()),
-    ) else {
+    let Ok(body) =
+        HoldObject::from_object(&o.object, o.object.mass(), Some(o.object.center_of_mass()))
+    else {
         return vec![false; pairs.map_or(poses.len(), |p| p.len())];
     };
     let cfg = HoldConfig::default();
