@@ -298,6 +298,7 @@ pub fn draw_layout(
             model: Some(config.robot.clone()),
             urdf: None,
             base: yaw_pose([xy[0], xy[1], 0.0], heading),
+            ..RobotSpec::default()
         });
     }
     // Walls beyond the object, the table and every base, so none stands between them.

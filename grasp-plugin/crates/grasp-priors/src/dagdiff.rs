@@ -229,6 +229,11 @@ impl<S: ScorePredictor> DagDiffPrior<S> {
         })
     }
 
+    /// The score predictor the prior samples with (conditioned on its object).
+    pub fn predictor(&self) -> &S {
+        &self.predictor
+    }
+
     /// The noise levels.
     pub fn schedule(&self) -> &VeSchedule {
         &self.schedule

@@ -489,6 +489,11 @@ impl<P: NoisePredictor> GraspGenPrior<P> {
         Self { fit_steps, ..self }
     }
 
+    /// The noise predictor the prior samples with (conditioned on its object).
+    pub fn predictor(&self) -> &P {
+        &self.predictor
+    }
+
     /// The number of fit steps after the last DDPM step.
     pub fn fit_steps(&self) -> usize {
         self.fit_steps

@@ -55,6 +55,15 @@ pub enum SteerError {
     /// A prior or discriminator could not be loaded or conditioned (wrong weight file, …).
     #[error(transparent)]
     Prior(#[from] PriorError),
+    /// A user's prior ([`super::custom`]) has an unusable schedule or κ, or gave an unusable
+    /// output during the run (an error, a panic, the wrong number of rows, a NaN or infinity).
+    #[error("custom prior `{name}`: {message}")]
+    CustomPrior {
+        /// The model's name.
+        name: String,
+        /// What was wrong, with the level and row.
+        message: String,
+    },
     /// The SMC engine refused its configuration.
     #[error("smc engine: {0}")]
     Smc(#[from] smc_core::SmcError),

@@ -8,7 +8,8 @@
 //! physics, training, evaluation or plotting, which build on it.
 //!
 //! A run takes a scene (robots, obstacles, object), a learned prior ([`grasp_priors::Weights`]:
-//! the shipped weights or a user's file) and a [`Method`], and returns a [`RunOutput`]: `N`
+//! the shipped weights or a user's file; or a user's own model, [`EpsModel`] / [`ScoreModel`],
+//! see [`custom`]) and a [`Method`], and returns a [`RunOutput`]: `N`
 //! grasps (single arm) or grasp pairs (dual arm), each with its world poses, the chosen IK
 //! configuration(s), the reward and every term, the verdicts, a quality score and a rank, plus
 //! the sampler's diagnostics.
@@ -37,6 +38,7 @@
 
 pub mod builder;
 pub mod config;
+pub mod custom;
 pub mod dual;
 pub mod error;
 pub mod extra;
@@ -49,13 +51,19 @@ pub mod sampling;
 mod select;
 pub mod single;
 
+/// `docs/steer.md`'s examples ("Your own prior"), compiled and run as doc-tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../../docs/steer.md")]
+mod steer_md {}
+
 pub use builder::{DualArm, SingleArm, Steer2Grasp, load_scene};
 pub use config::{DUAL_ARM_STEPS, MIN_CLOUD_POINTS, SINGLE_ARM_STEPS, SteerConfig};
+pub use custom::{EpsModel, LangevinSchedule, ObjectCondition, ScoreModel};
 pub use dual::{DualReward, PairChartSpace};
 pub use error::SteerError;
 pub use extra::{ExtraTerm, PairTerm, PoseTerm};
 pub use method::Method;
-pub use output::{Arm, GraspRecord, RunOutput, SCHEMA, Summary, Timing};
+pub use output::{Arm, GraspRecord, PriorRecord, RunOutput, SCHEMA, Summary, Timing};
 pub use quality::DualQuality;
 pub use sampling::StepHook;
 pub use single::{QualityTerm, SingleReward};

@@ -6,7 +6,7 @@
 //! |---|---|
 //! | `schema` | `"steer2grasp/run-v1"` |
 //! | `scene` | `name` and `robots` (`name`, `model`, `base` as a 4×4 row-major matrix) |
-//! | `arm`, `method`, `prior` | `"single"`/`"dual"`, the method's CLI name, `"shipped"` or the weight file |
+//! | `arm`, `method`, `prior` | `"single"`/`"dual"`, the method's CLI name, `"shipped"`, the weight file, or `{"kind": "custom", "name": …}` for a user's model ([`crate::custom`]) |
 //! | `config` | the full [`SteerConfig`] used (seed included) |
 //! | `requested`, `sampled` | `N`, and how many prior samples were drawn (`M` for oversampling) |
 //! | `grasps` | one [`GraspRecord`] per grasp (dual: per pair), sorted by `rank` |
@@ -45,6 +45,53 @@ pub enum Arm {
     Dual,
 }
 
+/// Which prior produced the grasps. Weights are written as a plain string (`"shipped"` or the
+/// weight file's path), so records of the shipped priors are unchanged by the custom variant.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PriorRecord {
+    /// `"shipped"` or the path of the user's weight file.
+    Weights(String),
+    /// A user's model ([`crate::EpsModel`] or [`crate::ScoreModel`]).
+    Custom {
+        /// Always `"custom"`.
+        kind: String,
+        /// The model's own name.
+        name: String,
+    },
+}
+
+impl PriorRecord {
+    /// The record of a user's model called `name`.
+    pub fn custom(name: impl Into<String>) -> Self {
+        PriorRecord::Custom {
+            kind: "custom".into(),
+            name: name.into(),
+        }
+    }
+}
+
+impl From<&str> for PriorRecord {
+    fn from(weights: &str) -> Self {
+        PriorRecord::Weights(weights.into())
+    }
+}
+
+impl From<String> for PriorRecord {
+    fn from(weights: String) -> Self {
+        PriorRecord::Weights(weights)
+    }
+}
+
+impl std::fmt::Display for PriorRecord {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PriorRecord::Weights(w) => f.write_str(w),
+            PriorRecord::Custom { name, .. } => write!(f, "custom prior {name}"),
+        }
+    }
+}
+
 /// The complete record of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunOutput {
@@ -56,8 +103,8 @@ pub struct RunOutput {
     pub arm: Arm,
     /// How the grasps were produced.
     pub method: Method,
-    /// `"shipped"` or the path of the user's weight file.
-    pub prior: String,
+    /// `"shipped"`, the path of the user's weight file, or `{kind: "custom", name}`.
+    pub prior: PriorRecord,
     /// The configuration used, seed included.
     pub config: SteerConfig,
     /// `N`.

@@ -11,7 +11,7 @@ use super::error::RewardError;
 use super::exact::{ExactArm, Judge, Judges};
 use super::open_gripper::{ExactObject, OPEN_GRIPPER_TOLERANCE, OpenGripper};
 use super::options::{EvaluatorOptions, IkChoice};
-use super::self_collision::{SelfCollisionModel, default_ignored_links, sphere_bodies};
+use super::self_collision::{SelfCollisionModel, robot_ignored_links, sphere_bodies};
 use super::terms::{ArmMeasures, SingleArmTerms, single_arm_terms};
 use crate::robot::{Frame, IkConfig, KinScratch, Robot, so3_log};
 use crate::scene::{CloudIndex, PointCloud, Scene};
@@ -248,7 +248,7 @@ impl ArmModel {
         let ignore = options
             .self_collision_ignore
             .clone()
-            .unwrap_or_else(|| default_ignored_links(robot.name()));
+            .unwrap_or_else(|| robot_ignored_links(&robot));
         let self_model = SelfCollisionModel::with_ignored_links(&robot, opening, &ignore)
             .map_err(RewardError::Opening)?;
         let open_gripper = robot

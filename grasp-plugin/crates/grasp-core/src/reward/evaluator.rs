@@ -11,7 +11,8 @@ use super::error::RewardError;
 use super::exact::Judges;
 use super::options::EvaluatorOptions;
 use super::self_collision::SelfCollisionModel;
-use crate::robot::{IkConfig, Robot, builtin};
+use crate::robot::package_path::PackageSearchPath;
+use crate::robot::{IkConfig, Robot, UrdfRobotConfig, builtin};
 use crate::scene::{RobotPlacement, RobotSource, Scene};
 
 /// Where the single arm stands.
@@ -26,10 +27,22 @@ pub enum ArmPlacement {
     Base(Isometry3<f64>),
 }
 
-/// Builds the robot a scene placement names: the built-in `"panda"` and `"ur5e"` models. URDF
-/// placements need base and tip link names the scene file does not carry, so they are reported
-/// as unsupported here; load the URDF with [`Robot::from_urdf_file`] and pass the robot instead.
+/// Builds the robot a scene placement names: a built-in model (`"panda"`, `"ur5e"`), or a user's
+/// URDF with the placement's `base_link`, `tip_link`, `srdf`, `spheres`, `gripper`,
+/// `gripper_mount`, `home` and `package_path` keys (see [`UrdfRobotConfig`]); `package://` mesh
+/// paths are looked up in the scene's `package_path`, then in the `ROS_PACKAGE_PATH`
+/// environment variable.
 pub fn robot_for_placement(p: &RobotPlacement) -> Result<Robot, RewardError> {
+    let ros = std::env::var("ROS_PACKAGE_PATH").ok();
+    robot_for_placement_with(p, ros.as_deref())
+}
+
+/// [`robot_for_placement`] with an explicit `ROS_PACKAGE_PATH` value (`None`: none) instead of
+/// the process environment's.
+pub fn robot_for_placement_with(
+    p: &RobotPlacement,
+    ros_package_path: Option<&str>,
+) -> Result<Robot, RewardError> {
     match &p.source {
         RobotSource::Model(name) => {
             builtin::by_name(name).ok_or_else(|| RewardError::UnknownRobot {
@@ -40,13 +53,41 @@ pub fn robot_for_placement(p: &RobotPlacement) -> Result<Robot, RewardError> {
                 ),
             })
         }
-        RobotSource::Urdf(path) => Err(RewardError::UnknownRobot {
-            placement: p.name.clone(),
-            message: format!(
-                "URDF source {} needs explicit base/tip links: build the Robot and use SingleArmEvaluator::new",
-                path.display()
-            ),
-        }),
+        RobotSource::Urdf(path) => {
+            let links = p
+                .urdf
+                .as_ref()
+                .and_then(|k| Some((k, k.base_link.clone()?, k.tip_link.clone()?)));
+            let Some((keys, base_link, tip_link)) = links else {
+                let at = p.urdf.as_ref().map_or(String::new(), |k| {
+                    format!("{}: {}: ", k.scene_file, k.field)
+                });
+                return Err(RewardError::UnknownRobot {
+                    placement: p.name.clone(),
+                    message: format!(
+                        "{at}URDF source {} needs explicit base/tip links: give `base_link` and \
+                         `tip_link` (links of the URDF, e.g. \"panda_link0\" and \"panda_link8\"), \
+                         or build the Robot and use SingleArmEvaluator::new",
+                        path.display()
+                    ),
+                });
+            };
+            let config = UrdfRobotConfig {
+                urdf: path.clone(),
+                base_link,
+                tip_link,
+                srdf: keys.srdf.clone(),
+                spheres: keys.spheres.clone(),
+                gripper: keys.gripper.clone(),
+                gripper_mount: keys.gripper_mount,
+                home: keys.home.clone(),
+                packages: PackageSearchPath::new(keys.package_path.clone(), ros_package_path),
+            };
+            config.load().map_err(|e| RewardError::UnknownRobot {
+                placement: p.name.clone(),
+                message: format!("{}: {}: {e}", keys.scene_file, keys.field),
+            })
+        }
     }
 }
 

@@ -108,10 +108,17 @@ fn touch(a: &Part, pa: &Pose, b: &dyn Shape, pb: &Pose) -> bool {
 }
 
 impl ExactArm {
-    /// The exact model of `robot`, its gripper open at `opening`; `None` when the project has no
-    /// collision meshes for the robot (a URDF arm without them is judged on its spheres).
+    /// The exact model of `robot`, its gripper open at `opening`; `None` when there are no
+    /// collision meshes for the robot: a user's URDF robot brings its own
+    /// ([`Robot::collision_description`]; one without any is judged on its spheres), a built-in
+    /// robot's are looked up by name in [`meshes::link_meshes`].
     pub fn new(robot: &Robot, opening: f64) -> Result<Option<Self>, RobotError> {
-        let Some(links) = meshes::link_meshes(robot.name()) else {
+        let links = match robot.collision_description() {
+            Some(d) if d.link_meshes.is_empty() => None,
+            Some(d) => Some(d.link_meshes.clone()),
+            None => meshes::link_meshes(robot.name()),
+        };
+        let Some(links) = links else {
             return Ok(None);
         };
         let chain = robot.chain();

@@ -65,8 +65,12 @@ pub use cloud::{CloudSource, sample_object_surface};
 pub use config::{RewardConfig, RewardConfigError, TermScales, TermWeights};
 pub use dual::{DualArmEvaluator, DualEvaluation, DualPlacement};
 pub use error::RewardError;
-pub use evaluator::{ArmPlacement, SingleArmEvaluator, robot_for_placement};
+pub use evaluator::{
+    ArmPlacement, SingleArmEvaluator, robot_for_placement, robot_for_placement_with,
+};
 pub use exact::{Judge, Judges};
 pub use options::{DEFAULT_IK_STOP_MARGIN, EvaluatorOptions, IkChoice};
-pub use self_collision::{IgnoreReason, SelfCollisionModel, default_ignored_links};
+pub use self_collision::{
+    IgnoreReason, SelfCollisionModel, default_ignored_links, robot_ignored_links,
+};
 pub use terms::{ArmMeasures, SingleArmTerms};

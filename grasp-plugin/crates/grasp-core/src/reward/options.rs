@@ -28,7 +28,8 @@ pub struct EvaluatorOptions {
     /// state in which a grasp is approached.
     pub gripper_opening: Option<f64>,
     /// Link-name pairs excluded from `d_self` (rule 6 of [`super::self_collision`]); `None`: the
-    /// robot's defaults from [`super::self_collision::default_ignored_links`].
+    /// robot's list from [`super::self_collision::robot_ignored_links`] (a built-in robot's
+    /// defaults, a URDF robot's SRDF pairs).
     pub self_collision_ignore: Option<Vec<(String, String)>>,
     /// How the joint configuration is chosen among the IK starts (default: by clearance).
     pub ik_choice: IkChoice,

@@ -67,6 +67,34 @@ pub fn default_ignored_links(robot_name: &str) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The rule-6 link pairs of `robot`: a user's URDF robot's SRDF pairs
+/// ([`Robot::collision_description`]), each name that is the tip link or a link below it also
+/// standing for the gripper's spheres ([`GRIPPER_LINK`]); [`default_ignored_links`] for a built-in
+/// robot.
+pub fn robot_ignored_links(robot: &Robot) -> Vec<(String, String)> {
+    let Some(d) = robot.collision_description() else {
+        return default_ignored_links(robot.name());
+    };
+    let names = |link: &String| {
+        let mut v = vec![link.clone()];
+        if d.gripper_links.contains(link) {
+            v.push(GRIPPER_LINK.to_string());
+        }
+        v
+    };
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (a, b) in &d.disabled_pairs {
+        for x in names(a) {
+            for y in names(b) {
+                if !out.contains(&(x.clone(), y.clone())) {
+                    out.push((x.clone(), y));
+                }
+            }
+        }
+    }
+    out
+}
+
 /// Fixed seed of rule 4: the ignore set is a property of the robot, not of an evaluator's seed.
 const IGNORE_SEED: u64 = 0x5e1f_c011;
 
@@ -109,9 +137,9 @@ pub fn sphere_bodies(robot: &Robot) -> Vec<usize> {
 
 impl SelfCollisionModel {
     /// Applies rules 1–6 to `robot` with the gripper at `opening` metres, with the default link
-    /// list of [`default_ignored_links`].
+    /// list of [`robot_ignored_links`].
     pub fn new(robot: &Robot, opening: f64) -> Result<Self, RobotError> {
-        Self::with_ignored_links(robot, opening, &default_ignored_links(robot.name()))
+        Self::with_ignored_links(robot, opening, &robot_ignored_links(robot))
     }
 
     /// Like [`SelfCollisionModel::new`] with an explicit rule-6 list of link-name pairs (either

@@ -145,6 +145,15 @@ pub enum RobotError {
         /// What is wrong.
         message: String,
     },
+    /// A robot description file (SRDF, mesh reference, package path, the keys of a scene's
+    /// URDF robot) is unusable.
+    #[error("{source_name}: {message}")]
+    Description {
+        /// File path or label (the SRDF, the URDF, ...).
+        source_name: String,
+        /// What is wrong, naming the element or value.
+        message: String,
+    },
     /// A joint vector has the wrong length.
     #[error("expected {expected} joint values, got {got}")]
     DofMismatch {

@@ -49,10 +49,15 @@ pub mod gripper;
 pub mod ik;
 pub mod jacobian;
 pub mod meshes;
+pub mod package_path;
+pub mod primitive_mesh;
 pub mod spheres;
+pub mod srdf;
 pub mod urdf;
+pub mod user_robot;
 
 use std::path::Path;
+use std::sync::Arc;
 
 use nalgebra::{Isometry3, Matrix6xX, Point3, Vector3, Vector6};
 use rayon::prelude::*;
@@ -63,6 +68,7 @@ pub use frame::{Frame, so3_log};
 pub use gripper::{BoxSolid, Gripper};
 pub use ik::{DualAssignment, IkConfig, IkSolution, IkStart, dual_assign};
 pub use spheres::{Sphere, SphereFile, SphereModel};
+pub use user_robot::{CollisionDescription, UrdfRobotConfig};
 
 /// A robot arm: kinematic chain, collision spheres, optional gripper and tool offset.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,6 +84,9 @@ pub struct Robot {
     tool_frame: Frame,
     /// `mount` as a [`Frame`], for gripper spheres.
     mount_frame: Frame,
+    /// Collision meshes and SRDF pairs of a robot loaded from a user's URDF; `None` for the
+    /// built-in robots, whose meshes and lists are looked up by name.
+    collision: Option<Arc<CollisionDescription>>,
 }
 
 /// Reusable buffers for allocation-free per-configuration calls (sphere centres).
@@ -110,6 +119,7 @@ impl Robot {
             home,
             tool_frame: Frame::identity(),
             mount_frame: Frame::identity(),
+            collision: None,
         }
     }
 
@@ -158,6 +168,18 @@ impl Robot {
             message: e.to_string(),
         })?;
         Self::from_urdf_in(&xml, &name, base_link, tip_link, path.as_ref().parent())
+    }
+
+    /// Attaches the collision description of a user's URDF robot: its collision meshes (for the
+    /// exact judges) and SRDF pairs (for `d_self`) then replace any lookup by the robot's name.
+    pub fn with_collision_description(mut self, description: CollisionDescription) -> Self {
+        self.collision = Some(Arc::new(description));
+        self
+    }
+
+    /// The collision description of a user's URDF robot (`None` for the built-in robots).
+    pub fn collision_description(&self) -> Option<&CollisionDescription> {
+        self.collision.as_deref()
     }
 
     /// Replaces the collision spheres.

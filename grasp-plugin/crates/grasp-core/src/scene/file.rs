@@ -13,6 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SceneError;
 
+mod robot_spec;
+pub use robot_spec::RobotSpec;
+
 /// Smallest size (box edge, cylinder radius or height, sphere radius) of an object or obstacle
 /// primitive, in metres: below it a shape is far thinner than the robot's collision spheres and
 /// the cloud spacing, and is almost certainly a unit mistake.
@@ -46,24 +49,6 @@ pub struct SceneFile {
     /// An optional observed point cloud of the object.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point_cloud: Option<PointCloudSpec>,
-}
-
-/// A robot placement. Exactly one of `model` (a built-in name such as `"panda"`) or `urdf`
-/// (a path relative to the scene file) must be given; the robot module interprets it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RobotSpec {
-    /// Instance name, unique within the scene (e.g. `"left"`).
-    pub name: String,
-    /// Built-in robot model name, e.g. `"panda"` or `"ur5e"`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<String>,
-    /// URDF file path relative to the scene file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub urdf: Option<String>,
-    /// Pose of the robot base in the world frame.
-    #[serde(default)]
-    pub base: PoseSpec,
 }
 
 /// A rigid pose: translation `xyz` plus at most one of `rpy` (ROS convention: roll about X,
@@ -436,7 +421,14 @@ fn typed_sections<V: RawValue>(raw: RawScene<V>, file: &str) -> Result<SceneFile
         .robots
         .into_iter()
         .enumerate()
-        .map(|(i, r)| section(r, &format!("robots[{i}]"), file, &[("base", pose)]))
+        .map(|(i, r)| {
+            section(
+                r,
+                &format!("robots[{i}]"),
+                file,
+                &[("base", pose), ("gripper_mount", pose)],
+            )
+        })
         .collect::<Result<_, _>>()?;
     let obstacles = raw
         .obstacles
@@ -547,15 +539,7 @@ impl SceneFile {
                     format!("duplicate robot name `{}`", r.name),
                 ));
             }
-            match (&r.model, &r.urdf) {
-                (Some(m), None) if !m.trim().is_empty() => {}
-                (None, Some(u)) if !u.trim().is_empty() => {}
-                (Some(_), Some(_)) => {
-                    return Err(v.invalid(&p, "give either `model` or `urdf`, not both".into()));
-                }
-                _ => return Err(v.invalid(&p, "needs a non-empty `model` or `urdf`".into())),
-            }
-            r.base.validate(&mut v, &format!("{p}.base"))?;
+            r.validate(&mut v, &p)?;
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             let p = format!("obstacles[{i}]");

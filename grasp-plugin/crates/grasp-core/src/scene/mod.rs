@@ -14,6 +14,7 @@
 //! - [`sdf`]: signed distances and the sphere clearance of paper Eq. 11.
 //! - [`cloud_index`]: k-d tree and the bottom-k cloud clearance of paper Eq. 12b.
 //! - [`mesh_io`], [`cloud_io`]: STL/OBJ and PLY/NPY readers and writers.
+//! - [`urdf_placement`]: the compiled URDF keys of a scene robot ([`UrdfPlacement`]).
 //! - [`builtin`]: the example scenes, embedded.
 //!
 //! All geometry is `f64`; poses are `nalgebra::Isometry3<f64>`. See `docs/scenes.md`.
@@ -28,6 +29,7 @@ pub use crate::io::{cloud as cloud_io, mesh as mesh_io};
 pub mod model;
 pub mod obstacle;
 pub mod sdf;
+pub mod urdf_placement;
 
 pub use cloud_index::CloudIndex;
 pub use cloud_io::{CloudError, PointCloud};
@@ -39,3 +41,4 @@ pub use mesh_io::{MeshError, TriangleMesh};
 pub use model::{ObjectGeometry, RobotPlacement, RobotSource, Scene, SceneObject};
 pub use obstacle::{Obstacle, ObstacleError, ObstacleGeometry};
 pub use sdf::{Clearance, ClearanceError};
+pub use urdf_placement::UrdfPlacement;

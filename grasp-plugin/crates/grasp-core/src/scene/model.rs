@@ -36,6 +36,9 @@ pub struct RobotPlacement {
     pub source: RobotSource,
     /// Base pose in the world frame.
     pub base: Isometry3<f64>,
+    /// The keys that build a [`RobotSource::Urdf`] robot (links, SRDF, spheres, gripper, home,
+    /// package path); `None` for a built-in model.
+    pub urdf: Option<super::urdf_placement::UrdfPlacement>,
 }
 
 /// The object's geometry in its local frame.
@@ -111,7 +114,7 @@ pub struct Scene {
 }
 
 /// Resolves `rel` against the scene directory and checks that it exists.
-fn resolve(
+pub(crate) fn resolve(
     base_dir: Option<&Path>,
     rel: &str,
     file: &str,
@@ -206,6 +209,7 @@ impl Scene {
                     name: r.name.clone(),
                     source,
                     base: r.base.to_isometry(),
+                    urdf: super::urdf_placement::urdf_placement(r, i, file, base_dir)?,
                 })
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
