@@ -24,7 +24,7 @@ use crate::object::ObjectError;
 use crate::object::kinds::ObjectSpec;
 use crate::object::parts::{ConvexPart, sweep_parts};
 use crate::object::polygon::convex_pieces;
-use crate::object::sweep::{SweepEnds, SweepLoop};
+use crate::object::sweep::SweepEnds;
 
 /// The exact parts of a family's spec (already validated), `Ok(None)` when there are none,
 /// or for a spec that is not a family.
@@ -35,15 +35,8 @@ pub(crate) fn family_parts(spec: &ObjectSpec) -> Result<Option<Vec<ConvexPart>>,
         }
         ObjectSpec::Extrusion(p) => extrusion_parts(p)?,
         ObjectSpec::Revolution(p) => {
-            let profile: Vec<(f64, f64)> = p.profile.iter().map(|q| (q[0], q[1])).collect();
-            let top = profile.last().map_or(0.0, |q| q.1);
-            sweep_parts(
-                SweepLoop::Circle {
-                    segments: p.segments,
-                },
-                &profile,
-                SweepEnds::Caps { bottom: 0.0, top },
-            )?
+            let (circle, profile, ends) = p.sweep_inputs();
+            sweep_parts(circle, &profile, ends)?
         }
         // `sweep_parts` of the container's hollow profile loses up to ~1 % of the volume (the
         // 2-D pieces tile the section exactly, the swept hulls do not: seed 10 with 4 segments

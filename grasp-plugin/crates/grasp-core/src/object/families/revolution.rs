@@ -69,16 +69,20 @@ impl RevolutionParams {
         segments_ok("revolution.segments", self.segments)
     }
 
-    /// The closed, outward mesh (call [`Self::validate`] first).
-    pub fn build(&self) -> Result<TriangleMesh, ObjectError> {
+    /// The lathe this revolution is: loop, profile and ends. The mesh and the exact convex
+    /// parts are both built from it, so they cannot drift apart.
+    pub(crate) fn sweep_inputs(&self) -> (SweepLoop, Vec<(f64, f64)>, SweepEnds) {
         let profile: Vec<(f64, f64)> = self.profile.iter().map(|p| (p[0], p[1])).collect();
         let top = profile.last().map_or(0.0, |p| p.1);
-        sweep(
-            SweepLoop::Circle {
-                segments: self.segments,
-            },
-            &profile,
-            SweepEnds::Caps { bottom: 0.0, top },
-        )
+        let circle = SweepLoop::Circle {
+            segments: self.segments,
+        };
+        (circle, profile, SweepEnds::Caps { bottom: 0.0, top })
+    }
+
+    /// The closed, outward mesh (call [`Self::validate`] first).
+    pub fn build(&self) -> Result<TriangleMesh, ObjectError> {
+        let (circle, profile, ends) = self.sweep_inputs();
+        sweep(circle, &profile, ends)
     }
 }
